@@ -1,0 +1,238 @@
+"""Emit a dimensionless first-order system as a numba kernel module.
+
+Each layer is usable alone: :func:`kernel_source` returns the module's source text,
+:func:`write_kernel` writes it, and :func:`load_kernel` imports a written module from any folder.
+The printer turns Piecewise, sign and abs into plain scalar branches (conditional expressions
+that numba compiles to real branches; ``lambdify``'s ``np.select`` output does not compile under
+numba), common subexpressions are eliminated, and every file starts with a header naming its
+generator and the content hashes of the model definition and of the generator.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import sys
+import textwrap
+from pathlib import Path
+from types import ModuleType
+
+import sympy as sp
+from sympy.printing.pycode import PythonCodePrinter
+
+from .model import FirstOrderSystem, ModelDefinition, first_order
+
+__all__ = [
+    "KernelPrinter",
+    "generator_hash",
+    "kernel_source",
+    "load_kernel",
+    "write_kernel",
+]
+
+_GENERATOR_FILES = ("emit.py", "model.py", "lagrange.py", "scaling.py")
+
+
+def generator_hash() -> str:
+    """SHA-256 of the generator's own source files and the SymPy version that prints."""
+    h = hashlib.sha256(sp.__version__.encode())
+    here = Path(__file__).parent
+    for name in _GENERATOR_FILES:
+        h.update((here / name).read_bytes())
+    return h.hexdigest()
+
+
+class KernelPrinter(PythonCodePrinter):
+    """Scalar Python for numba: ``math`` functions, branches as conditional expressions."""
+
+    def __init__(self) -> None:
+        super().__init__({"fully_qualified_modules": True, "standard": "python3"})
+
+    def _print_sign(self, expr: sp.sign) -> str:
+        x = self._print(expr.args[0])
+        return f"(1.0 if ({x}) > 0 else (-1.0 if ({x}) < 0 else 0.0))"
+
+    def _print_Heaviside(self, expr: sp.Heaviside) -> str:
+        x = self._print(expr.args[0])
+        h0 = expr.args[1] if len(expr.args) > 1 else sp.S.Half
+        return f"(1.0 if ({x}) > 0 else ({self._print(sp.Float(h0))} if ({x}) == 0 else 0.0))"
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        base, exp = expr.args
+        if exp == 2:
+            b = self.parenthesize(base, 100)
+            return f"{b}*{b}" if base.is_Symbol else f"({b})**2"
+        if exp == -1:
+            return f"1.0/{self.parenthesize(base, 100)}"
+        if exp == sp.S.Half:
+            return f"math.sqrt({self._print(base)})"
+        if exp == -sp.S.Half:
+            return f"1.0/math.sqrt({self._print(base)})"
+        return super()._print_Pow(expr, rational=rational)
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return f"{float(expr.p)!r}/{float(expr.q)!r}"
+
+    def _print_Integer(self, expr: sp.Integer) -> str:
+        return f"{float(expr)!r}"
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return repr(float(expr))
+
+    def _print_Exp1(self, expr: sp.Expr) -> str:
+        return "math.e"
+
+    def _print_Pi(self, expr: sp.Expr) -> str:
+        return "math.pi"
+
+
+def _drop_dirac(expr: sp.Expr) -> sp.Expr:
+    """Derivatives of sign/Heaviside vanish away from the switching surfaces."""
+    return expr.replace(lambda e: isinstance(e, sp.DiracDelta), lambda e: sp.S.Zero)
+
+
+def _function_body(
+    exprs: list[sp.Expr],
+    targets: list[str],
+    states: tuple[sp.Symbol, ...],
+    params: tuple[sp.Symbol, ...],
+    tau: sp.Symbol,
+    printer: KernelPrinter,
+) -> str:
+    """Unpack ``y`` and ``p``, compute the CSE temporaries and assign the targets."""
+    replacements, reduced = sp.cse(
+        exprs, symbols=sp.numbered_symbols("c"), order="canonical"
+    )
+    used = set()
+    for _, e in replacements:
+        used |= e.free_symbols
+    for e in reduced:
+        used |= sp.sympify(e).free_symbols
+    lines = []
+    if tau in used:
+        lines.append(f"{tau.name} = t")
+    for i, s in enumerate(states):
+        if s in used:
+            lines.append(f"{s.name} = y[{i}]")
+    for i, s in enumerate(params):
+        if s in used:
+            lines.append(f"{s.name} = p[{i}]")
+    for sym, e in replacements:
+        lines.append(f"{sym.name} = {printer.doprint(e)}")
+    for target, e in zip(targets, reduced, strict=True):
+        lines.append(f"{target} = {printer.doprint(e)}")
+    return textwrap.indent("\n".join(lines), "    ")
+
+
+def _names(symbols) -> str:
+    return "(" + "".join(f"{s.name!r}, " for s in symbols).rstrip(" ") + ")"
+
+
+def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None) -> str:
+    """The full source text of the kernel module for ``model`` (deterministic)."""
+    fo = system or first_order(model)
+    printer = KernelPrinter()
+    n = len(fo.states)
+    jac = fo.jacobian()
+    jac_entries = [(i, j, _drop_dirac(jac[i, j])) for i in range(n) for j in range(n)]
+    jac_entries = [(i, j, e) for i, j, e in jac_entries if e != 0]
+    args = (fo.states, fo.params, fo.tau, printer)
+    rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
+    jac_body = _function_body(
+        [e for _, _, e in jac_entries], [f"out[{i}, {j}]" for i, j, _ in jac_entries], *args
+    )
+    if fo.events:
+        ev_body = _function_body(list(fo.events), [f"out[{i}]" for i in range(len(fo.events))],
+                                 *args)
+    else:
+        ev_body = "    pass"
+    out_body = _function_body(list(fo.outputs), [f"out[{i}]" for i in range(len(fo.outputs))],
+                              *args) if fo.outputs else "    pass"
+    state_doc = "\n".join(f"    y[{i:2d}] = {s.name}" for i, s in enumerate(fo.states))
+    param_doc = "\n".join(f"    p[{i:2d}] = {s.name}" for i, s in enumerate(fo.params))
+    header = f'''"""Kernel for the PIP variant ``{model.name}`` -- GENERATED, DO NOT EDIT.
+
+Generated by ``pipsym derive`` (pipsym.derive.emit) from the model definition in
+``derive/pip.py`` / ``derive/variants.py``. Edit the model and regenerate instead.
+
+{model.description}
+Model options: {", ".join(f"{k}={v!r}" for k, v in model.options.items()) or "none"}.
+
+Model definition hash: {model.fingerprint()}
+Generator hash:        {generator_hash()}
+
+Dimensionless time tau = omega_s t. State vector y:
+{state_doc}
+Parameter vector p (PARAM_NAMES):
+{param_doc}
+"""
+'''
+    body = f'''
+import math
+
+import numba
+
+VARIANT = {model.name!r}
+OPTIONS = {dict(sorted(model.options.items()))!r}
+MODEL_HASH = {model.fingerprint()!r}
+GENERATOR_HASH = {generator_hash()!r}
+STATE_NAMES = {_names(fo.states)}
+PARAM_NAMES = {_names(fo.params)}
+OUTPUT_NAMES = {tuple(fo.output_names)!r}
+ANGLE_OUTPUTS = {tuple(fo.angle_outputs)!r}
+EVENT_NAMES = {tuple(fo.event_names)!r}
+N_STATES = {n}
+N_PARAMS = {len(fo.params)}
+N_OUTPUTS = {len(fo.outputs)}
+N_EVENTS = {len(fo.events)}
+JAC_NONZEROS = {len(jac_entries)}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs(t, y, p, out):
+    """dy/dtau of the dimensionless equations (30)-(32); writes ``out`` in place."""
+{rhs_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac(t, y, p, out):
+    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+{jac_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def events(t, y, p, out):
+    """Switching functions EVENT_NAMES: a sign change marks a contact or stick/slip switch."""
+{ev_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def outputs(t, y, p, out):
+    """Derived quantities OUTPUT_NAMES."""
+{out_body}
+'''
+    return header + body
+
+
+def write_kernel(model: ModelDefinition, folder: str | Path) -> Path:
+    """Write ``<folder>/<model.name>.py`` and return its path."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{model.name}.py"
+    path.write_text(kernel_source(model), encoding="utf-8")
+    return path
+
+
+def load_kernel(path: str | Path, module_name: str | None = None) -> ModuleType:
+    """Import a kernel module written by :func:`write_kernel` from any folder."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"no kernel module at {path}")
+    name = module_name or f"pipsym_user_kernels.{path.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load a module from {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module

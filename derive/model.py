@@ -1,0 +1,281 @@
+"""The model-definition container and the dimensionless first-order system built from it.
+
+A :class:`ModelDefinition` holds everything a model file declares (dimensional energies and
+forces, auxiliary oscillators, the scaling, outputs and events). :func:`first_order` turns it
+into a :class:`FirstOrderSystem` -- the dimensionless ``y' = f(tau, y, p)`` that :mod:`.emit`
+prints. Nothing in here knows the PIP model.
+"""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+
+import sympy as sp
+
+from .lagrange import LagrangeSystem, solve_linear_blocks
+from .scaling import Scaling, ScalingError, scale_system
+
+__all__ = [
+    "AuxiliaryODE",
+    "FirstOrderSystem",
+    "ModelDefinition",
+    "ModelError",
+    "Quantity",
+    "first_order",
+]
+
+
+class ModelError(ValueError):
+    """A model definition is inconsistent (missing or extra symbols, duplicate names, ...)."""
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A derived quantity: a dimensional expression and the scale that makes it dimensionless."""
+
+    name: str
+    expr: sp.Expr
+    scale: sp.Expr = sp.S.One
+    angle: bool = False
+
+
+@dataclass(frozen=True)
+class AuxiliaryODE:
+    """A second-order auxiliary equation (e.g. a wake oscillator), ``residual = 0``.
+
+    ``residual`` is dimensional and linear in ``acc``; it may contain the mechanical
+    accelerations. ``scale`` divides it to make it dimensionless.
+    """
+
+    state: sp.Symbol
+    rate: sp.Symbol
+    acc: sp.Symbol
+    residual: sp.Expr
+    scale: sp.Expr
+    dimensionless: tuple[sp.Symbol, sp.Symbol, sp.Symbol]
+
+
+@dataclass(frozen=True)
+class ModelDefinition:
+    """Everything a model file declares.
+
+    Attributes
+    ----------
+    name : str
+        Variant name (the generated module's name).
+    options : dict
+        Model options (recorded in the generated header).
+    system : LagrangeSystem
+        Dimensional mechanical equations from :func:`derive.lagrange.lagrange`.
+    lengths, row_masses : tuple
+        Diagonals of S and Mbar, eq. (31).
+    z, dz, ddz : tuple of sympy.Symbol
+        Dimensionless mechanical coordinates, rates and accelerations.
+    aux : tuple of AuxiliaryODE
+        Auxiliary oscillators, appended after the mechanical coordinates.
+    scaling : Scaling
+        State/time/parameter replacements.
+    outputs, events : tuple of Quantity
+        Derived quantities and switching functions to emit.
+    description : str
+        One paragraph for the generated module's docstring.
+    """
+
+    name: str
+    options: dict
+    system: LagrangeSystem
+    lengths: tuple[sp.Expr, ...]
+    row_masses: tuple[sp.Expr, ...]
+    z: tuple[sp.Symbol, ...]
+    dz: tuple[sp.Symbol, ...]
+    ddz: tuple[sp.Symbol, ...]
+    aux: tuple[AuxiliaryODE, ...]
+    scaling: Scaling
+    outputs: tuple[Quantity, ...] = ()
+    events: tuple[Quantity, ...] = ()
+    description: str = ""
+    source_files: tuple[str, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        n = self.system.n
+        for label, seq in (("lengths", self.lengths), ("row_masses", self.row_masses),
+                           ("z", self.z), ("dz", self.dz), ("ddz", self.ddz)):
+            if len(seq) != n:
+                raise ModelError(f"{self.name}: {label} has {len(seq)} entries, expected {n}")
+        names = [q.name for q in self.outputs]
+        if len(set(names)) != len(names):
+            raise ModelError(f"{self.name}: duplicate output names {names}")
+        if len(set(self.scaling.groups)) != len(self.scaling.groups):
+            raise ModelError(f"{self.name}: duplicate parameter groups")
+
+    @property
+    def state_symbols(self) -> tuple[sp.Symbol, ...]:
+        """Dimensionless states: coordinates, auxiliary states, then their rates."""
+        pos = self.z + tuple(a.dimensionless[0] for a in self.aux)
+        vel = self.dz + tuple(a.dimensionless[1] for a in self.aux)
+        return pos + vel
+
+    @property
+    def param_symbols(self) -> tuple[sp.Symbol, ...]:
+        """The kernel's parameter vector, in order."""
+        return self.scaling.groups
+
+    def fingerprint(self) -> str:
+        """A content hash of the definition (its equations, scaling, options and names)."""
+        parts = [
+            self.name,
+            repr(sorted(self.options.items())),
+            sp.srepr(self.system.M), sp.srepr(self.system.C), sp.srepr(self.system.K),
+            sp.srepr(self.system.Q),
+            repr([sp.srepr(a.residual) for a in self.aux]),
+            repr(sorted((str(k), sp.srepr(v)) for k, v in self.scaling.params.items())),
+            repr(sorted((i, sorted((str(k), sp.srepr(v)) for k, v in m.items()))
+                        for i, m in self.scaling.row_params.items())),
+            repr([s.name for s in self.state_symbols]),
+            repr([s.name for s in self.param_symbols]),
+            repr([(q.name, sp.srepr(q.expr), sp.srepr(q.scale)) for q in self.outputs]),
+            repr([(q.name, sp.srepr(q.expr), sp.srepr(q.scale)) for q in self.events]),
+        ]
+        return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
+@dataclass(frozen=True)
+class FirstOrderSystem:
+    """The dimensionless first-order system ``y' = f(tau, y, p)`` ready to print.
+
+    ``Mt, Ct, Kt, Qt`` are the matrices of eq. (30)-(31); ``f`` is the right-hand side,
+    ``outputs`` and ``events`` are dimensionless expressions of ``(tau, y, p)``.
+    """
+
+    name: str
+    tau: sp.Symbol
+    states: tuple[sp.Symbol, ...]
+    params: tuple[sp.Symbol, ...]
+    Mt: sp.Matrix
+    Ct: sp.Matrix
+    Kt: sp.Matrix
+    Qt: sp.Matrix
+    f: tuple[sp.Expr, ...]
+    output_names: tuple[str, ...]
+    outputs: tuple[sp.Expr, ...]
+    angle_outputs: tuple[int, ...]
+    event_names: tuple[str, ...]
+    events: tuple[sp.Expr, ...]
+
+    def jacobian(self) -> sp.Matrix:
+        """d f / d y, branch by branch.
+
+        Piecewise branches are differentiated separately; ``sign`` is locally constant and
+        ``d|x|/dx = sign(x)`` (both hold away from the switching surfaces, where the Jacobian
+        is defined).
+        """
+        f = sp.Matrix(self.f).replace(sp.sign, _LocalSign).replace(sp.Abs, _RealAbs)
+        return f.jacobian(self.states).replace(_LocalSign, sp.sign).replace(_RealAbs, sp.Abs)
+
+
+class _LocalSign(sp.Function):
+    """sign(x) with zero derivative (valid off the switching surface x = 0)."""
+
+    def fdiff(self, argindex: int = 1) -> sp.Expr:
+        return sp.S.Zero
+
+
+class _RealAbs(sp.Function):
+    """|x| of a real argument: derivative sign(x)."""
+
+    def fdiff(self, argindex: int = 1) -> sp.Expr:
+        return _LocalSign(self.args[0])
+
+
+def _switching_functions(exprs) -> list[sp.Expr]:
+    """The switching functions ``g`` of every Piecewise condition ``g <op> 0`` in ``exprs``."""
+    found: list[sp.Expr] = []
+
+    def visit_cond(c):
+        if isinstance(c, sp.core.relational.Relational):
+            g = c.lhs - c.rhs
+            if g not in found and -g not in found:
+                found.append(g)
+        elif isinstance(c, (sp.And, sp.Or, sp.Not)):
+            for a in c.args:
+                visit_cond(a)
+
+    for e in exprs:
+        for pw in sorted(sp.sympify(e).atoms(sp.Piecewise), key=sp.default_sort_key):
+            for _, cond in pw.args:
+                visit_cond(cond)
+    return found
+
+
+def first_order(model: ModelDefinition) -> FirstOrderSystem:
+    """Scale a model and solve it for the highest derivatives (no run-time linear solve).
+
+    Raises
+    ------
+    ModelError
+        If the scaled equations have leftover dimensional symbols, or a declared state or group
+        is never used.
+    """
+    sc = model.scaling
+    try:
+        Mt, Ct, Kt, Qt = scale_system(model.system, sc, model.lengths, model.row_masses,
+                                      model.z, model.dz)
+    except ScalingError as err:
+        raise ModelError(f"{model.name}: {err}") from err
+    z, dz = sp.Matrix(model.z), sp.Matrix(model.dz)
+    acc = solve_linear_blocks(Mt, Qt - Ct * dz - Kt * z)
+    acc_sub = dict(zip(model.ddz, acc, strict=True))
+
+    aux_acc = []
+    for a in model.aux:
+        q, dq, ddq = a.dimensionless
+        try:
+            res = sc.apply(a.residual, a.scale, what=f"auxiliary equation of {a.state}")
+        except ScalingError as err:
+            raise ModelError(f"{model.name}: {err}") from err
+        coeff = sp.diff(res, ddq)
+        if coeff == 0 or coeff.has(ddq):
+            raise ModelError(f"{model.name}: the auxiliary equation of {a.state} must be linear "
+                             f"in its acceleration")
+        rest = res.subs(ddq, 0)
+        aux_acc.append(sp.simplify(-rest / coeff).xreplace(acc_sub))
+    f = tuple(model.dz) + tuple(a.dimensionless[1] for a in model.aux) + tuple(acc) + tuple(aux_acc)
+
+    def scaled(q: Quantity, what: str) -> sp.Expr:
+        try:
+            return sc.apply(q.expr, q.scale, what=f"{what} {q.name}")
+        except ScalingError as err:
+            raise ModelError(f"{model.name}: {err}") from err
+
+    outputs = tuple(scaled(q, "output") for q in model.outputs)
+    declared = [(q.name, scaled(q, "event")) for q in model.events]
+    event_names, events = [], []
+    for g in _switching_functions(f):
+        name = next((n for n, e in declared if sp.simplify(e - g) == 0 or sp.simplify(e + g) == 0),
+                    None)
+        if name is None:
+            name = f"switch_{len(event_names)}"
+        if name in event_names:
+            continue
+        event_names.append(name)
+        events.append(next((e for n, e in declared if n == name), g))
+
+    used = set().union(*(sp.sympify(e).free_symbols for e in f))
+    unused = [s.name for s in model.param_symbols if s not in used]
+    if unused:
+        raise ModelError(f"{model.name}: declared parameters never used in the equations: "
+                         f"{', '.join(unused)}")
+    return FirstOrderSystem(
+        name=model.name,
+        tau=sc.tau,
+        states=model.state_symbols,
+        params=model.param_symbols,
+        Mt=Mt, Ct=Ct, Kt=Kt, Qt=Qt,
+        f=f,
+        output_names=tuple(q.name for q in model.outputs),
+        outputs=outputs,
+        angle_outputs=tuple(i for i, q in enumerate(model.outputs) if q.angle),
+        event_names=tuple(event_names),
+        events=tuple(events),
+    )

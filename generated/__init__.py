@@ -1,0 +1,1 @@
+"""Generated kernel modules (do not edit; run `pipsym derive`)."""
