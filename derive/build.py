@@ -12,7 +12,7 @@ from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from .emit import kernel_source
+from .emit import generator_hash, kernel_source, read_stamp
 from .variants import build_variant, variant_names
 
 __all__ = ["GENERATED_DIR", "check_all", "derive_all", "render_all"]
@@ -63,18 +63,36 @@ def derive_all(out_dir: str | Path | None = None, names: Iterable[str] | None = 
     return written
 
 
-def check_all(out_dir: str | Path | None = None, jobs: int | None = None) -> list[str]:
-    """Names of the files in ``out_dir`` that differ from a fresh derivation (empty if fresh)."""
+def check_all(out_dir: str | Path | None = None, jobs: int | None = None,
+              full: bool = False) -> list[str]:
+    """The files in ``out_dir`` that are stale (an empty list when all are fresh).
+
+    A file is stale when it is missing, when the model-definition hash or the generator hash in
+    its header differs from the current definition and generator, or when its code no longer
+    matches the body hash of its header (a hand edit). With ``full=True`` every module is also
+    regenerated and compared byte for byte.
+    """
     out = Path(out_dir) if out_dir is not None else GENERATED_DIR
     stale = []
-    expected = render_all(None, jobs)
-    for name, src in expected.items():
+    gen = generator_hash()
+    for name in variant_names():
         path = out / f"{name}.py"
         if not path.is_file():
             stale.append(f"{path} (missing)")
-        elif path.read_text(encoding="utf-8") != src:
-            stale.append(f"{path} (differs from the model definition)")
-    known = {f"{n}.py" for n in expected} | {"__init__.py"}
+            continue
+        stamp = read_stamp(path.read_text(encoding="utf-8"))
+        if stamp["model"] != build_variant(name).fingerprint():
+            stale.append(f"{path} (the model definition changed)")
+        elif stamp["generator"] != gen:
+            stale.append(f"{path} (the generator changed)")
+        elif stamp["body"] != stamp["actual_body"]:
+            stale.append(f"{path} (edited by hand)")
+    if full and not stale:
+        for name, src in render_all(None, jobs).items():
+            path = out / f"{name}.py"
+            if path.read_text(encoding="utf-8") != src:
+                stale.append(f"{path} (differs from a fresh derivation)")
+    known = {f"{n}.py" for n in variant_names()} | {"__init__.py"}
     for path in sorted(out.glob("*.py")):
         if path.name not in known:
             stale.append(f"{path} (no variant defines it)")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import re
 import sys
 import textwrap
 from pathlib import Path
@@ -27,6 +28,7 @@ __all__ = [
     "generator_hash",
     "kernel_source",
     "load_kernel",
+    "read_stamp",
     "write_kernel",
 ]
 
@@ -160,6 +162,7 @@ Model options: {", ".join(f"{k}={v!r}" for k, v in model.options.items()) or "no
 
 Model definition hash: {model.fingerprint()}
 Generator hash:        {generator_hash()}
+Body hash:             {{body_hash}}
 
 Dimensionless time tau = omega_s t. State vector y:
 {state_doc}
@@ -211,7 +214,30 @@ def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
 {out_body}
 '''
-    return header + body
+    return header.replace("{body_hash}", body_hash(body)) + body
+
+
+def body_hash(body: str) -> str:
+    """SHA-256 of the code below a kernel module's header (detects hand edits)."""
+    return hashlib.sha256(body.encode("utf-8")).hexdigest()
+
+
+_HEADER_FIELDS = {
+    "model": re.compile(r"^Model definition hash: ([0-9a-f]{64})$", re.M),
+    "generator": re.compile(r"^Generator hash: +([0-9a-f]{64})$", re.M),
+    "body": re.compile(r"^Body hash: +([0-9a-f]{64})$", re.M),
+}
+
+
+def read_stamp(source: str) -> dict[str, str | None]:
+    """The hashes a kernel module's header records, and the hash of its actual body."""
+    stamp: dict[str, str | None] = {}
+    for key, pattern in _HEADER_FIELDS.items():
+        m = pattern.search(source)
+        stamp[key] = m.group(1) if m else None
+    end = source.find('"""\n', source.find('"""') + 3)
+    stamp["actual_body"] = body_hash(source[end + 4:]) if end >= 0 else None
+    return stamp
 
 
 def write_kernel(model: ModelDefinition, folder: str | Path) -> Path:

@@ -8,6 +8,7 @@ prints. Nothing in here knows the PIP model.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from dataclasses import dataclass, field
 
@@ -121,7 +122,15 @@ class ModelDefinition:
         """The kernel's parameter vector, in order."""
         return self.scaling.groups
 
+    @functools.cached_property
+    def _fingerprint(self) -> str:
+        return self.fingerprint_uncached()
+
     def fingerprint(self) -> str:
+        """A content hash of the definition (cached)."""
+        return self._fingerprint
+
+    def fingerprint_uncached(self) -> str:
         """A content hash of the definition (its equations, scaling, options and names)."""
         parts = [
             self.name,
@@ -170,8 +179,15 @@ class FirstOrderSystem:
         ``d|x|/dx = sign(x)`` (both hold away from the switching surfaces, where the Jacobian
         is defined).
         """
-        f = sp.Matrix(self.f).replace(sp.sign, _LocalSign).replace(sp.Abs, _RealAbs)
-        return f.jacobian(self.states).replace(_LocalSign, sp.sign).replace(_RealAbs, sp.Abs)
+        f = sp.Matrix(self.f)
+        f = f.xreplace({a: _LocalSign(*a.args) for e in f for a in e.atoms(sp.sign)})
+        f = f.xreplace({a: _RealAbs(*a.args) for e in f for a in e.atoms(sp.Abs)})
+        J = f.jacobian(self.states)
+        back = {}
+        for e in J:
+            back.update({a: sp.sign(*a.args) for a in e.atoms(_LocalSign)})
+            back.update({a: sp.Abs(*a.args) for a in e.atoms(_RealAbs)})
+        return J.xreplace(back)
 
 
 class _LocalSign(sp.Function):

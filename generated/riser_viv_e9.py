@@ -7,7 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540
-Generator hash:        29fcca755c2687036e6b6d6341833e77955ed9d4bcc9d8fb3b135fc4576d385f
+Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
+Body hash:             443b29d2780963fe0042f949b084d909bdd6355751a6a48fca54c5a36ab4e9ed
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -37,7 +38,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540'
-GENERATOR_HASH = '29fcca755c2687036e6b6d6341833e77955ed9d4bcc9d8fb3b135fc4576d385f'
+GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

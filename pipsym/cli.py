@@ -13,7 +13,7 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     from pipsym.derive.build import check_all, derive_all  # SymPy only here
 
     if args.check:
-        stale = check_all(args.out, jobs=args.jobs)
+        stale = check_all(args.out, jobs=args.jobs, full=args.full)
         if stale:
             print("generated/ is stale: regenerate with `pipsym derive`", file=sys.stderr)
             for s in stale:
@@ -32,6 +32,8 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("derive", help="regenerate generated/ from the model definitions")
     d.add_argument("--check", action="store_true",
                    help="exit non-zero, naming the stale files, if generated/ is out of date")
+    d.add_argument("--full", action="store_true",
+                   help="with --check: also regenerate everything and compare byte for byte")
     d.add_argument("--out", default=None, help="output folder (default: the package's generated/)")
     d.add_argument("--variant", action="append", help="only this variant (repeatable)")
     d.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")

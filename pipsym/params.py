@@ -81,6 +81,7 @@ __all__ = [
     "Relation",
     "Table1",
     "Table2",
+    "base_variant",
     "check_param_names",
     "check_rk4_step",
     "check_state",
@@ -159,8 +160,26 @@ def _check_variant(variant: object) -> str:
     return variant
 
 
+def base_variant(name: str) -> str:
+    """The base variant of a kernel name: ``"pip_viv_e10"`` -> ``"pip_viv"``.
+
+    Option variants of ``generated/`` (``pip_viv_e6``, ``riser_viv_e9``, ...) take the
+    parameters and states of their base variant.
+
+    Raises
+    ------
+    ParameterError
+        If ``name`` is neither a base variant nor ``<base>_<suffix>``.
+    """
+    if isinstance(name, str):
+        for base in sorted(VARIANTS, key=len, reverse=True):
+            if name == base or name.startswith(base + "_"):
+                return base
+    return _check_variant(name)
+
+
 def _check_names(kind: str, variant: str, names: Sequence[str]) -> None:
-    variant = _check_variant(variant)
+    variant = base_variant(variant)
     expected = (PARAM_NAMES if kind == "PARAM_NAMES" else STATE_NAMES)[variant]
     try:
         got = tuple(str(n) for n in names)
@@ -191,7 +210,8 @@ def check_param_names(variant: str, names: Sequence[str]) -> None:
     Parameters
     ----------
     variant : str
-        ``"pip_viv"``, ``"pip_dry"`` or ``"riser_viv"``.
+        ``"pip_viv"``, ``"pip_dry"`` or ``"riser_viv"``, or an option variant of one
+        (``"pip_viv_e10"``, see :func:`base_variant`).
     names : sequence of str
         The kernel's ``PARAM_NAMES``.
 

@@ -58,6 +58,15 @@ def test_check_param_names(variant):
         P.check_param_names(variant, (*names, "bogus"))
     with pytest.raises(ParameterError, match="variant = 'nope' is not known"):
         P.check_param_names("nope", names)
+    P.check_param_names(variant + "_e9", names)  # option variants share the base's names
+
+
+def test_base_variant():
+    assert P.base_variant("pip_viv_e10") == "pip_viv"
+    assert P.base_variant("pip_dry") == "pip_dry"
+    assert P.base_variant("riser_viv_e9") == "riser_viv"
+    with pytest.raises(ParameterError, match="not known"):
+        P.base_variant("pip_vivx")
 
 
 # ------------------------------------------------------------------------------------------

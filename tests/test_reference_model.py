@@ -201,7 +201,7 @@ def _pip_dimensional(ph, t, Z, dZ, q, dq, viv, normal="unit", clip=False):
     gamma = math.hypot(Xr - Xd, Yr - Yd)  # (13)
     delta = gamma - ph["r0"]
     den = ph["r0"] if normal == "literal" else gamma  # (16) / E6
-    cchi, schi = (Xd - Xr) / den, (Yd - Yr) / den
+    cchi, schi = ((Xd - Xr) / den, (Yd - Yr) / den) if den > 0 else (1.0, 0.0)
     Vn = (dXd - dXr) * cchi + (dYd - dYr) * schi  # (15)
     Vr = -(dXd - dXr) * schi + (dYd - dYr) * cchi + dPsi * ph["r_od"]  # (18)
     if abs(Vr) <= ph["V_st"]:
@@ -360,11 +360,18 @@ def test_power_balance(variant: str, opts: dict) -> None:
     assert n_fric > 200
 
 
-def test_conservative_limit_energy_is_constant() -> None:
-    """No damping, no friction, unit normal: E + Omega_rb^2 Delta_+^2/2 is conserved."""
+@pytest.mark.parametrize("R_0,tol", [(10.0, 1e-10), (0.075, 2e-3)], ids=["free", "contact"])
+def test_conservative_limit_energy_is_constant(R_0: float, tol: float) -> None:
+    """No damping, no friction, unit normal: E + Omega_rb^2 Delta_+^2/2 is conserved.
+
+    Free flight (``R_0 = 10``) is smooth, so RK4 conserves E to round-off level; with
+    wall contacts the force has a kink at ``Delta = 0`` and RK4 is only O(h^2) at each
+    crossing (the exact local statement is ``test_power_balance``).
+    """
     f = rm.make_reference("pip_dry", jit=True)
     p = _p("pip_dry", zeta_ld=0.0, zeta_td=0.0, zeta_lr=0.0, zeta_lf1=0.0, zeta_lf2=0.0,
-           zeta_rb=0.0, mu0=0.0, Omega_0=0.0, Omega_rb=200.0, e_star=0.02)
+           zeta_rb=0.0, mu0=0.0, Omega_0=0.0, Omega_rb=200.0, e_star=0.02, R_0=R_0,
+           Omega_td=5.0)
     P = dict(zip(rm.PARAM_NAMES["pip_dry"], p, strict=True))
     j = 0.5 * (P["R_id"] ** 2 + P["R_od"] ** 2)
 
@@ -377,10 +384,11 @@ def test_conservative_limit_energy_is_constant() -> None:
         dl = max(gam - P["R_0"], 0.0)
         return (0.5 * (a * a + b * b) + 0.5 * j * dpsi**2
                 + 0.5 * P["Omega_ld"] ** 2 * (xd**2 + yd**2) + 0.5 * j * P["Omega_td"] ** 2 * psi**2
-                + (0.5 * (dxr**2 + dyr**2) + 0.5 * P["Omega_lr"] ** 2 * (xr**2 + yr**2)) / P["eta_m"]
+                + (0.5 * (dxr**2 + dyr**2)
+                   + 0.5 * P["Omega_lr"] ** 2 * (xr**2 + yr**2)) / P["eta_m"]
                 + 0.5 * P["Omega_rb"] ** 2 * dl * dl)
 
-    y = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.2, 4.0, 0.0, 0.0, 0.0])
+    y = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.2, 4.0, 6.0, 0.0, 0.0])
     h = 2e-4
     e0 = energy(y)
     k1, k2, k3, k4 = (np.empty(10) for _ in range(4))
@@ -393,8 +401,8 @@ def test_conservative_limit_energy_is_constant() -> None:
         f(t + h, y + h * k3, p, k4)
         y = y + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
         contacts += math.hypot(y[0] - y[3], y[1] - y[4]) > P["R_0"]
-    assert contacts > 100  # the run does hit the wall
-    assert abs(energy(y) - e0) <= 1e-5 * e0
+    assert (contacts > 100) == (R_0 < 1.0)  # the contact run does hit the wall
+    assert abs(energy(y) - e0) <= tol * e0
 
 
 # ---------------------------------------------------------------------------
