@@ -125,7 +125,9 @@ def lagrange(
     q, qd, qdd = tuple(q), tuple(qd), tuple(qdd)
     n = len(q)
     if not (len(qd) == n and len(qdd) == n):
-        raise ValueError(f"q, qd and qdd must have the same length, got {n}, {len(qd)}, {len(qdd)}")
+        raise ValueError(
+            f"q, qd and qdd must have the same length, got {n}, {len(qd)}, {len(qdd)}"
+        )
     if len(set(q + qd + qdd + (t,))) != 3 * n + 1:
         raise ValueError("the coordinate, rate, acceleration and time symbols must all be distinct")
     forces = tuple(sp.S.Zero for _ in range(n)) if forces is None else tuple(map(sp.sympify, forces))

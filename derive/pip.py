@@ -189,7 +189,7 @@ def build_pip_model(
     aux: list[AuxiliaryODE] = []
     if flow:
         # Hydrodynamics (20)-(26): relative flow, lift and drag of the single wake oscillator.
-        St, C_L0, C_D0, alpha = G["St"], G["C_L0"], G["C_D0"], G["alpha"]
+        C_L0, C_D0, alpha = G["C_L0"], G["C_D0"], G["alpha"]
         Ux, Uy = V - dXr, -dYr
         Umag = sp.sqrt(Ux**2 + Uy**2)
         C_VL = q_w * C_L0 / 2

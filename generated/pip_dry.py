@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             5af85eff5aea2b8e76c3ffcd0465057c44e8423a14585e182f78e3d099e907fc
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             3947a7ba6b110f4838347127686039811d16061b182af3a365e4f5d29158417c
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -49,7 +49,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

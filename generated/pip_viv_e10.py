@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='literal', clip_normal_force=False.
 
 Model definition hash: ab40d17721065c7ecb90ac8e28de57b5f67a42cc6ecf0d1ce10a1c9195f23e21
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             7c363f79df165128d3d6289461114ccd0ce236a5f3b489a85abf5fc05ce7ce39
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             fec4e8f9ec3d13278263803082719f4aca025dce4e2aafba885dcd21ec9bf2a9
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv_e10'
 OPTIONS = {'added_mass': 'literal', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'ab40d17721065c7ecb90ac8e28de57b5f67a42cc6ecf0d1ce10a1c9195f23e21'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

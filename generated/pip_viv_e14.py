@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=True.
 
 Model definition hash: d9d5e726c3d14f9fbf576e172ea2132f0e8f82b339fea8b60ac2f26525b9c506
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             d8d191603fb904a84d3e1cbb2d3599b1bb94690dc7ff04356803da3f344f58de
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             242ef69e37264c338f0ba4d180bf7aa7cca2b4244728a79525a024034cd48e00
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv_e14'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': True, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'd9d5e726c3d14f9fbf576e172ea2132f0e8f82b339fea8b60ac2f26525b9c506'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

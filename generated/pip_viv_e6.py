@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='literal', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f9a7120bcc413e7af4ebc9be88e3416e19f03c260696f180d19eb0f16412c939
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             3bcab21188697158352ec72c6fa555431dda3ff62531072921c6adf4234a7301
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             d3a931ad98c21584e3f63b9b163b1a2535fc913e8f960c8581212c36c9d07c1d
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv_e6'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'literal', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f9a7120bcc413e7af4ebc9be88e3416e19f03c260696f180d19eb0f16412c939'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

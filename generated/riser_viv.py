@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             661467829091a8b5e5a91c7a5a97d406406531a98741dbbabbb2a6cdbcd777a3
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             be456a525b5357f786b1cb2f992c8d57dafb2e77e19f20a6d752a8a78aa65ebb
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

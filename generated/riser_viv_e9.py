@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540
-Generator hash:        b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4
-Body hash:             443b29d2780963fe0042f949b084d909bdd6355751a6a48fca54c5a36ab4e9ed
+Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
+Body hash:             c0e8d33da31a88bd092bfbf3200221f39adcfc1976bc04bc85eeacf4aac66254
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540'
-GENERATOR_HASH = 'b1a5600fed39e5e2d5d688a19f6abe8d3f3a8afc25df5efe70149e752a0a94e4'
+GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

@@ -197,6 +197,11 @@ OPTION_VARIANTS: dict[str, tuple[str, dict[str, object]]] = {
     "pip_viv_e9": ("pip_viv", {**DEFAULT_OPTIONS, "wake_denominator": "velocity"}),
     "pip_viv_e10": ("pip_viv", {**DEFAULT_OPTIONS, "added_mass": "literal"}),
     "pip_viv_e14": ("pip_viv", {**DEFAULT_OPTIONS, "clip_normal_force": True}),
+    # not required by ARCHITECTURE.md; tested when the generator provides them
+    "riser_viv_e9": ("riser_viv", {**DEFAULT_OPTIONS, "wake_denominator": "velocity"}),
+    "riser_viv_e10": ("riser_viv", {**DEFAULT_OPTIONS, "added_mass": "literal"}),
+    "pip_dry_e6": ("pip_dry", {**DEFAULT_OPTIONS, "normal": "literal"}),
+    "pip_dry_e14": ("pip_dry", {**DEFAULT_OPTIONS, "clip_normal_force": True}),
 }
 
 
