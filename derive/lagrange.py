@@ -130,7 +130,7 @@ def lagrange(
         )
     if len(set(q + qd + qdd + (t,))) != 3 * n + 1:
         raise ValueError("the coordinate, rate, acceleration and time symbols must all be distinct")
-    forces = tuple(sp.S.Zero for _ in range(n)) if forces is None else tuple(map(sp.sympify, forces))
+    forces = (sp.S.Zero,) * n if forces is None else tuple(map(sp.sympify, forces))
     if len(forces) != n:
         raise ValueError(f"expected {n} generalized forces, got {len(forces)}")
     for name, energy in (("T", T), ("U", U), ("D", D)):
