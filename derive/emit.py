@@ -60,20 +60,22 @@ class KernelPrinter(PythonCodePrinter):
         return f"(1.0 if ({x}) > 0 else ({self._print(sp.Float(h0))} if ({x}) == 0 else 0.0))"
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        # Every special form is fully parenthesized: the Mul printer puts Pow factors of a
+        # denominator after "/" without parentheses (Pow binds tighter than "/").
         base, exp = expr.args
         if exp == 2:
-            b = self.parenthesize(base, 100)
-            return f"{b}*{b}" if base.is_Symbol else f"({b})**2"
+            b = self._print(base)
+            return f"({b}*{b})" if base.is_Symbol else f"(({b})**2)"
         if exp == -1:
-            return f"1.0/{self.parenthesize(base, 100)}"
+            return f"(1.0/({self._print(base)}))"
         if exp == sp.S.Half:
             return f"math.sqrt({self._print(base)})"
         if exp == -sp.S.Half:
-            return f"1.0/math.sqrt({self._print(base)})"
-        return super()._print_Pow(expr, rational=rational)
+            return f"(1.0/math.sqrt({self._print(base)}))"
+        return f"(({self._print(base)})**({self._print(exp)}))"
 
     def _print_Rational(self, expr: sp.Rational) -> str:
-        return f"{float(expr.p)!r}/{float(expr.q)!r}"
+        return f"({float(expr.p) / float(expr.q)!r})"
 
     def _print_Integer(self, expr: sp.Integer) -> str:
         return f"{float(expr)!r}"

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65
-Generator hash:        4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97
-Body hash:             3947a7ba6b110f4838347127686039811d16061b182af3a365e4f5d29158417c
+Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
+Body hash:             8971c6c1986c944df883bf318770d5a8a44da5d872dc9558f5d3e02e7ddbff1d
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -49,7 +49,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65'
-GENERATOR_HASH = '4d146fd7c9e03157f6a03898070d4eb49d5ecc86dfdf07dd2384a1bb61873c97'
+GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -95,14 +95,14 @@ def rhs(t, y, p, out):
     R_0 = p[16]
     eta_m = p[17]
     c0 = 2.0*zeta_td
-    c1 = R_id*R_id + R_od*R_od
+    c1 = (R_id*R_id) + (R_od*R_od)
     c2 = Omega_0*Omega_td*(Omega_td*tau + c0)
-    c3 = (1.0/2.0)*c1*c2
+    c3 = ((0.5))*c1*c2
     c4 = dx_d - dx_r
     c5 = y_d - y_r
     c6 = x_d - x_r
-    c7 = math.sqrt(c5*c5 + c6*c6)
-    c8 = 1.0/c7
+    c7 = math.sqrt((c5*c5) + (c6*c6))
+    c8 = (1.0/(c7))
     c9 = c5*c8
     c10 = dy_d - dy_r
     c11 = c6*c8
@@ -112,23 +112,23 @@ def rhs(t, y, p, out):
     c15 = R_0 - c7
     c16 = Omega_rb*(-Omega_rb*c15 + 2.0*c8*zeta_rb*(c10*c5 + c4*c6))
     c17 = R_od*c16
-    c18 = 1.0/c1
+    c18 = (1.0/(c1))
     c19 = 2.0*c18
     c20 = (c15 <= 0.0)
     c21 = c20 and (v_st - abs(c12 - c4*c9) >= 0.0)
     c22 = mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))
-    c23 = Omega_td*Omega_td*psi + Omega_td*c0*dpsi - ((c19*(-c14*c17 + c3)) if c21 else (c19*(-c17*c22 + c3)) if c20 else (c2))
+    c23 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c19*(-c14*c17 + c3)) if c21 else (c19*(-c17*c22 + c3)) if c20 else (c2))
     c24 = -c23
     c25 = math.sin(psi)
     c26 = c25*e_star
-    c27 = Omega_ld*Omega_ld
+    c27 = (Omega_ld*Omega_ld)
     c28 = 2.0*Omega_ld*(zeta_ld + zeta_lf1)
     c29 = c11*c16
-    c30 = dpsi*dpsi
+    c30 = (dpsi*dpsi)
     c31 = c16*c9
     c32 = -c25*c30*e_star + c31
     c33 = 2.0*Omega_ld*dy_r*zeta_lf1 - c27*y_d - c28*dy_d + ((-c14*c29 - c32) if c21 else (-c22*c29 - c32) if c20 else (c26*c30))
-    c34 = e_star*e_star
+    c34 = (e_star*e_star)
     c35 = c34*math.sin(2.0*psi)
     c36 = 2.0*c34
     c37 = math.cos(psi)
@@ -137,7 +137,7 @@ def rhs(t, y, p, out):
     c40 = -c29 + c39
     c41 = 2.0*Omega_ld*dx_r*zeta_lf1 - c27*x_d - c28*dx_d + ((c14*c31 + c40) if c21 else (c22*c31 + c40) if c20 else (c39))
     c42 = c18*c41
-    c43 = Omega_lr*Omega_lr
+    c43 = (Omega_lr*Omega_lr)
     c44 = 2.0*Omega_lr*(zeta_lf2 + zeta_lr)
     c45 = -x_d + x_r
     c46 = c16*c8*eta_m
@@ -146,8 +146,8 @@ def rhs(t, y, p, out):
     out[2] = dpsi
     out[3] = dx_r
     out[4] = dy_r
-    out[5] = -c18*c33*c35 + c24*c26 + c42*(c1 + c25*c25*c36)
-    out[6] = c18*c33*(c1 + c36*c37*c37) - c24*c38 - c35*c42
+    out[5] = -c18*c33*c35 + c24*c26 + c42*(c1 + (c25*c25)*c36)
+    out[6] = c18*c33*(c1 + c36*(c37*c37)) - c24*c38 - c35*c42
     out[7] = 2.0*c18*c25*c41*e_star - c19*c33*c38 - c23
     out[8] = 2.0*Omega_lr*dx_d*zeta_lf2 - c43*x_r - c44*dx_r + ((c46*(-c14*c5 - c45)) if c21 else (c46*(-c22*c5 - c45)) if c20 else (0.0))
     out[9] = 2.0*Omega_lr*dy_d*zeta_lf2 - c43*y_r - c44*dy_r + ((c46*(c14*c6 + c5)) if c21 else (c46*(c22*c6 + c5)) if c20 else (0.0))
@@ -187,23 +187,23 @@ def jac(t, y, p, out):
     eta_m = p[17]
     c0 = dy_d - dy_r
     c1 = x_d - x_r
-    c2 = c1*c1
+    c2 = (c1*c1)
     c3 = y_d - y_r
-    c4 = c3*c3
+    c4 = (c3*c3)
     c5 = c2 + c4
     c6 = math.sqrt(c5)
-    c7 = 1.0/c6
+    c7 = (1.0/(c6))
     c8 = c0*c7
     c9 = -c1
     c10 = dx_d - dx_r
     c11 = -c10
-    c12 = c5**(-3.0/2.0)
+    c12 = ((c5)**((-1.5)))
     c13 = c11*c12
     c14 = c13*c3
     c15 = c0*c12
     c16 = c1*c15
     c17 = c14*c9 + c16*c9 + c8
-    c18 = 1.0/v_st
+    c18 = (1.0/(v_st))
     c19 = c18*mu0
     c20 = R_0 - c6
     c21 = c0*c3
@@ -226,9 +226,9 @@ def jac(t, y, p, out):
     c38 = c19*c37
     c39 = Omega_rb*R_od
     c40 = c38*c39
-    c41 = R_od*R_od
-    c42 = R_id*R_id + c41
-    c43 = 1.0/c42
+    c41 = (R_od*R_od)
+    c42 = (R_id*R_id) + c41
+    c43 = (1.0/(c42))
     c44 = 2.0*c43
     c45 = (c20 <= 0.0)
     c46 = c45 and (v_st - abs(c3*c31 - c36) >= 0.0)
@@ -238,7 +238,7 @@ def jac(t, y, p, out):
     c50 = ((c44*(-c17*c28 - c34*c40)) if c46 else (-c34*c49) if c45 else (0.0))
     c51 = math.sin(psi)
     c52 = c51*e_star
-    c53 = Omega_ld*Omega_ld
+    c53 = (Omega_ld*Omega_ld)
     c54 = c25*c29
     c55 = -c54
     c56 = c12*c26
@@ -251,8 +251,8 @@ def jac(t, y, p, out):
     c63 = c29*c3
     c64 = c34*c63
     c65 = -c53 + ((c38*c64 + c55 + c57*c60 - c58 - c59 + c61*c62) if c46 else (Omega_rb*c12*c25*c3*c47*c9*mu0 + Omega_rb*c3*c34*c47*c7*mu0 - c54 - c58 - c59) if c45 else (0.0))
-    c66 = c51*c51
-    c67 = e_star*e_star
+    c66 = (c51*c51)
+    c67 = (e_star*e_star)
     c68 = 2.0*c67
     c69 = c43*(c42 + c66*c68)
     c70 = c38*c54
@@ -278,15 +278,15 @@ def jac(t, y, p, out):
     c90 = -c1*c86 - c85
     c91 = c3*c48
     c92 = ((c38*c87 + c60*c86 + c61*c84 + c70 + c90) if c46 else (c48*c87 + c74 + c86*c91 + c90) if c45 else (0.0))
-    c93 = Omega_td*Omega_td
+    c93 = (Omega_td*Omega_td)
     c94 = math.cos(psi)
-    c95 = dpsi*dpsi
-    c96 = c78*c95*e_star**3.0
+    c95 = (dpsi*dpsi)
+    c96 = c78*c95*((e_star)**(3.0))
     c97 = c52*c95
     c98 = 2.0*zeta_td
     c99 = Omega_td*c98
     c100 = Omega_0*Omega_td*(Omega_td*tau + c98)
-    c101 = (1.0/2.0)*c100*c42
+    c101 = ((0.5))*c100*c42
     c102 = -c93*psi - c99*dpsi + ((c44*(c101 - c27*c38)) if c46 else (c44*(c101 - c27*c48)) if c45 else (c100))
     c103 = 2.0*Omega_ld
     c104 = c103*(zeta_ld + zeta_lf1)
@@ -335,7 +335,7 @@ def jac(t, y, p, out):
     c147 = 4.0*c43
     c148 = c147*c48*zeta_rb
     c149 = ((c44*(-c143*c144 + c146)) if c46 else (-c143*c148) if c45 else (0.0))
-    c150 = 1.0/c5
+    c150 = (1.0/(c5))
     c151 = Omega_rb*c23
     c152 = c150*c151
     c153 = c128*c152
@@ -380,7 +380,7 @@ def jac(t, y, p, out):
     c192 = c185 + ((c170 - c190*c72 - c191) if c46 else (-c190*c75 - c191) if c45 else (0.0))
     c193 = c1*c190
     c194 = ((2.0*Omega_rb*c150*c18*c3*c37*c80*mu0*zeta_rb - c157 - c193) if c46 else (c190*c91 - c193) if c45 else (0.0))
-    c195 = c94*c94
+    c195 = (c94*c94)
     c196 = c195*c68 + c42
     c197 = c44*c52
     c198 = c105*c44
@@ -396,7 +396,7 @@ def jac(t, y, p, out):
     c208 = c204*c82
     c209 = c203*c48
     c210 = -c209
-    c211 = Omega_lr*Omega_lr
+    c211 = (Omega_lr*Omega_lr)
     c212 = c56*eta_m
     c213 = c1*c212
     c214 = c116*c204
@@ -490,8 +490,8 @@ def events(t, y, p, out):
     R_0 = p[16]
     c0 = x_d - x_r
     c1 = y_d - y_r
-    c2 = math.sqrt(c0*c0 + c1*c1)
-    c3 = 1.0/c2
+    c2 = math.sqrt((c0*c0) + (c1*c1))
+    c3 = (1.0/(c2))
     out[0] = -R_0 + c2
     out[1] = -v_st + abs(R_od*dpsi + c0*c3*(dy_d - dy_r) - c1*c3*(dx_d - dx_r))
 
@@ -516,10 +516,10 @@ def outputs(t, y, p, out):
     R_0 = p[16]
     c0 = x_d - x_r
     c1 = y_d - y_r
-    c2 = math.sqrt(c0*c0 + c1*c1)
+    c2 = math.sqrt((c0*c0) + (c1*c1))
     c3 = R_0 - c2
     c4 = -c3
-    c5 = 1.0/c2
+    c5 = (1.0/(c2))
     c6 = c1*c5
     c7 = c0*c5
     c8 = dx_d - dx_r

@@ -13,14 +13,14 @@ assumed.
 
 Error measure.  Per sample and component ``i``::
 
-    err_i = |g_i - r_i| / max(1, |g_i|, |r_i|, 100 eps kappa_i / 1e-12)
+    err_i = |g_i - r_i| / max(1, |g_i|, |r_i|, 16 eps kappa_i / 1e-12)
 
 and ``max err_i <= 1e-12`` is required.  ``max(1, |g|, |r|)`` is the usual
 mixed absolute/relative measure (absolute 1e-12 for components below 1).
 ``kappa_i = sum_k |df_i/dx_k| |x_k|`` over all inputs ``x`` (states, parameters,
 ``tau``) is the first-order condition magnitude of the component, estimated
-from the reference by central differences; ``100 eps kappa_i`` is the error that
-rounding the inputs (or an intermediate such as ``Gamma``) by ~100 ulp can
+from the reference by central differences; ``16 eps kappa_i`` is the error that
+rounding the inputs (or an intermediate such as ``Gamma``) by ~16 ulp can
 cause.  It matters only where the model itself is ill-conditioned -- e.g.
 ``Omega_rb^2 (Gamma - R_0)`` at grazing contact, where one ulp of ``Gamma`` is
 amplified by ``Omega_rb^2 ~ 4e6`` while ``f_n`` is small -- and is there far below
@@ -48,17 +48,17 @@ pytest.importorskip("pipsym.generated", reason="pipsym is not installed (pip ins
 
 REQUIRED = ["pip_viv", "pip_dry", "riser_viv",
             "pip_viv_e6", "pip_viv_e9", "pip_viv_e10", "pip_viv_e14"]
-OPTIONAL = [v for v in rm.OPTION_VARIANTS if v not in REQUIRED]
+# further option variants are tested when the generator provides them
+OPTIONAL = [v for v in rm.OPTION_VARIANTS if v not in REQUIRED
+            and importlib.util.find_spec(f"pipsym.generated.{v}") is not None]
 N_SAMPLES = 1500
 N_JAC_SAMPLES = 300
 TOL = 1e-12
 EPS = float(np.finfo(np.float64).eps)
-KAPPA_ULPS = 100.0
+KAPPA_ULPS = 16.0
 
 
 def _load(name: str) -> ModuleType:
-    if name in OPTIONAL and importlib.util.find_spec(f"pipsym.generated.{name}") is None:
-        pytest.skip(f"optional variant {name} is not generated")
     return importlib.import_module(f"pipsym.generated.{name}")
 
 
@@ -283,6 +283,7 @@ def test_jac_matches_finite_differences(name: str) -> None:
         ok_sample = True
         for k in range(n):
             best = np.inf
+            best_row = np.full(n, np.inf)
             for hrel in JAC_STEPS:
                 h = hrel * max(1.0, abs(y[k]))
                 yp, ym = y.copy(), y.copy()
@@ -294,13 +295,15 @@ def test_jac_matches_finite_differences(name: str) -> None:
                 mod.rhs(t, yp, p, fp)
                 mod.rhs(t, ym, p, fm)
                 col = (fp - fm) / (2.0 * h)
-                best = min(best, float(np.max(np.abs(col - J[:, k]) / row_scale)))
+                rel = np.abs(col - J[:, k]) / row_scale
+                if np.max(rel) < best:
+                    best, best_row = float(np.max(rel)), rel
             if not np.isfinite(best):
                 ok_sample = False  # too close to a switching surface: skip sample
                 break
-            assert best <= JAC_TOL, (
-                f"{name}: d rhs/d {rm.STATE_NAMES[base][k]} off by {best:.3g} "
-                f"(sample {idx}, jac column {J[:, k]})")
+            bad = [f"d({rm.STATE_NAMES[base][i]})'/d{rm.STATE_NAMES[base][k]}: "
+                   f"{best_row[i]:.3g}" for i in range(n) if best_row[i] > JAC_TOL]
+            assert not bad, f"{name} jac differs from FD (sample {idx}): {bad}"
         if ok_sample:
             checked += 1
             kinds[sig] = kinds.get(sig, 0) + 1

@@ -1,0 +1,160 @@
+"""Wall time of ``pipsym derive`` for all variants (issue 2 target: at most 30 s on this machine).
+
+Run from the repository root::
+
+    python benchmarks/bench_derive.py               # one run, default worker count
+    python benchmarks/bench_derive.py --repeat 3    # median of three runs
+    python benchmarks/bench_derive.py --jobs 1      # serial, for comparison
+
+Each run is a fresh subprocess ``pipsym derive --out TMP`` into a new temporary folder (so the
+time includes interpreter start, the SymPy import and the worker pool: what a user waits for),
+timed with ``time.perf_counter``. ``pipsym derive`` emits the variants in a process pool, by
+default one worker per core (``os.cpu_count()``). The emitted files are also compared byte for
+byte with the committed ``generated/`` (for information; the freshness test is in ``tests/``).
+Prints PASS if the median wall time is at most 30 s, FAIL otherwise (exit code 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import os
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+GENERATED = ROOT / "generated"
+TARGET_S = 30.0
+
+
+def derive_command() -> list[str]:
+    """The ``pipsym`` console script of this interpreter's environment (or an equivalent).
+
+    Returns
+    -------
+    list of str
+        The command prefix to which ``derive --out DIR`` is appended.
+    """
+    exe = Path(sys.executable).with_name("pipsym")
+    if exe.is_file():
+        return [str(exe)]
+    found = shutil.which("pipsym")
+    if found:
+        return [found]
+    return [sys.executable, "-c", "import sys; from pipsym.cli import main; sys.exit(main())"]
+
+
+def cpu_model() -> str:
+    """The CPU model name from ``/proc/cpuinfo`` (or ``"unknown"``)."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return "unknown"
+
+
+def compare_with_generated(folder: Path) -> tuple[list[str], list[str]]:
+    """Names of the emitted modules that equal / differ from ``generated/`` byte for byte.
+
+    Parameters
+    ----------
+    folder : pathlib.Path
+        Output folder of ``pipsym derive --out``.
+
+    Returns
+    -------
+    same, different : list of str
+    """
+    same, different = [], []
+    for path in sorted(folder.glob("*.py")):
+        if path.name == "__init__.py":
+            continue
+        ref = GENERATED / path.name
+        if ref.is_file() and ref.read_bytes() == path.read_bytes():
+            same.append(path.stem)
+        else:
+            different.append(path.stem)
+    return same, different
+
+
+def run_once(jobs: int | None) -> dict:
+    """One ``pipsym derive --out TMP`` subprocess; wall time, output and comparison.
+
+    Parameters
+    ----------
+    jobs : int or None
+        ``--jobs`` for ``pipsym derive`` (None: its default, one worker per core).
+
+    Returns
+    -------
+    dict
+        ``wall_s``, ``returncode``, ``stdout``, ``stderr``, ``same``, ``different``.
+    """
+    with tempfile.TemporaryDirectory(prefix="pipsym-derive-bench-") as tmp:
+        cmd = [*derive_command(), "derive", "--out", tmp]
+        if jobs is not None:
+            cmd += ["--jobs", str(jobs)]
+        start = time.perf_counter()
+        proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
+        wall = time.perf_counter() - start
+        same, different = compare_with_generated(Path(tmp))
+    return {"wall_s": wall, "returncode": proc.returncode, "stdout": proc.stdout,
+            "stderr": proc.stderr, "same": same, "different": different,
+            "command": " ".join(cmd)}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command line entry point."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=1, help="runs (the median is checked)")
+    ap.add_argument("--jobs", type=int, default=None,
+                    help="worker processes for pipsym derive (default: its own, all cores)")
+    ap.add_argument("--json", type=Path, default=None, help="also write the results here")
+    args = ap.parse_args(argv)
+
+    load0 = os.getloadavg()
+    print("pipsym derive benchmark, " + _dt.datetime.now().isoformat(timespec="seconds"))
+    print(f"machine: {cpu_model()}, nproc {os.cpu_count()}, load average at start "
+          f"{[round(x, 2) for x in load0]}")
+    jobs_text = args.jobs if args.jobs is not None else f"default ({os.cpu_count()})"
+    print(f"workers (--jobs): {jobs_text}")
+    runs = []
+    for i in range(args.repeat):
+        r = run_once(args.jobs)
+        runs.append(r)
+        last = [ln for ln in r["stdout"].splitlines() if ln.startswith("derived")]
+        print(f"run {i + 1}: {r['wall_s']:.1f} s wall (exit {r['returncode']}); "
+              f"{last[-1] if last else 'no summary line'}")
+        if r["returncode"] != 0:
+            print(r["stderr"], file=sys.stderr)
+    print(f"command: {runs[0]['command']}")
+    wall = statistics.median(r["wall_s"] for r in runs)
+    ok_runs = all(r["returncode"] == 0 for r in runs)
+    same, different = runs[-1]["same"], runs[-1]["different"]
+    print(f"emitted {len(same) + len(different)} modules; identical to generated/: "
+          f"{len(same)}" + (f"; differing: {', '.join(different)}" if different else ""))
+    status = "PASS" if ok_runs and wall <= TARGET_S else "FAIL"
+    why = "" if ok_runs else " (pipsym derive failed)"
+    print(f"{status}: pipsym derive of all variants took {wall:.1f} s (median of {len(runs)}; "
+          f"target <= {TARGET_S:g} s){why}; load average at end "
+          f"{[round(x, 2) for x in os.getloadavg()]}")
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        payload = {"date": _dt.datetime.now().isoformat(timespec="seconds"),
+                   "cpu": cpu_model(), "nproc": os.cpu_count(), "jobs": args.jobs,
+                   "wall_s": [r["wall_s"] for r in runs], "median_s": wall,
+                   "status": status, "identical": same, "different": different}
+        args.json.write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")
+    return 0 if status == "PASS" else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
