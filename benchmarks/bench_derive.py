@@ -5,6 +5,7 @@ Run from the repository root::
     python benchmarks/bench_derive.py               # one run, default worker count
     python benchmarks/bench_derive.py --repeat 3    # median of three runs
     python benchmarks/bench_derive.py --jobs 1      # serial, for comparison
+    python benchmarks/bench_derive.py --per-variant # and each variant alone
 
 Each run is a fresh subprocess ``pipsym derive --out TMP`` into a new temporary folder (so the
 time includes interpreter start, the SymPy import and the worker pool: what a user waits for),
@@ -20,6 +21,7 @@ import argparse
 import datetime as _dt
 import json
 import os
+import resource
 import shutil
 import statistics
 import subprocess
@@ -85,28 +87,36 @@ def compare_with_generated(folder: Path) -> tuple[list[str], list[str]]:
     return same, different
 
 
-def run_once(jobs: int | None) -> dict:
+def run_once(jobs: int | None, variant: str | None = None) -> dict:
     """One ``pipsym derive --out TMP`` subprocess; wall time, output and comparison.
 
     Parameters
     ----------
     jobs : int or None
         ``--jobs`` for ``pipsym derive`` (None: its default, one worker per core).
+    variant : str or None
+        Only this variant (``--variant``); None: all.
 
     Returns
     -------
     dict
-        ``wall_s``, ``returncode``, ``stdout``, ``stderr``, ``same``, ``different``.
+        ``wall_s``, ``cpu_s`` (user + system time of the subprocess and its workers),
+        ``returncode``, ``stdout``, ``stderr``, ``same``, ``different``.
     """
     with tempfile.TemporaryDirectory(prefix="pipsym-derive-bench-") as tmp:
         cmd = [*derive_command(), "derive", "--out", tmp]
         if jobs is not None:
             cmd += ["--jobs", str(jobs)]
+        if variant is not None:
+            cmd += ["--variant", variant]
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         start = time.perf_counter()
         proc = subprocess.run(cmd, capture_output=True, text=True, check=False)
         wall = time.perf_counter() - start
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
         same, different = compare_with_generated(Path(tmp))
-    return {"wall_s": wall, "returncode": proc.returncode, "stdout": proc.stdout,
+    cpu = (ru1.ru_utime - ru0.ru_utime) + (ru1.ru_stime - ru0.ru_stime)
+    return {"wall_s": wall, "cpu_s": cpu, "returncode": proc.returncode, "stdout": proc.stdout,
             "stderr": proc.stderr, "same": same, "different": different,
             "command": " ".join(cmd)}
 
@@ -117,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--repeat", type=int, default=1, help="runs (the median is checked)")
     ap.add_argument("--jobs", type=int, default=None,
                     help="worker processes for pipsym derive (default: its own, all cores)")
+    ap.add_argument("--per-variant", action="store_true",
+                    help="also derive each variant alone (serially) and report its time")
     ap.add_argument("--json", type=Path, default=None, help="also write the results here")
     args = ap.parse_args(argv)
 
@@ -131,7 +143,8 @@ def main(argv: list[str] | None = None) -> int:
         r = run_once(args.jobs)
         runs.append(r)
         last = [ln for ln in r["stdout"].splitlines() if ln.startswith("derived")]
-        print(f"run {i + 1}: {r['wall_s']:.1f} s wall (exit {r['returncode']}); "
+        print(f"run {i + 1}: {r['wall_s']:.1f} s wall, {r['cpu_s']:.1f} s CPU "
+              f"(exit {r['returncode']}); "
               f"{last[-1] if last else 'no summary line'}")
         if r["returncode"] != 0:
             print(r["stderr"], file=sys.stderr)
@@ -146,12 +159,22 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{status}: pipsym derive of all variants took {wall:.1f} s (median of {len(runs)}; "
           f"target <= {TARGET_S:g} s){why}; load average at end "
           f"{[round(x, 2) for x in os.getloadavg()]}")
+    per_variant = {}
+    if args.per_variant:
+        names = sorted(same + different)
+        print("per variant (one subprocess each, --jobs 1; includes ~interpreter start-up):")
+        for name in names:
+            r = run_once(1, name)
+            per_variant[name] = {"wall_s": r["wall_s"], "cpu_s": r["cpu_s"]}
+            print(f"  {name:14s} {r['wall_s']:6.1f} s wall {r['cpu_s']:6.1f} s CPU")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         payload = {"date": _dt.datetime.now().isoformat(timespec="seconds"),
                    "cpu": cpu_model(), "nproc": os.cpu_count(), "jobs": args.jobs,
-                   "wall_s": [r["wall_s"] for r in runs], "median_s": wall,
-                   "status": status, "identical": same, "different": different}
+                   "wall_s": [r["wall_s"] for r in runs],
+                   "cpu_s": [r["cpu_s"] for r in runs], "median_s": wall,
+                   "status": status, "identical": same, "different": different,
+                   "per_variant": per_variant}
         args.json.write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")
     return 0 if status == "PASS" else 1
 

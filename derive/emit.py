@@ -201,7 +201,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
 {jac_body}
 
 

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65
-Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
-Body hash:             8971c6c1986c944df883bf318770d5a8a44da5d872dc9558f5d3e02e7ddbff1d
+Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
+Body hash:             206c38224972aae169c062a1a49e6de08fe07cc1658ba4a7a99873ca1b79d865
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -49,7 +49,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '6c28d4bafc8eb4432401868b49289d5b43ce08ae3cea52eebb9a363a17552e65'
-GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
+GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -155,7 +155,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
     tau = t
     x_d = y[0]
     y_d = y[1]

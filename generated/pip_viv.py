@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 752e524ecd4c741ac189e8884c1b22c7900fd7edaa75f4fcb661d00495cd54ea
-Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
-Body hash:             3b9a9ee1a70d3f110802967d339cdd60e0dc9c88afc4c15b2ef514e1cc00c211
+Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
+Body hash:             7f6d7f9853e95ce38afc0220dd885a3aed7cdc725431109acf52c0b1b8796520
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '752e524ecd4c741ac189e8884c1b22c7900fd7edaa75f4fcb661d00495cd54ea'
-GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
+GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -200,7 +200,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
     tau = t
     x_d = y[0]
     y_d = y[1]

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='literal', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f9a7120bcc413e7af4ebc9be88e3416e19f03c260696f180d19eb0f16412c939
-Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
-Body hash:             5d1c602100ae8e93b216009e2071d6de16f88adc8fb7ea0bf55643a63a4e6d63
+Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
+Body hash:             0a12453270e71508c7c1898fb752afd61229d904fa92f66b8bfeb8c1b00d0958
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv_e6'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'literal', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f9a7120bcc413e7af4ebc9be88e3416e19f03c260696f180d19eb0f16412c939'
-GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
+GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -199,7 +199,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
     tau = t
     x_d = y[0]
     y_d = y[1]

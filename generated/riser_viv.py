@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12
-Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
-Body hash:             361d9ed6abccc15dfb3c55e86205ff3b189d212e4aa745d58c0be5be05f0a593
+Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
+Body hash:             b69c32b7501ff0a55d108789759a13b2654a3045a6f297a60fba1bed273d4b17
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12'
-GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
+GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -97,7 +97,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
     x_r = y[0]
     y_r = y[1]
     q = y[2]

@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540
-Generator hash:        d216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e
-Body hash:             607ec10315af20b62e8cfcb2d14498c269dff23b24107968a42adfd3f907beb2
+Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
+Body hash:             c6ce6871bce1c502ee666d4024297ea999c8ce71c5bed3e60415010435c72e83
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540'
-GENERATOR_HASH = 'd216be46ef23291b94baa3a9f4c17f19484db850ac5b766e85f14b86026e087e'
+GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -97,7 +97,8 @@ def rhs(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac(t, y, p, out):
-    """d(rhs)/dy, shape (N_STATES, N_STATES); writes the nonzero entries (zero ``out`` first)."""
+    """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
+    out[:, :] = 0.0
     x_r = y[0]
     y_r = y[1]
     q = y[2]

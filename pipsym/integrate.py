@@ -209,11 +209,18 @@ _FACC2 = 0.1  # 1 / fac2, fac2 = 10: the step grows at most 10x
 _BETA = 0.04
 _EXPO1 = 0.2 - 0.75 * _BETA
 
-_jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+_jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True, inline="always")
 
 # ----------------------------------------------------------------------------------------------
 # small compiled helpers
 # ----------------------------------------------------------------------------------------------
+
+
+@_jit
+def _kcall(f, t, y, p, out):
+    """The only place a kernel function is called (one first-class call site keeps compiling
+    fast: numba emits a Python-API fallback path at every such site)."""
+    f(t, y, p, out)
 
 
 @_jit
@@ -336,41 +343,41 @@ def _trial(method, rhs, t, y, h, p, K, Y, ynew, yerr):
         hh = 0.5 * h
         for i in range(n):
             Y[1, i] = y[i] + hh * K[0, i]
-        rhs(t + hh, Y[1], p, K[1])
+        _kcall(rhs, t + hh, Y[1], p, K[1])
         for i in range(n):
             Y[2, i] = y[i] + hh * K[1, i]
-        rhs(t + hh, Y[2], p, K[2])
+        _kcall(rhs, t + hh, Y[2], p, K[2])
         for i in range(n):
             Y[3, i] = y[i] + h * K[2, i]
-        rhs(t + h, Y[3], p, K[3])
+        _kcall(rhs, t + h, Y[3], p, K[3])
         h6 = h / 6.0
         for i in range(n):
             ynew[i] = y[i] + h6 * (K[0, i] + 2.0 * (K[1, i] + K[2, i]) + K[3, i])
             yerr[i] = 0.0
-        rhs(t + h, ynew, p, K[6])
+        _kcall(rhs, t + h, ynew, p, K[6])
         return 4
     for i in range(n):
         Y[1, i] = y[i] + h * _A21 * K[0, i]
-    rhs(t + _C2 * h, Y[1], p, K[1])
+    _kcall(rhs, t + _C2 * h, Y[1], p, K[1])
     for i in range(n):
         Y[2, i] = y[i] + h * (_A31 * K[0, i] + _A32 * K[1, i])
-    rhs(t + _C3 * h, Y[2], p, K[2])
+    _kcall(rhs, t + _C3 * h, Y[2], p, K[2])
     for i in range(n):
         Y[3, i] = y[i] + h * (_A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i])
-    rhs(t + _C4 * h, Y[3], p, K[3])
+    _kcall(rhs, t + _C4 * h, Y[3], p, K[3])
     for i in range(n):
         Y[4, i] = y[i] + h * (_A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i])
-    rhs(t + _C5 * h, Y[4], p, K[4])
+    _kcall(rhs, t + _C5 * h, Y[4], p, K[4])
     for i in range(n):
         Y[5, i] = y[i] + h * (
             _A61 * K[0, i] + _A62 * K[1, i] + _A63 * K[2, i] + _A64 * K[3, i] + _A65 * K[4, i]
         )
-    rhs(t + h, Y[5], p, K[5])
+    _kcall(rhs, t + h, Y[5], p, K[5])
     for i in range(n):
         ynew[i] = y[i] + h * (
             _B1 * K[0, i] + _B3 * K[2, i] + _B4 * K[3, i] + _B5 * K[4, i] + _B6 * K[5, i]
         )
-    rhs(t + h, ynew, p, K[6])
+    _kcall(rhs, t + h, ynew, p, K[6])
     for i in range(n):
         yerr[i] = h * (
             _E1 * K[0, i]
@@ -411,7 +418,7 @@ def _initial_step(rhs, t, y, p, f0, t_end, h_max, rtol, atol, wy, f1):
     h = min(h, h_max, t_end - t)
     for i in range(n):
         wy[i] = y[i] + h * f0[i]
-    rhs(t + h, wy, p, f1)
+    _kcall(rhs, t + h, wy, p, f1)
     der2 = 0.0
     for i in range(n):
         sk = atol[i] + rtol * abs(y[i])
@@ -479,7 +486,7 @@ def _find_root(events, p, rc, t, h, g0, g1, ttol, wy, ga, gb, gm):
                 if not (x > a and x < b):
                     x = 0.5 * (a + b)
             _dense(rc, x, wy)
-            events(t + x * h, wy, p, gm)
+            _kcall(events, t + x * h, wy, p, gm)
             fx = gm[j]
             if (fx > 0.0) == side_a:
                 a = x
@@ -524,7 +531,7 @@ def _stage_check(method, events, p, t, h, Y, g0, g1, gs):
     best = -1.0
     for s in range(1, ns):
         c = _stage_c(method, s)
-        events(t + c * h, Y[s], p, gs)
+        _kcall(events, t + c * h, Y[s], p, gs)
         if not _crossed(g0, gs):
             continue
         if c < 1.0:
@@ -580,7 +587,7 @@ def _locate_step(method, rhs, events, p, t, y, h_try, K, Y, ynew, yerr, rc, g0, 
                 return 3, 0.0, width, kev, slope
         cnt[0] += _trial(method, rhs, t, y, h_e, p, K, Y, ynew, yerr)
         h_done = h_e
-        events(t + h_e, ynew, p, g1)
+        _kcall(events, t + h_e, ynew, p, g1)
         cnt[1] += 1
         if _crossed(g0, g1):
             h_cur = h_e
@@ -612,7 +619,7 @@ def _nudge(events, p, t, y, f0, g_at, width, kev, slope, h_scale, yb, gnew):
     for _it in range(40):
         for i in range(n):
             yb[i] = y[i] + d * f0[i]
-        events(t + d, yb, p, gnew)
+        _kcall(events, t + d, yb, p, gnew)
         if _crossed(g_at, gnew):
             return d
         d *= 4.0
@@ -673,7 +680,7 @@ def _obs_first(outputs, p, t, y, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y, s_o, 
         yacc[2, i] = 0.0
         yacc[3, i] = y[i]
     if track:
-        outputs(t, y, p, wo)
+        _kcall(outputs, t, y, p, wo)
         for i in range(wo.shape[0]):
             oacc[0, i] = wo[i]
             oacc[1, i] = wo[i]
@@ -777,7 +784,7 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, yacc, oacc, aa
                 break
             _dense(rc, (tk - t_a) / h, wy)
             if track:
-                outputs(tk, wy, p, wo)
+                _kcall(outputs, tk, wy, p, wo)
             _push_sample(tk, wy, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist)
             ist[_IS_GRID_K] += 1
     # stroboscopic Poincare samples
@@ -791,7 +798,7 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, yacc, oacc, aa
                 break
             _dense(rc, (tk - t_a) / h, wy)
             if track:
-                outputs(tk, wy, p, wo)
+                _kcall(outputs, tk, wy, p, wo)
             _push_poincare(tk, wy, wo, track, q_t, q_y, q_o, ist)
             ist[_IS_STROBE_K] += 1
     # Poincare section: crossings of y[idx] = value
@@ -810,7 +817,7 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, yacc, oacc, aa
             ts = t_a + th * h
             _dense(rc, th, wy)
             if track:
-                outputs(ts, wy, p, wo)
+                _kcall(outputs, ts, wy, p, wo)
             _push_poincare(ts, wy, wo, track, q_t, q_y, q_o, ist)
     # the end point
     dt = t_b - t_prev
@@ -823,7 +830,7 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, yacc, oacc, aa
         yacc[2, i] += 0.5 * dt * (yacc[3, i] + v)
         yacc[3, i] = v
     if track:
-        outputs(t_b, y_b, p, wo)
+        _kcall(outputs, t_b, y_b, p, wo)
         for i in range(wo.shape[0]):
             v = wo[i]
             if v < oacc[0, i]:
@@ -930,10 +937,10 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
         ist[k] = 0
     ist[_IS_STATUS] = _RUNNING
     t = t0
-    rhs(t, y, p, K[0])
+    _kcall(rhs, t, y, p, K[0])
     nrhs = 1
     if evmode != _EV_OFF:
-        events(t, y, p, g0)
+        _kcall(events, t, y, p, g0)
         ist[_IS_NEVCALL] += 1
     if fc[_FC_T_OBS] <= t0:
         _obs_first(outputs, p, t0, y, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y, s_o, s_a, q_t,
@@ -987,7 +994,7 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
         kev = -1
         slope = 0.0
         if evmode != _EV_OFF and finite:
-            events(t + h_try, ynew, p, g1)
+            _kcall(events, t + h_try, ynew, p, g1)
             ist[_IS_NEVCALL] += 1
             if evmode == _EV_LOCATE and allow_loc and _crossed(g0, g1):
                 cnt[0] = 0
@@ -1019,7 +1026,7 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
                 t = t + d
                 for i in range(n):
                     y[i] = yb[i]
-                rhs(t, y, p, K[0])
+                _kcall(rhs, t, y, p, K[0])
                 nrhs += 1
                 for k in range(m):
                     g0[k] = gn[k]
@@ -1133,7 +1140,7 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
                 t = t + d
                 for i in range(n):
                     y[i] = yb[i]
-                rhs(t, y, p, K[0])
+                _kcall(rhs, t, y, p, K[0])
                 nrhs += 1
                 for k in range(m):
                     g0[k] = gn[k]

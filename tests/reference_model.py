@@ -117,7 +117,10 @@ accelerations are explicit, and the wake row uses them (same instant).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
 
 try:  # pragma: no cover - numba is a hard dependency of pipsym
     from numba.extending import register_jitable as _jitable
@@ -466,7 +469,8 @@ def _riser_core(t, y, p, out, wake_velocity, added_mass_literal):
 # Public right-hand sides (default options)
 # ---------------------------------------------------------------------------
 @_jitable
-def rhs_pip_viv(t, y, p, out) -> None:
+def rhs_pip_viv(t: float, y: NDArray[np.float64], p: NDArray[np.float64],
+                out: NDArray[np.float64]) -> None:
     """``dy/dtau`` of the PIP model with VIV (12 states), default options.
 
     Parameters
@@ -484,7 +488,8 @@ def rhs_pip_viv(t, y, p, out) -> None:
 
 
 @_jitable
-def rhs_pip_dry(t, y, p, out) -> None:
+def rhs_pip_dry(t: float, y: NDArray[np.float64], p: NDArray[np.float64],
+                out: NDArray[np.float64]) -> None:
     """``dy/dtau`` of the PIP model without flow (10 states), default options.
 
     Parameters
@@ -502,7 +507,8 @@ def rhs_pip_dry(t, y, p, out) -> None:
 
 
 @_jitable
-def rhs_riser_viv(t, y, p, out) -> None:
+def rhs_riser_viv(t: float, y: NDArray[np.float64], p: NDArray[np.float64],
+                  out: NDArray[np.float64]) -> None:
     """``dy/dtau`` of a single riser with the wake oscillator (6 states).
 
     Parameters
@@ -601,8 +607,8 @@ def make_reference(
 # ---------------------------------------------------------------------------
 # Diagnostics for the tests (plain Python)
 # ---------------------------------------------------------------------------
-def contact_quantities(y, p, variant: str = "pip_viv", normal: str = "unit",
-                       clip_normal_force: bool = False) -> dict[str, float]:
+def contact_quantities(y: Sequence[float], p: Sequence[float], variant: str = "pip_viv",
+                       normal: str = "unit", clip_normal_force: bool = False) -> dict[str, float]:
     """Contact quantities of a PIP state, from the same code as the right-hand side.
 
     Parameters
@@ -632,8 +638,8 @@ def contact_quantities(y, p, variant: str = "pip_viv", normal: str = "unit",
             "mu": mu, "f_n": fn, "f_n_raw": raw}
 
 
-def branch_signature(y, p, variant: str, normal: str = "unit",
-                     clip_normal_force: bool = False) -> tuple[int, ...]:
+def branch_signature(y: Sequence[float], p: Sequence[float], variant: str,
+                     normal: str = "unit", clip_normal_force: bool = False) -> tuple[int, ...]:
     """Which smooth branch of the piecewise right-hand side a state lies on.
 
     Parameters
@@ -707,7 +713,7 @@ PARAM_RANGES: dict[str, tuple[float, float, bool]] = {
 CATEGORIES = ("free", "slip", "stick", "fn_sign")
 
 
-def sample_params(rng, variant: str):
+def sample_params(rng: np.random.Generator, variant: str) -> NDArray[np.float64]:
     """Draw one parameter vector of ``variant`` from :data:`PARAM_RANGES`.
 
     Parameters
@@ -722,8 +728,6 @@ def sample_params(rng, variant: str):
     ndarray of float64
         Parameters ordered as ``PARAM_NAMES[variant]``.
     """
-    import numpy as np
-
     vals: dict[str, float] = {}
     for name in PARAM_NAMES[variant]:
         lo, hi, log = PARAM_RANGES[name]
@@ -736,7 +740,8 @@ def sample_params(rng, variant: str):
     return np.array([vals[n] for n in PARAM_NAMES[variant]], dtype=np.float64)
 
 
-def sample_state(rng, variant: str, p, category: str, normal: str = "unit"):
+def sample_state(rng: np.random.Generator, variant: str, p: NDArray[np.float64], category: str,
+                 normal: str = "unit") -> tuple[float, NDArray[np.float64]]:
     """Draw a state of ``variant`` aimed at one branch of the contact law.
 
     Parameters
@@ -764,8 +769,6 @@ def sample_state(rng, variant: str, p, category: str, normal: str = "unit"):
     y : ndarray of float64
         State ordered as ``STATE_NAMES[variant]``.
     """
-    import numpy as np
-
     t = float(rng.uniform(0.0, 50.0))
     if variant == "riser_viv":
         w = 2.0 * math.pi * p[2]
