@@ -154,6 +154,11 @@ def main(argv: list[str] | None = None) -> int:
     same, different = runs[-1]["same"], runs[-1]["different"]
     print(f"emitted {len(same) + len(different)} modules; identical to generated/: "
           f"{len(same)}" + (f"; differing: {', '.join(different)}" if different else ""))
+    cpu = statistics.median(r["cpu_s"] for r in runs)
+    workers = min(args.jobs or os.cpu_count() or 1, os.cpu_count() or 1)
+    print(f"CPU time {cpu:.1f} s over {workers} worker(s): on an otherwise idle machine the wall "
+          f"time would be about {cpu / workers:.1f} s or more (the load average above says how "
+          f"busy this one was)")
     status = "PASS" if ok_runs and wall <= TARGET_S else "FAIL"
     why = "" if ok_runs else " (pipsym derive failed)"
     print(f"{status}: pipsym derive of all variants took {wall:.1f} s (median of {len(runs)}; "
@@ -173,6 +178,7 @@ def main(argv: list[str] | None = None) -> int:
                    "cpu": cpu_model(), "nproc": os.cpu_count(), "jobs": args.jobs,
                    "wall_s": [r["wall_s"] for r in runs],
                    "cpu_s": [r["cpu_s"] for r in runs], "median_s": wall,
+                   "idle_estimate_s": cpu / workers,
                    "status": status, "identical": same, "different": different,
                    "per_variant": per_variant}
         args.json.write_text(json.dumps(payload, indent=2) + "\n", encoding="utf-8")

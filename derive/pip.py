@@ -175,6 +175,8 @@ def build_pip_model(
             Quantity("Gamma", gamma, s_ref),
             Quantity("Delta", delta, s_ref),
             Quantity("chi", sp.atan2(sin_chi, cos_chi), angle=True),
+            # whirl speed chi' = d/dt atan2(Y_d - Y_r, X_d - X_r), scaled by w_s
+            Quantity("dchi", ((Xd - Xr) * (dYd - dYr) - (Yd - Yr) * (dXd - dXr)) / gamma**2, w_s),
             Quantity("v_n", V_n, rate_scale),
             Quantity("v_r", V_r, rate_scale),
             Quantity("f_n", F_n, force_scale),

@@ -37,7 +37,8 @@ from pipsym.derive.scaling import ScalingError, scale_system
 
 G = P.G  # the dimensionless groups, as SymPy symbols
 # Rates are plain symbols (dx_d, ddx_d); print them as tau-derivatives.
-PRIMES = {P.G["eps"]: r"\varepsilon", P.dq: "q'", P.ddq: "q''", G["e_star"]: "e^*"}
+PRIMES = {P.G["eps"]: r"\varepsilon", P.dq: "q'", P.ddq: "q''", G["e_star"]: "e^*",
+          P.q_w: "q", P.dq_w: r"\dot q", P.ddq_w: r"\ddot q"}
 for _n in ("X_d", "Y_d", "Psi_d", "X_r", "Y_r"):
     _b, _s = sp.latex(sp.Symbol(_n)), sp.latex(P.z[_n])
     PRIMES[P.dZ[_n]], PRIMES[P.ddZ[_n]] = rf"\dot{{{_b}}}", rf"\ddot{{{_b}}}"
