@@ -424,6 +424,11 @@ def bench_variant(variant, ref, ref_note, args_ns):
         print(f"   (c) {label}: {status}")
     if lam_rhs is not None:
         impls["(c) lambdify(math, cse) + njit"] = lam_rhs
+        # The same with the generated kernels' error model, for a like-for-like comparison.
+        lam_np_err = numba.njit(error_model="numpy")(
+            sp.lambdify(sym_args, f, modules="math", cse=True))
+        impls["(c) lambdify(math, cse) + njit error_model=numpy"] = wrap_scalar_function(
+            lam_np_err, n, p.size)
 
     # Warm up (compiles the loops for each dispatcher) and check that all agree.
     out = np.empty(n)
@@ -450,7 +455,7 @@ def bench_variant(variant, ref, ref_note, args_ns):
     # RK4 timing: N steps from y0 (free flight into contact), as a whole.
     n_rk4 = args_ns.steps
     jobs = {k: (lambda r=r: rk4_loop(r, 0.0, y0, p, dt, n_rk4)) for k, r in impls.items()}
-    steps = median_times(jobs, args_ns.repeats)
+    steps = median_times(jobs, args_ns.rk4_repeats)
     for key in impls:
         med_c, min_c = calls[key]
         med_s, min_s = steps[key]
@@ -565,8 +570,8 @@ def _fmt(x, width, spec):
 def print_table(results):
     """Print the result table of every variant and the PASS/FAIL lines; return the checks."""
     checks = {}
-    head = (f"{'variant':8s}  {'implementation':46s} {'ns/rhs':>9s} {'ns/RK4 step':>12s} "
-            f"{'s/unit tau':>11s}  note")
+    head = (f"{'variant':8s}  {'implementation':48s} {'ns/rhs':>7s} {'(min)':>7s} "
+            f"{'ns/RK4 step':>11s} {'(min)':>7s} {'s/unit tau':>10s}  note")
     print("\n" + head)
     print("-" * len(head))
     for variant, res in results.items():
@@ -588,9 +593,11 @@ def print_table(results):
                 note += f", nfev {row['nfev']}"
                 if not row["success"]:
                     note += f" FAILED: {row['message']}"
-            print(f"{variant:8s}  {label:46s} {_fmt(row.get('ns_per_rhs'), 9, '.1f')} "
-                  f"{_fmt(row.get('ns_per_rk4_step'), 12, '.1f')} "
-                  f"{_fmt(s_unit, 11, '.2e')}  {note}")
+            print(f"{variant:8s}  {label:48s} {_fmt(row.get('ns_per_rhs'), 7, '.1f')} "
+                  f"{_fmt(row.get('ns_per_rhs_min'), 7, '.1f')} "
+                  f"{_fmt(row.get('ns_per_rk4_step'), 11, '.1f')} "
+                  f"{_fmt(row.get('ns_per_rk4_step_min'), 7, '.1f')} "
+                  f"{_fmt(s_unit, 10, '.2e')}  {note}")
         a = rows.get("(a) generated")
         refs = {k: v for k, v in rows.items() if k.startswith("(b)")}
         print("-" * len(head))
@@ -599,20 +606,22 @@ def print_table(results):
             continue
         # (a) against the faster (b) configuration, for both measures.
         ratios = {}
-        for what in ("ns_per_rhs", "ns_per_rk4_step"):
+        for what in ("ns_per_rhs", "ns_per_rk4_step", "ns_per_rhs_min", "ns_per_rk4_step_min"):
             ratios[what] = a[what] / min(v[what] for v in refs.values())
-        worst = max(ratios.values())
+        worst = max(ratios["ns_per_rhs"], ratios["ns_per_rk4_step"])  # the medians
         status = "PASS" if worst <= 1.0 + TOLERANCE else "FAIL"
         checks[variant] = {"status": status, "ratio_a_over_best_b": ratios,
                            "worst_ratio_a_over_best_b": worst}
-    print("(err: max abs state error at the window end against RK4 with dt/32; "
-          "s/unit tau of (d): wall time of one solve_ivp call / window length)")
+    print("(median and minimum over the timing rounds; s/unit tau: RK4 from its median step, "
+          "(d) one solve_ivp call / window length;\n err: max abs state error at the window "
+          "end against RK4 with dt/32)")
     for variant, c in checks.items():
         if "worst_ratio_a_over_best_b" in c:
             r = c["ratio_a_over_best_b"]
-            print(f"{c['status']}: {variant}: (a) generated / best (b) reference: "
+            print(f"{c['status']}: {variant}: (a) generated / faster (b) reference, medians: "
                   f"{r['ns_per_rhs']:.3f} per rhs call, {r['ns_per_rk4_step']:.3f} per RK4 step "
-                  f"(target <= {1 + TOLERANCE:.2f})")
+                  f"(target <= {1 + TOLERANCE:.2f}; minima: {r['ns_per_rhs_min']:.3f}, "
+                  f"{r['ns_per_rk4_step_min']:.3f})")
         else:
             print(f"{c['status']}: {variant}: {c['why']}")
     return checks
@@ -623,16 +632,19 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--variants", nargs="+", default=list(CASES), choices=list(CASES))
     ap.add_argument("--states", type=int, default=4000, help="states for the per-call loop")
-    ap.add_argument("--reps", type=int, default=50, help="passes over the states per timing")
+    ap.add_argument("--reps", type=int, default=10, help="passes over the states per timing")
     ap.add_argument("--steps", type=int, default=100_000, help="RK4 steps per timing")
-    ap.add_argument("--repeats", type=int, default=11, help="timing rounds (median reported)")
+    ap.add_argument("--repeats", type=int, default=31,
+                    help="timing rounds of the per-call loop (median reported)")
+    ap.add_argument("--rk4-repeats", type=int, default=15,
+                    help="timing rounds of the RK4 loop (median reported)")
     ap.add_argument("--rtol", type=float, default=1e-6)
     ap.add_argument("--atol", type=float, default=1e-9)
     ap.add_argument("--quick", action="store_true", help="fewer repeats and steps")
     ap.add_argument("--out", type=Path, default=RESULTS, help="JSON results file")
     args_ns = ap.parse_args(argv)
     if args_ns.quick:
-        args_ns.reps, args_ns.steps, args_ns.repeats = 5, 20_000, 3
+        args_ns.reps, args_ns.steps, args_ns.repeats, args_ns.rk4_repeats = 5, 20_000, 5, 3
 
     start = time.perf_counter()
     info = machine_info()

@@ -209,7 +209,7 @@ _FACC2 = 0.1  # 1 / fac2, fac2 = 10: the step grows at most 10x
 _BETA = 0.04
 _EXPO1 = 0.2 - 0.75 * _BETA
 
-_jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True, inline="always")
+_jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 # ----------------------------------------------------------------------------------------------
 # small compiled helpers

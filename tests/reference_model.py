@@ -710,7 +710,7 @@ PARAM_RANGES: dict[str, tuple[float, float, bool]] = {
 }
 
 #: State categories used by :func:`sample_state`.
-CATEGORIES = ("free", "slip", "stick", "fn_sign")
+CATEGORIES = ("free", "slip", "stick", "fn_sign", "band_edge")
 
 
 def sample_params(rng: np.random.Generator, variant: str) -> NDArray[np.float64]:
@@ -753,11 +753,13 @@ def sample_state(rng: np.random.Generator, variant: str, p: NDArray[np.float64],
     p : ndarray
         Parameters of ``variant`` (needed to place the state relative to ``R_0``,
         ``v_st`` and the ``f_n = 0`` surface).
-    category : {"free", "slip", "stick", "fn_sign"}
+    category : {"free", "slip", "stick", "fn_sign", "band_edge"}
         ``free``: ``Delta < 0`` (5 % exactly ``Gamma = 0``); ``slip``: contact with
         a random spin; ``stick``: contact with ``|v_r| < 0.95 v_st`` built by
         solving (18) for ``psi'``; ``fn_sign``: contact with ``v_n`` around the
-        value where (14) changes sign.  Contact depths are log-uniform in
+        value where (14) changes sign; ``band_edge``: contact with
+        ``|v_r| = v_st (1 +- 0.02)``, across the edge of the stick band.  Contact depths
+        are log-uniform in
         ``[1e-6, 0.3] R_0`` (grazing included).  Ignored for ``riser_viv``.
     normal : {"unit", "literal"}
         E6 option, so that the ``stick`` construction uses the kernel's ``chi``.
@@ -803,11 +805,14 @@ def sample_state(rng: np.random.Generator, variant: str, p: NDArray[np.float64],
         vn = rng.uniform(-3.0, 3.0)
     dxd = dxr + vn * math.cos(th) - vt * math.sin(th)
     dyd = dyr + vn * math.sin(th) + vt * math.cos(th)
-    if category == "stick":
+    if category in ("stick", "band_edge"):
         rx, ry = xd - xr, yd - yr
         den = R_0 if normal == "literal" else math.sqrt(rx * rx + ry * ry)
         cc, sc = rx / den, ry / den
-        target = v_st * rng.uniform(-0.95, 0.95)
+        if category == "stick":
+            target = v_st * rng.uniform(-0.95, 0.95)
+        else:
+            target = v_st * rng.choice([-1.0, 1.0]) * (1.0 + rng.uniform(-0.02, 0.02))
         dpsi = (target - (-(dxd - dxr) * sc + (dyd - dyr) * cc)) / R_od
     else:
         dpsi = rng.uniform(-10.0, 10.0)

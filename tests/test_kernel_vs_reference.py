@@ -7,7 +7,8 @@ itself checked against the paper's dimensional equations (4)-(26) in
 per variant.  The states are built to cover every branch: free flight
 (``Delta < 0``, including ``Gamma = 0`` exactly), contact from grazing
 (``Delta = 1e-6 R_0``) to deep (``0.3 R_0``), stick (``|v_r| < v_st``, built by
-solving (18) for ``psi'``) and slip of both signs, both signs of ``v_n`` and of
+solving (18) for ``psi'``), the edge of the stick band (``|v_r| = v_st (1 +- 2 %)``)
+and slip of both signs, both signs of ``v_n`` and of
 ``f_n`` (the E14 clip), of ``u_x``, ``q``, ``y_r'``; coverage is asserted, not
 assumed.
 
@@ -149,6 +150,7 @@ def _coverage(name: str, samples) -> dict[str, int]:
         bump("stick v_r<0", contact and -vst <= c["v_r"] < 0)
         bump("slip v_r>0", contact and c["v_r"] > vst)
         bump("slip v_r<0", contact and c["v_r"] < -vst)
+        bump("|v_r|~v_st", contact and abs(abs(c["v_r"]) - vst) < 0.02 * vst)
         bump("v_n>0", contact and c["v_n"] > 0)
         bump("v_n<0", contact and c["v_n"] < 0)
         bump("f_n_raw>0", contact and c["f_n_raw"] > 0)
@@ -167,6 +169,7 @@ def _coverage(name: str, samples) -> dict[str, int]:
 MIN_COVERAGE = {
     "free": 200, "Gamma=0": 5, "contact": 600, "grazing": 30,
     "stick v_r>0": 100, "stick v_r<0": 100, "slip v_r>0": 150, "slip v_r<0": 150,
+    "|v_r|~v_st": 200,
     "v_n>0": 200, "v_n<0": 200, "f_n_raw>0": 200, "f_n_raw<0": 50,
     "u_x<0": 200, "u_x>0": 200, "q<0": 200, "q>0": 200, "dy_r<0": 200, "dy_r>0": 200,
 }
