@@ -99,14 +99,17 @@ print("lambdify/numpy: ", NumPyPrinter().doprint(mu))
 # ## 4.2 Timing: the compiled kernel against `lambdify`
 #
 # Take the dry PIP (`pip_dry`, 10 states, contact and friction). We lambdify its right-hand
-# side `first_order(model).f` (with `cse=True`, the same common-subexpression elimination the
-# emitter uses, and the scalar `math` module, the fastest `lambdify` target for one point at a
-# time) and compare one evaluation at a contact state with the kernel's `rhs`.
+# side `first_order(model).f` twice: with the default NumPy printer, and with the scalar `math`
+# module and `cse=True` (the same common-subexpression elimination the emitter uses), the
+# fastest `lambdify` target for one point at a time. Then we time one evaluation at a contact
+# state against the kernel's `rhs`.
 
 # %%
 dry = build_variant("pip_dry")
 fo = first_order(dry)
-f_lamb = sp.lambdify((fo.tau, fo.states, fo.params), list(fo.f), modules="math", cse=True)
+args = (fo.tau, fo.states, fo.params)
+f_numpy = sp.lambdify(args, list(fo.f))
+f_math = sp.lambdify(args, list(fo.f), modules="math", cse=True)
 
 kd = pipsym.load("pip_dry")
 g = paper_groups("pip_dry", Ur=0.0, mu0=0.2, drive=1.04)
@@ -116,7 +119,9 @@ y[kd.state_names.index("x_d")] = g.R_0 + 1e-4  # in contact
 y[kd.state_names.index("dpsi")] = g.Omega_0  # turning: slipping
 out = np.empty(kd.n_states)
 kd.rhs(0.0, y, p, out)  # compiled (or loaded from numba's cache) on first call
-assert np.allclose(out, f_lamb(0.0, y, p), rtol=1e-12, atol=1e-12)
+y_list, p_list = y.tolist(), p.tolist()
+assert np.allclose(out, f_math(0.0, y_list, p_list), rtol=1e-12, atol=1e-12)
+assert np.allclose(out, np.array(f_numpy(0.0, y, p), dtype=float), rtol=1e-12, atol=1e-12)
 
 
 def per_call(fn, n):
@@ -126,11 +131,12 @@ def per_call(fn, n):
     return (time.perf_counter() - start) / n
 
 
-y_list, p_list = y.tolist(), p.tolist()
 t_kernel = per_call(lambda: kd.rhs(0.0, y, p, out), 20_000)
-t_lamb = per_call(lambda: f_lamb(0.0, y_list, p_list), 2_000)
-print(f"kernel rhs, called from Python: {t_kernel * 1e6:7.2f} us")
-print(f"lambdify (math, cse=True):      {t_lamb * 1e6:7.2f} us   ({t_lamb / t_kernel:.0f}x slower)")
+t_math = per_call(lambda: f_math(0.0, y_list, p_list), 2_000)
+t_numpy = per_call(lambda: f_numpy(0.0, y, p), 200)
+print(f"kernel rhs, called from Python:  {t_kernel * 1e6:8.2f} us")
+print(f"lambdify (math, cse=True):       {t_math * 1e6:8.2f} us   ({t_math / t_kernel:.0f}x)")
+print(f"lambdify (numpy, default):       {t_numpy * 1e6:8.2f} us   ({t_numpy / t_kernel:.0f}x)")
 
 # %% [markdown]
 # Called from Python, most of the kernel's time is the call itself (argument checking and
@@ -143,8 +149,10 @@ run = integrate(kd, y, p, (0.0, 50.0), method="rk4", dt=1e-3, every=100)
 start = time.perf_counter()
 run = integrate(kd, y, p, (0.0, 50.0), method="rk4", dt=1e-3, every=100)
 elapsed = time.perf_counter() - start
+per_eval = elapsed / run.n_rhs
 print(f"{run.n_steps} RK4 steps, {run.n_rhs} rhs evaluations in {elapsed * 1e3:.1f} ms: "
-      f"{elapsed / run.n_rhs * 1e9:.0f} ns per evaluation, all included")
+      f"{per_eval * 1e9:.0f} ns per evaluation, integrator and observers included")
+print(f"that is {t_math / per_eval:.0f}x faster than the best lambdify called from a Python loop")
 
 # %% [markdown]
 # ## 4.3 Switch a model option, regenerate, compare
@@ -164,8 +172,23 @@ k_e6 = pipsym.load(load_kernel(path))  # wrap the module in the runtime's Kernel
 print(k_e6.name, k_e6.options)
 
 # %% [markdown]
-# What changed in the source? A unified diff of the two `rhs` bodies (the shipped default
-# `pip_dry` against the new one) shows the normal's $1/\Gamma$ replaced by $1/R_0$:
+# What changed? In the model, the normal velocity (and with it the normal force, the slip
+# velocity and the force components) now divides by the gap $R_0$ instead of the distance
+# $\Gamma$ (dimensionless, from each model's own scaling):
+
+# %%
+def scaled_output(model, name):
+    q = next(o for o in model.outputs if o.name == name)
+    return model.scaling.apply(q.expr, q.scale)
+
+
+for model in (dry, model_e6):
+    print(f"{model.name:11s} v_n =", scaled_output(model, "v_n"))
+
+# %% [markdown]
+# In the generated source, the common subexpressions are renumbered, so a line diff of the two
+# `rhs` bodies is long; the lines that mention the gap show the change (in the default the gap
+# enters only the penetration $\Delta = \Gamma - R_0$; in the literal form also as a divisor):
 
 # %%
 def rhs_lines(text):
@@ -177,8 +200,8 @@ default_src = Path(kd.module.__file__).read_text(encoding="utf-8")
 diff = list(difflib.unified_diff(rhs_lines(default_src), rhs_lines(path.read_text()),
                                  "pip_dry (unit normal)", "pip_dry_e6 (literal)", n=0,
                                  lineterm=""))
-print(f"{len(diff)} diff lines; the first ones:")
-print("\n".join(line[:150] for line in diff[:24]))
+print(f"{len(diff)} diff lines; those that mention R_0:")
+print("\n".join(line[:140] for line in diff if "R_0" in line and not line.startswith(("+++", "---"))))
 
 # %% [markdown]
 # At a contact state the two kernels disagree in proportion to the penetration: the literal
@@ -221,7 +244,8 @@ for k in (kv, kv14):
 
 # %% [markdown]
 # **Summary.** A kernel is plain, readable Python generated from the model; its header ties it to
-# the model definition and the generator; it is one to two orders of magnitude faster than
-# `lambdify` called from Python and far faster inside the compiled integrator; and a model option
-# is one keyword of `build_pip_model` plus `write_kernel`/`load_kernel` away. The registered
-# variants live in `derive/variants.py`; `pipsym derive` regenerates them all.
+# the model definition and the generator. Called from Python it is already faster than the best
+# `lambdify` (and far faster than the default NumPy one), and inside the compiled integrator,
+# where the runs happen, an evaluation costs a fraction of a microsecond. A model option is one
+# keyword of `build_pip_model` plus `write_kernel`/`load_kernel` away. The registered variants
+# live in `derive/variants.py`; `pipsym derive` regenerates them all.

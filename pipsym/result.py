@@ -236,7 +236,7 @@ class SimulationResult:
         """Write the result as NetCDF (``.nc``); :func:`load_result` reads it back."""
         path = Path(path)
         path.parent.mkdir(parents=True, exist_ok=True)
-        self.to_xarray().to_netcdf(path, engine="h5netcdf")
+        self.to_xarray().to_netcdf(path, engine="netcdf4")
         return path
 
 
@@ -244,7 +244,7 @@ def load_result(path: str | Path) -> SimulationResult:
     """Read a result written by :meth:`SimulationResult.save`."""
     import xarray as xr
 
-    with xr.open_dataset(path, engine="h5netcdf") as ds:
+    with xr.open_dataset(path, engine="netcdf4") as ds:
         ds = ds.load()
     states = tuple(str(s) for s in ds["state"].values)
     outputs = tuple(str(s) for s in ds["output"].values)

@@ -31,7 +31,10 @@ The Jacobians are checked against central differences of the generated ``rhs``
 at states whose finite-difference stencil stays on one smooth branch (same
 contact / stick / slide-sign / clip state, per the reference), with the
 per-column best of several step sizes and a tolerance of 1e-6 relative to the
-row's largest entry.
+row's largest entry, after subtracting the difference quotient's rounding noise
+``8 eps kappa_i / h`` (large where a row holds big cancelling terms such as
+``Omega_td^2 (psi - Omega_0 tau)``; near a stick-band edge only small steps are
+usable).
 """
 
 from __future__ import annotations
@@ -261,18 +264,20 @@ def test_contact_edge_cases(name: str) -> None:
 # ---------------------------------------------------------------------------
 # jac
 # ---------------------------------------------------------------------------
-JAC_STEPS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9)
+JAC_STEPS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
 JAC_TOL = 1e-6
 
 
 @pytest.mark.parametrize("name", REQUIRED + OPTIONAL)
 def test_jac_matches_finite_differences(name: str) -> None:
     mod = _load(name)
+    ref = _reference(name)
     base, opts = rm.OPTION_VARIANTS[name]
     normal, clip = str(opts["normal"]), bool(opts["clip_normal_force"])
     n = len(rm.STATE_NAMES[base])
     samples = _samples(name, N_JAC_SAMPLES, seed=99 + len(name))
     J = np.empty((n, n))
+    kap = np.empty(n)
     fp = np.empty(n)
     fm = np.empty(n)
     checked = 0
@@ -283,6 +288,7 @@ def test_jac_matches_finite_differences(name: str) -> None:
         mod.jac(t, y.copy(), p.copy(), J)
         assert np.all(np.isfinite(J)), (idx, J)
         row_scale = np.maximum(1.0, np.max(np.abs(J), axis=1))
+        _kappa(ref, t, y.copy(), p.copy(), 1e-10, kap)  # size of the terms of each row
         ok_sample = True
         for k in range(n):
             best = np.inf
@@ -298,7 +304,8 @@ def test_jac_matches_finite_differences(name: str) -> None:
                 mod.rhs(t, yp, p, fp)
                 mod.rhs(t, ym, p, fm)
                 col = (fp - fm) / (2.0 * h)
-                rel = np.abs(col - J[:, k]) / row_scale
+                # minus the rounding noise of the difference quotient, ~eps * terms / h
+                rel = np.maximum(np.abs(col - J[:, k]) - 8.0 * EPS * kap / h, 0.0) / row_scale
                 if np.max(rel) < best:
                     best, best_row = float(np.max(rel)), rel
             if not np.isfinite(best):

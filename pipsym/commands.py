@@ -1,0 +1,75 @@
+"""Runtime subcommands of the ``pipsym`` command line: simulate, figure, sweep, reproduce."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+__all__ = ["register"]
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .cases import CASES, single_run_figures
+
+    names = list(CASES) if args.case == "all" else [args.case]
+    summary = single_run_figures(args.out, quick=args.quick, names=names)
+    for name, info in summary.items():
+        print(f"{name}: {CASES[name].description}")
+        for p in info["paths"]:
+            print(f"  wrote {p}")
+        for claim, m in info["claims"].items():
+            print(f"  {claim}: {m.get('verdict')} "
+                  + ", ".join(f"{k}={v:.4g}" for k, v in m.items() if isinstance(v, float)))
+    return 0
+
+
+def _cmd_figure(args: argparse.Namespace) -> int:
+    from .cases import CASES, single_run_figures
+
+    if args.name in CASES:
+        summary = single_run_figures(args.out, quick=args.quick, names=[args.name])
+        paths = summary[args.name]["paths"]
+    else:
+        from .figures_sweep import figure
+
+        paths = figure(args.name, Path(args.out), quick=args.quick,
+                       scheduler=args.scheduler)
+    for p in paths:
+        print(f"wrote {p}")
+    return 0
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .reproduce import reproduce
+
+    report = reproduce(Path(args.out), quick=args.quick, scheduler=args.scheduler)
+    print(f"wrote {report}")
+    return 0
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the runtime subcommands to the ``pipsym`` parser."""
+    s = sub.add_parser("simulate", help="run a paper case (fig7, fig9, fig10, fig11, fig13, "
+                       "fig15, fig17, all) and write data (NetCDF) and PNG figures")
+    s.add_argument("--case", default="fig9")
+    s.add_argument("--out", default="out")
+    s.add_argument("--quick", action="store_true", help="shorter runs")
+    s.set_defaults(func=_cmd_simulate)
+
+    f = sub.add_parser("figure", help="make one of the paper's figures (fig5 ... fig17)")
+    f.add_argument("name")
+    f.add_argument("--out", default="out")
+    f.add_argument("--quick", action="store_true", help="coarse grids, shorter runs")
+    f.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
+    f.set_defaults(func=_cmd_figure)
+
+    r = sub.add_parser("reproduce", help="every figure 5-17 and a claims report (markdown)")
+    r.add_argument("--out", default="out/reproduce")
+    r.add_argument("--quick", action="store_true", help="coarse grids, shorter runs (CI)")
+    r.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
+    r.set_defaults(func=_cmd_reproduce)
+    try:
+        from .sweep import register_cli
+    except ImportError:
+        return
+    register_cli(sub)
