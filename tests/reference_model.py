@@ -112,6 +112,19 @@ substituting in row 3 the ``e*^2/j`` terms cancel (``det M = 1``), leaving
 
 The riser rows contain no drill-string accelerations, so the riser
 accelerations are explicit, and the wake row uses them (same instant).
+
+Conventions at the edges
+========================
+* ``H(Delta) = 1`` for ``Delta >= 0`` (Sect. 3.2), so at ``Delta = 0`` exactly
+  ``f_n = 2 zeta_rb Omega_rb v_n`` (SymPy's ``Heaviside(0)`` would be 1/2).
+* For ``Delta < 0`` the contact force is exactly 0; ``Gamma = 0`` only occurs
+  there (``R_0 > 0``); the unit normal then falls back to (1, 0) to stay finite.
+* E6 "literal" divides by ``R_0`` in (16), and that ``chi`` is used everywhere
+  it appears: ``v_n`` (15), ``v_r`` (18) and the force directions (19).
+* ``mu(v)`` at ``v = 0`` outside a stick band (``v_st = 0``) is 0.
+* ``riser_viv`` is the riser rows without contact and without drilling fluid
+  (no ``zeta_lf2``); ``c_V`` needs ``V > 0``, so ``Ur = 0`` runs use ``pip_dry``.
+* Parameters must satisfy ``R_0 > 0``, ``v_st > 0``, ``j > 0``, ``C_a St > 0``.
 """
 
 from __future__ import annotations

@@ -34,7 +34,9 @@ per-column best of several step sizes and a tolerance of 1e-6 relative to the
 row's largest entry, after subtracting the difference quotient's rounding noise
 ``8 eps kappa_i / h`` (large where a row holds big cancelling terms such as
 ``Omega_td^2 (psi - Omega_0 tau)``; near a stick-band edge only small steps are
-usable).
+usable).  ``jac`` writes only the structurally nonzero entries into a zeroed
+``out``; ``test_jac_sparsity_is_fixed`` checks that this set does not depend on
+the state and that every entry it skips is identically zero.
 """
 
 from __future__ import annotations
