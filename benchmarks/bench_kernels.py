@@ -653,6 +653,10 @@ def main(argv=None):
           f"{info['loadavg_at_start']}")
     print(f"python {info['python']}, numba {info['numba']} (llvmlite {info['llvmlite']}), "
           f"numpy {info['numpy']}, sympy {info['sympy']}, scipy {info['scipy']}")
+    if info["loadavg_at_start"][0] > 0.5 * (info["nproc"] or 1):
+        print("note: the machine is busy (load average above half the cores): medians are "
+              "inflated and noisy; the (min) columns are closer to the uncontended cost, and "
+              "the round-robin timing keeps the ratios between implementations comparable")
     ref, ref_note = load_reference()
     if ref is None:
         print(f"warning: {ref_note}")
