@@ -202,7 +202,7 @@ def solve_linear_blocks(M: sp.Matrix, b: sp.Matrix) -> sp.Matrix:
         det = sp.trigsimp(sp.factor(sp.expand(block.det(method="berkowitz"))))
         if det == 0:
             raise ValueError(f"the mass matrix block {idx} is singular")
-        adj = block.adjugate().applyfunc(lambda e: sp.trigsimp(sp.expand(e)))
+        adj = block.adjugate()
         sol = adj * rhs / det
         for k, i in enumerate(idx):
             x[i] = sol[k]

@@ -255,7 +255,7 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
             raise ModelError(f"{model.name}: the auxiliary equation of {a.state} must be linear "
                              f"in its acceleration")
         rest = res.subs(ddq, 0)
-        aux_acc.append(sp.simplify(-rest / coeff).xreplace(acc_sub))
+        aux_acc.append((-rest / coeff).xreplace(acc_sub))
     f = tuple(model.dz) + tuple(a.dimensionless[1] for a in model.aux) + tuple(acc) + tuple(aux_acc)
 
     def scaled(q: Quantity, what: str) -> sp.Expr:
@@ -268,7 +268,7 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
     declared = [(q.name, scaled(q, "event")) for q in model.events]
     event_names, events = [], []
     for g in _switching_functions(f):
-        name = next((n for n, e in declared if sp.simplify(e - g) == 0 or sp.simplify(e + g) == 0),
+        name = next((n for n, e in declared if sp.expand(e - g) == 0 or sp.expand(e + g) == 0),
                     None)
         if name is None:
             name = f"switch_{len(event_names)}"

@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12
-Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
-Body hash:             b69c32b7501ff0a55d108789759a13b2654a3045a6f297a60fba1bed273d4b17
+Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
+Body hash:             7a79d4a233e3e49c9f24ed7431093b24674136c2e6d3e715c50437849d944497
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12'
-GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
+GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -86,13 +86,12 @@ def rhs(t, y, p, out):
     c12 = 4.0*C_D0 - 2.0*c11
     c13 = -c0*x_r - c1*c2 + ((0.25))*c3*c4*c5*(c10*c11*c7*abs(((0.5))*c3*c6 - dx_r) + c12*c7*c8 + 4.0*c8*c9*dy_r)
     c14 = -c0*y_r - 2.0*c2*dy_r + ((0.5))*c3*c4*c5*c8*(-c12*dy_r + c7*c9)
-    c15 = (c13*c13) + 1.0
     out[0] = dx_r
     out[1] = dy_r
     out[2] = dq
     out[3] = c13
     out[4] = c14
-    out[5] = (c13*kappa*q + c15*(A*c14 - dq*eps*(c10 - 1.0) - q))/c15
+    out[5] = A*c14 + c13*kappa*q/((c13*c13) + 1.0) - dq*eps*(c10 - 1.0) - q
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -100,7 +99,6 @@ def jac(t, y, p, out):
     """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
     out[:, :] = 0.0
     x_r = y[0]
-    y_r = y[1]
     q = y[2]
     dx_r = y[3]
     dy_r = y[4]
@@ -156,23 +154,18 @@ def jac(t, y, p, out):
     c37 = c19*c36
     c38 = ((0.5))*c18
     c39 = c38*c7
-    c40 = c29*c6 - c35
-    c41 = ((0.5))*c10*c16*c17*c27*c4*c40 - c18*c29*c7
-    c42 = -c22 + c27*c38*c40*dy_r + c39*(-4.0*C_D0 + 2.0*alpha*c12)
-    c43 = -c0*x_r + ((0.25))*c16*c17*c4*(c24*c25 + c29*c9 + c32*c7) - c21*c3
-    c44 = (c43*c43) + 1.0
-    c45 = (1.0/(c44))
-    c46 = kappa*q
-    c47 = eps*(c23 - 1.0)
-    c48 = A*(-c0*y_r + ((0.5))*c16*c17*c4*c40*c7 - c22*dy_r) - c47*dq - q
-    c49 = c43*c48
-    c50 = 2.0*c0
-    c51 = c43*kappa
-    c52 = c43*(c44*c48 + c51*q)/(c44*c44)
-    c53 = c38*c52
-    c54 = c38*c49
-    c55 = ((0.5))*c16*c17*c33*c4 - 4.0*c21
-    c56 = A*c44
+    c40 = C_L0*c39*c6
+    c41 = c29*c6 - c35
+    c42 = ((0.5))*c10*c16*c17*c27*c4*c41 - c18*c29*c7
+    c43 = -c22 + c27*c38*c41*dy_r + c39*(-4.0*C_D0 + 2.0*alpha*c12)
+    c44 = -c0*x_r + ((0.25))*c16*c17*c4*(c24*c25 + c29*c9 + c32*c7) - c21*c3
+    c45 = (c44*c44)
+    c46 = c45 + 1.0
+    c47 = kappa/c46
+    c48 = c47*q
+    c49 = ((c46)**(-2.0))
+    c50 = c45*c49*kappa*q
+    c51 = c38*c50
     out[0, 3] = 1.0
     out[1, 4] = 1.0
     out[2, 5] = 1.0
@@ -181,15 +174,15 @@ def jac(t, y, p, out):
     out[3, 3] = c34
     out[3, 4] = c37
     out[4, 1] = c1
-    out[4, 2] = C_L0*c39*c6
-    out[4, 3] = c41
-    out[4, 4] = c42
-    out[5, 0] = c45*(-c0*c46 - c49*c50) + c50*c52
+    out[4, 2] = c40
+    out[4, 3] = c42
+    out[4, 4] = c43
+    out[5, 0] = 2.0*c0*c45*c49*kappa*q - c0*c48
     out[5, 1] = -A*c0
-    out[5, 2] = -c15*c53 + c45*(c15*c54 + c20*c46 + c44*(((0.5))*A*C_L0*c16*c17*c4*c6*c7 - 2.0*dq*eps*q - 1.0) + c51)
-    out[5, 3] = c45*(c34*c46 + c41*c56 + c49*c55) - c52*c55
-    out[5, 4] = -c36*c53 + c45*(c36*c54 + c37*c46 + c42*c56)
-    out[5, 5] = -c47
+    out[5, 2] = A*c40 - c15*c51 + c20*c48 + c44*c47 - 2.0*dq*eps*q - 1.0
+    out[5, 3] = A*c42 + c34*c48 - c50*(((0.5))*c16*c17*c33*c4 - 4.0*c21)
+    out[5, 4] = A*c43 - c36*c51 + c37*c48
+    out[5, 5] = -eps*(c23 - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540
-Generator hash:        49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1
-Body hash:             c6ce6871bce1c502ee666d4024297ea999c8ce71c5bed3e60415010435c72e83
+Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
+Body hash:             64a5f02600cd4463eb337668235a517c92976d679bafbbd83acc8a3dedc4f300
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540'
-GENERATOR_HASH = '49ba846ca1aa82c74cfe41eaa8cd2047708a82cb1a041a23a91f1e9655a13ca1'
+GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -86,13 +86,12 @@ def rhs(t, y, p, out):
     c12 = 4.0*C_D0 - 2.0*c11
     c13 = -c0*x_r - c1*c2 + ((0.25))*c3*c4*c5*(c10*c11*c7*abs(((0.5))*c3*c6 - dx_r) + c12*c7*c8 + 4.0*c8*c9*dy_r)
     c14 = -c0*y_r - 2.0*c2*dy_r + ((0.5))*c3*c4*c5*c8*(-c12*dy_r + c7*c9)
-    c15 = (dx_r*dx_r) + 1.0
     out[0] = dx_r
     out[1] = dy_r
     out[2] = dq
     out[3] = c13
     out[4] = c14
-    out[5] = (c13*kappa*q + c15*(A*c14 - dq*eps*(c10 - 1.0) - q))/c15
+    out[5] = A*c14 + c13*kappa*q/((dx_r*dx_r) + 1.0) - dq*eps*(c10 - 1.0) - q
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -100,7 +99,6 @@ def jac(t, y, p, out):
     """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
     out[:, :] = 0.0
     x_r = y[0]
-    y_r = y[1]
     q = y[2]
     dx_r = y[3]
     dy_r = y[4]
@@ -153,16 +151,14 @@ def jac(t, y, p, out):
     c34 = c18*(c2*c26*c29 + c26*c33*c6 + c28*c8)
     c35 = c17*c7
     c36 = ((0.5))*c35
-    c37 = c28*c6 - c33
-    c38 = ((0.5))*c10*c15*c16*c26*c37*c4 - c28*c35
-    c39 = ((0.5))*c17*c26*c37*dy_r - c21 + c36*(-4.0*C_D0 + 2.0*alpha*c12)
-    c40 = (dx_r*dx_r) + 1.0
-    c41 = (1.0/(c40))
-    c42 = kappa*q
-    c43 = kappa*(-c0*x_r + ((0.25))*c15*c16*c4*(c23*c24 + c28*c9 + c31*c7) - c20*c3)
-    c44 = eps*(c22 - 1.0)
-    c45 = A*(-c0*y_r + ((0.5))*c15*c16*c37*c4*c7 - c21*dy_r) - c44*dq - q
-    c46 = A*c40
+    c37 = C_L0*c36*c6
+    c38 = c28*c6 - c33
+    c39 = ((0.5))*c10*c15*c16*c26*c38*c4 - c28*c35
+    c40 = ((0.5))*c17*c26*c38*dy_r - c21 + c36*(-4.0*C_D0 + 2.0*alpha*c12)
+    c41 = (dx_r*dx_r) + 1.0
+    c42 = kappa/c41
+    c43 = c42*q
+    c44 = -c0*x_r + ((0.25))*c15*c16*c4*(c23*c24 + c28*c9 + c31*c7) - c20*c3
     out[0, 3] = 1.0
     out[1, 4] = 1.0
     out[2, 5] = 1.0
@@ -171,15 +167,15 @@ def jac(t, y, p, out):
     out[3, 3] = c32
     out[3, 4] = c34
     out[4, 1] = c1
-    out[4, 2] = C_L0*c36*c6
-    out[4, 3] = c38
-    out[4, 4] = c39
-    out[5, 0] = -c0*c41*c42
+    out[4, 2] = c37
+    out[4, 3] = c39
+    out[4, 4] = c40
+    out[5, 0] = -c0*c43
     out[5, 1] = -A*c0
-    out[5, 2] = c41*(c19*c42 + c40*(((0.5))*A*C_L0*c15*c16*c4*c6*c7 - 2.0*dq*eps*q - 1.0) + c43)
-    out[5, 3] = -c3*(c40*c45 + c43*q)/(c40*c40) + c41*(c3*c45 + c32*c42 + c38*c46)
-    out[5, 4] = c41*(c34*c42 + c39*c46)
-    out[5, 5] = -c44
+    out[5, 2] = A*c37 + c19*c43 + c42*c44 - 2.0*dq*eps*q - 1.0
+    out[5, 3] = A*c39 - c3*c44*kappa*q/(c41*c41) + c32*c43
+    out[5, 4] = A*c40 + c34*c43
+    out[5, 5] = -eps*(c22 - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -161,8 +161,8 @@ plots.spectra(bw, ("psi", "x_r"), marks={"Ωc": wc, "|Ωbw|": wbw, "|Ωbw|-Ωc":
 # Claim C6 also speaks of stick-slip in the slip velocity $v_r$ (Fig. 10c). In the stick band
 # $|v_r| \le v_{st}$ the regularized friction of notebook 2 is a very stiff damper, of rate
 # $\mu_0 f_n / v_{st}$. `rk4_step_limits` knows this mode, but only when told the normal force,
-# and the default step does not include it. With the forces of this run (a few tens) the
-# friction limit is far below the default step:
+# and the default step does not include it. With a typical normal force of this run (the 90th
+# percentile in contact) the friction limit is well below the default step:
 
 # %%
 fn_typical = float(np.percentile(bw["f_n"][bw.contact > 0.5], 90))
@@ -174,7 +174,7 @@ print(f"default RK4 step {dt_default:.2e};  friction limit at f_n = {fn_typical:
 # %% [markdown]
 # With the default step RK4 crosses the stick band instead of staying in it; the whirl, which is
 # decided by the rolling, does not care, but the time spent sticking does. Three short runs of
-# the same case (300 units of transient, 200 observed): RK4 at the default step, RK4 below the
+# the same case (300 units of transient, 120 observed): RK4 at the default step, RK4 below the
 # friction limit, and DOPRI5 with event location:
 
 # %%
@@ -192,25 +192,27 @@ runs = {
 short = {}
 for label, kw in runs.items():
     start = time.perf_counter()
-    short[label] = r = pipsym.simulate("pip_viv", g10, t_end=500.0, t_transient=300.0,
+    short[label] = r = pipsym.simulate("pip_viv", g10, t_end=420.0, t_transient=300.0,
                                        dt_out=0.02, **kw)
     print(f"{label:18s} mean chi'/Omega_0 = {r.mean_whirl_speed / w0:7.3f}   stick fraction "
           f"in contact = {stick_fraction(r):5.3f}   ({time.perf_counter() - start:.1f} s)")
 
 fig, ax = plt.subplots(figsize=(8, 3.2))
-a, b = 480.0, 484.0
+a, b = 414.0, 418.0
 for label, r in short.items():
     sel = (r.t >= a) & (r.t <= b)
     ax.plot(r.t[sel], np.where(r.contact[sel] > 0.5, r.slip_velocity[sel], np.nan), lw=0.8,
             label=label)
 ax.axhspan(-g10.v_st, g10.v_st, color="orange", alpha=0.3, label="stick band")
-ax.set(xlabel="$\\tau$", ylabel="$v_r$", ylim=(-0.02, 0.02),
+ax.set(xlabel="$\\tau$", ylabel="$v_r$", ylim=(-0.006, 0.012),
        title="slip velocity near the stick band (Fig. 10c, zoomed)")
 ax.legend(fontsize=7, loc="upper right")
 plt.show()
 
 # %% [markdown]
-# The mean whirl speed agrees to three digits in all three runs; the stick fraction does not:
+# (By this time the three runs have drifted apart in phase, so compare the character of the
+# stick intervals, not their timing: at the default step RK4 chatters across the band.) The mean
+# whirl speed agrees to three digits in all three runs; the stick fraction does not:
 # about 0.15 at the default step against about 0.7 when the step resolves the stick zone (RK4 at
 # a small step and DOPRI5 agree). Any statement about stick-slip must come from a run whose step
 # resolves the friction mode, or from the adaptive method.
@@ -238,9 +240,9 @@ for drive, g in ((1.04, g9), (3.64, g10)):
 # E6 (literal normal) and E14 (clipped normal force) change nothing visible: the penetrations
 # are small and the pipes rarely separate fast. E9 (the wake equation's denominator as (32)
 # prints it) changes the amplitudes a little. E10 is different: without the $\pi$ in the added
-# mass ($m_{ar} = C_a\rho d^2L/4$ as the text writes it) the same dimensionless groups mean a
-# lighter fluid ($\rho$ larger by $\pi$ for the same $m^*$), hence larger fluid forces per unit
-# mass, and at $3.64\,\Omega_{ld}$ the drill string no longer whirls backwards. The paper's
+# mass ($m_{ar} = C_a\rho d^2L/4$ as the text writes it) the same $m^*$ means a fluid $\pi$
+# times denser relative to the riser, hence fluid forces per unit mass $\pi$ times larger, and
+# at $3.64\,\Omega_{ld}$ the drill string no longer whirls backwards. The paper's
 # Fig. 10 is a backward whirl, so this is one piece of evidence for the potential-flow added mass
 # (our default).
 #

@@ -153,7 +153,8 @@ _IS_EVERY_CNT = 15
 _IS_GRID_K = 16
 _IS_STROBE_K = 17
 _IS_NEV_LOC = 18
-_IS_SIZE = 19
+_IS_CNT = 19  # two scratch counters
+_IS_SIZE = 21
 
 # float statistics / observer state
 _FS_T = 0
@@ -164,43 +165,39 @@ _FS_T_PREV = 4
 _FS_H_FAIL = 5
 _FS_SIZE = 6
 
-# Dormand-Prince 5(4) (Hairer, Norsett, Wanner; dopri5.f)
-_C2 = 0.2
-_C3 = 0.3
-_C4 = 0.8
-_C5 = 8.0 / 9.0
-_A21 = 0.2
-_A31 = 3.0 / 40.0
-_A32 = 9.0 / 40.0
-_A41 = 44.0 / 45.0
-_A42 = -56.0 / 15.0
-_A43 = 32.0 / 9.0
-_A51 = 19372.0 / 6561.0
-_A52 = -25360.0 / 2187.0
-_A53 = 64448.0 / 6561.0
-_A54 = -212.0 / 729.0
-_A61 = 9017.0 / 3168.0
-_A62 = -355.0 / 33.0
-_A63 = 46732.0 / 5247.0
-_A64 = 49.0 / 176.0
-_A65 = -5103.0 / 18656.0
-_B1 = 35.0 / 384.0
-_B3 = 500.0 / 1113.0
-_B4 = 125.0 / 192.0
-_B5 = -2187.0 / 6784.0
-_B6 = 11.0 / 84.0
-_E1 = 71.0 / 57600.0
-_E3 = -71.0 / 16695.0
-_E4 = 71.0 / 1920.0
-_E5 = -17253.0 / 339200.0
-_E6 = 22.0 / 525.0
-_E7 = -1.0 / 40.0
-_D1 = -12715105075.0 / 11282082432.0
-_D3 = 87487479700.0 / 32700410799.0
-_D4 = -10690763975.0 / 1880347072.0
-_D5 = 701980252875.0 / 199316789632.0
-_D6 = -1453857185.0 / 822651844.0
-_D7 = 69997945.0 / 29380423.0
+# Butcher tableaux, packed into one (11, 7) array: rows 0-6 A, 7 b, 8 b - b_hat (error), 9 c,
+# 10 the dense-output coefficients d (DOPRI5: Hairer's CONTD5; RK4: zero, cubic Hermite).
+_T_B = 7
+_T_E = 8
+_T_C = 9
+_T_D = 10
+
+
+def _tableau(method: int) -> np.ndarray:
+    T = np.zeros((11, 7))
+    if method == _RK4:
+        T[1, 0] = 0.5
+        T[2, 1] = 0.5
+        T[3, 2] = 1.0
+        T[_T_B, :4] = (1 / 6, 1 / 3, 1 / 3, 1 / 6)
+        T[_T_C, :4] = (0.0, 0.5, 0.5, 1.0)
+        return T
+    # Dormand-Prince 5(4) (Hairer, Norsett, Wanner; dopri5.f)
+    T[1, 0] = 1 / 5
+    T[2, :2] = (3 / 40, 9 / 40)
+    T[3, :3] = (44 / 45, -56 / 15, 32 / 9)
+    T[4, :4] = (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729)
+    T[5, :5] = (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656)
+    T[_T_B, :6] = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84)
+    T[_T_E, :7] = (71 / 57600, 0.0, -71 / 16695, 71 / 1920, -17253 / 339200, 22 / 525, -1 / 40)
+    T[_T_C, :6] = (0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0)
+    T[_T_D, :7] = (-12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
+                   -10690763975 / 1880347072, 701980252875 / 199316789632,
+                   -1453857185 / 822651844, 69997945 / 29380423)
+    return T
+
+
+_N_STAGES = {_RK4: 4, _DOPRI5: 6}
 
 # PI step control (Hairer's dopri5 defaults)
 _SAFE = 0.9
@@ -209,6 +206,18 @@ _FACC2 = 0.1  # 1 / fac2, fac2 = 10: the step grows at most 10x
 _BETA = 0.04
 _EXPO1 = 0.2 - 0.75 * _BETA
 
+# rows of the event-value workspace G (m columns)
+_G0 = 0  # at the current point
+_G1 = 1  # at the trial end
+_GA = 2  # root bracket, old side
+_GB = 3  # root bracket, new side
+_GM = 4  # root-finder probe
+_GS = 5  # stage check
+_GN = 6  # after the nudge
+_GP = 7  # previous point
+
+# Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
+# of their own (they are compiled into the cached driver).
 _jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
 
 # ----------------------------------------------------------------------------------------------
@@ -218,31 +227,8 @@ _jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper
 
 @_jit
 def _kcall(f, t, y, p, out):
-    """The only place a kernel function is called (one first-class call site keeps compiling
-    fast: numba emits a Python-API fallback path at every such site)."""
+    """The only place a kernel function is called (one first-class call site)."""
     f(t, y, p, out)
-
-
-@_jit
-def _stage_c(method, s):
-    if method == _RK4:
-        if s == 1 or s == 2:
-            return 0.5
-        return 1.0
-    if s == 1:
-        return _C2
-    if s == 2:
-        return _C3
-    if s == 3:
-        return _C4
-    if s == 4:
-        return _C5
-    return 1.0
-
-
-@_jit
-def _n_stages(method):
-    return 4 if method == _RK4 else 6
 
 
 @_jit
@@ -254,19 +240,17 @@ def _all_finite(y):
 
 
 @_jit
-def _crossed(ga, gb):
-    """Whether any finite component changed side (side = value > 0)."""
-    for k in range(ga.shape[0]):
-        a = ga[k]
-        b = gb[k]
-        if (a > 0.0) != (b > 0.0) and math.isfinite(a) and math.isfinite(b):
-            return True
-    return False
+def _flipped(a, b):
+    return (a > 0.0) != (b > 0.0) and math.isfinite(a) and math.isfinite(b)
 
 
 @_jit
-def _flipped(a, b):
-    return (a > 0.0) != (b > 0.0) and math.isfinite(a) and math.isfinite(b)
+def _crossed(ga, gb):
+    """Whether any finite component changed side (side = value > 0)."""
+    for k in range(ga.shape[0]):
+        if _flipped(ga[k], gb[k]):
+            return True
+    return False
 
 
 @_jit
@@ -276,118 +260,67 @@ def _wrap(d):
 
 
 @_jit
-def _dense(rc, theta, out):
-    th1 = 1.0 - theta
-    for i in range(out.shape[0]):
-        out[i] = rc[0, i] + theta * (
-            rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i]))
-        )
-
-
-@_jit
 def _dense1(rc, theta, i):
     th1 = 1.0 - theta
     return rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i])))
 
 
 @_jit
-def _build_rc(method, y, ynew, K, h, rc):
+def _dense(rc, theta, out):
+    for i in range(out.shape[0]):
+        out[i] = _dense1(rc, theta, i)
+
+
+@_jit
+def _build_rc(T, y, ynew, K, h, rc):
     """Dense-output coefficients of the step (t, y) -> (t + h, ynew).
 
-    DOPRI5: its 4th-order continuous extension (Hairer's CONTD5). RK4: the cubic Hermite
-    interpolant on (y, f(y)) and (ynew, f(ynew)); it is the same formula with rc[4] = 0.
-    ``K[0]`` holds f at the step start, ``K[6]`` f at the step end.
+    y(t + theta h) = rc0 + theta (rc1 + (1 - theta) (rc2 + theta (rc3 + (1 - theta) rc4))).
+    DOPRI5: its 4th-order continuous extension; RK4 (d = 0): the cubic Hermite interpolant on
+    (y, f(y)), (ynew, f(ynew)); ``K[0]``/``K[6]`` hold f at the step ends.
     """
-    dp = method == _DOPRI5
     for i in range(y.shape[0]):
         d = ynew[i] - y[i]
-        bspl = h * K[0, i] - d
         rc[0, i] = y[i]
         rc[1, i] = d
+        bspl = h * K[0, i] - d
         rc[2, i] = bspl
         rc[3, i] = d - h * K[6, i] - bspl
-        if dp:
-            rc[4, i] = h * (
-                _D1 * K[0, i]
-                + _D3 * K[2, i]
-                + _D4 * K[3, i]
-                + _D5 * K[4, i]
-                + _D6 * K[5, i]
-                + _D7 * K[6, i]
-            )
-        else:
-            rc[4, i] = 0.0
+        s = 0.0
+        for j in range(7):
+            s += T[_T_D, j] * K[j, i]
+        rc[4, i] = h * s
 
 
 @_jit
-def _build_linear(y, yb, rc):
-    for i in range(y.shape[0]):
-        rc[0, i] = y[i]
-        rc[1, i] = yb[i] - y[i]
-        rc[2, i] = 0.0
-        rc[3, i] = 0.0
-        rc[4, i] = 0.0
+def _trial(rhs, T, ns, t, y, h, p, K, Y, ynew, yerr):
+    """One trial step of the explicit RK method ``T`` (``ns`` stages) from (t, y), size h.
 
-
-@_jit
-def _trial(method, rhs, t, y, h, p, K, Y, ynew, yerr):
-    """One trial step from (t, y) of size h. K[0] = f(t, y) on entry.
-
-    Fills the stage derivatives K[1..], the internal stage states Y[1..n_stages-1], the result
-    ``ynew``, ``K[6]`` = f(t + h, ynew) (FSAL; RK4 evaluates it too, for its Hermite dense
-    output and as the next step's k1) and, for DOPRI5, the error estimate ``yerr``.
+    ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:ns], the internal stage states
+    Y[1:ns], ``ynew``, ``K[6]`` = f(t + h, ynew) (FSAL for DOPRI5; for RK4 the Hermite dense
+    output's end slope and the next step's k1) and the error estimate ``yerr`` (zero for RK4).
     Returns the number of right-hand-side evaluations.
     """
     n = y.shape[0]
-    if method == _RK4:
-        hh = 0.5 * h
+    for s in range(1, ns):
         for i in range(n):
-            Y[1, i] = y[i] + hh * K[0, i]
-        _kcall(rhs, t + hh, Y[1], p, K[1])
-        for i in range(n):
-            Y[2, i] = y[i] + hh * K[1, i]
-        _kcall(rhs, t + hh, Y[2], p, K[2])
-        for i in range(n):
-            Y[3, i] = y[i] + h * K[2, i]
-        _kcall(rhs, t + h, Y[3], p, K[3])
-        h6 = h / 6.0
-        for i in range(n):
-            ynew[i] = y[i] + h6 * (K[0, i] + 2.0 * (K[1, i] + K[2, i]) + K[3, i])
-            yerr[i] = 0.0
-        _kcall(rhs, t + h, ynew, p, K[6])
-        return 4
+            a = 0.0
+            for j in range(s):
+                a += T[s, j] * K[j, i]
+            Y[s, i] = y[i] + h * a
+        _kcall(rhs, t + T[_T_C, s] * h, Y[s], p, K[s])
     for i in range(n):
-        Y[1, i] = y[i] + h * _A21 * K[0, i]
-    _kcall(rhs, t + _C2 * h, Y[1], p, K[1])
-    for i in range(n):
-        Y[2, i] = y[i] + h * (_A31 * K[0, i] + _A32 * K[1, i])
-    _kcall(rhs, t + _C3 * h, Y[2], p, K[2])
-    for i in range(n):
-        Y[3, i] = y[i] + h * (_A41 * K[0, i] + _A42 * K[1, i] + _A43 * K[2, i])
-    _kcall(rhs, t + _C4 * h, Y[3], p, K[3])
-    for i in range(n):
-        Y[4, i] = y[i] + h * (_A51 * K[0, i] + _A52 * K[1, i] + _A53 * K[2, i] + _A54 * K[3, i])
-    _kcall(rhs, t + _C5 * h, Y[4], p, K[4])
-    for i in range(n):
-        Y[5, i] = y[i] + h * (
-            _A61 * K[0, i] + _A62 * K[1, i] + _A63 * K[2, i] + _A64 * K[3, i] + _A65 * K[4, i]
-        )
-    _kcall(rhs, t + h, Y[5], p, K[5])
-    for i in range(n):
-        ynew[i] = y[i] + h * (
-            _B1 * K[0, i] + _B3 * K[2, i] + _B4 * K[3, i] + _B5 * K[4, i] + _B6 * K[5, i]
-        )
+        a = 0.0
+        for j in range(ns):
+            a += T[_T_B, j] * K[j, i]
+        ynew[i] = y[i] + h * a
     _kcall(rhs, t + h, ynew, p, K[6])
     for i in range(n):
-        yerr[i] = h * (
-            _E1 * K[0, i]
-            + _E3 * K[2, i]
-            + _E4 * K[3, i]
-            + _E5 * K[4, i]
-            + _E6 * K[5, i]
-            + _E7 * K[6, i]
-        )
-    return 6
+        a = T[_T_E, 6] * K[6, i]
+        for j in range(ns):
+            a += T[_T_E, j] * K[j, i]
+        yerr[i] = h * a
+    return ns
 
 
 @_jit
@@ -395,41 +328,9 @@ def _errnorm(y, ynew, yerr, atol, rtol):
     n = y.shape[0]
     s = 0.0
     for i in range(n):
-        sk = atol[i] + rtol * max(abs(y[i]), abs(ynew[i]))
-        e = yerr[i] / sk
+        e = yerr[i] / (atol[i] + rtol * max(abs(y[i]), abs(ynew[i])))
         s += e * e
     return math.sqrt(s / n)
-
-
-@_jit
-def _initial_step(rhs, t, y, p, f0, t_end, h_max, rtol, atol, wy, f1):
-    """Hairer's starting step size for a 5th-order method (dopri5.f, HINIT)."""
-    n = y.shape[0]
-    dnf = 0.0
-    dny = 0.0
-    for i in range(n):
-        sk = atol[i] + rtol * abs(y[i])
-        dnf += (f0[i] / sk) ** 2
-        dny += (y[i] / sk) ** 2
-    if dnf <= 1e-10 or dny <= 1e-10:
-        h = 1e-6
-    else:
-        h = math.sqrt(dny / dnf) * 0.01
-    h = min(h, h_max, t_end - t)
-    for i in range(n):
-        wy[i] = y[i] + h * f0[i]
-    _kcall(rhs, t + h, wy, p, f1)
-    der2 = 0.0
-    for i in range(n):
-        sk = atol[i] + rtol * abs(y[i])
-        der2 += ((f1[i] - f0[i]) / sk) ** 2
-    der2 = math.sqrt(der2) / h
-    der12 = max(abs(der2), math.sqrt(dnf))
-    if der12 <= 1e-15:
-        h1 = max(1e-6, h * 1e-3)
-    else:
-        h1 = (0.01 / der12) ** 0.2
-    return min(100.0 * h, h1, h_max, t_end - t)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -438,301 +339,75 @@ def _initial_step(rhs, t, y, p, f0, t_end, h_max, rtol, atol, wy, f1):
 
 
 @_jit
-def _find_root(events, p, rc, t, h, g0, g1, ttol, wy, ga, gb, gm):
-    """Earliest switch on the dense output ``rc`` of the step (t, t + h].
+def _illinois(events, p, rc, t, h, G, j, b, ttol, wy):
+    """Bracket the change of side of event component ``j`` on the dense output ``rc`` of the
+    step (t, t + h], in theta in [0, b].
 
-    ``g0``/``g1``: event values at the step ends (some component changed side). Returns
-    ``(lo, hi, k)`` in units of the step (theta): at ``lo`` every component is on its ``g0`` side
-    (values left in ``ga``), at ``hi`` component ``k`` has changed side (values in ``gb``), and
-    ``(hi - lo) * h <= ttol``. Illinois (modified regula falsi) per component, with bisection
-    whenever it stalls; if another component already changed side at ``lo``, it is searched on
-    [0, lo] next, so the earliest switch wins.
+    On entry G[_G0] holds the event values at theta = 0 and G[_GB] those at ``b``; on return
+    G[_GA]/G[_GB] hold all values at the bracket ends. Illinois (modified regula falsi) with
+    bisection whenever it stalls. Returns ``(lo, hi)``, hi - lo <= ttol / h.
     """
-    m = g0.shape[0]
+    m = G.shape[1]
     tol = max(ttol / h, 4.0 * _EPS)
+    a = 0.0
+    fa = G[_G0, j]
+    fb = G[_GB, j]
     for k in range(m):
-        gb[k] = g1[k]
-        ga[k] = g0[k]
-    hi = 1.0
-    lo = 0.0
-    kev = -1
-    for _pass in range(2 * m + 2):
-        j = -1
-        for k in range(m):
-            if _flipped(g0[k], gb[k]):
-                j = k
-                break
-        if j < 0:
-            break
-        kev = j
-        a = 0.0
-        fa = g0[j]
-        for k in range(m):
-            ga[k] = g0[k]
-        b = hi
-        fb = gb[j]
-        side_a = fa > 0.0
-        kept = 0
-        w_check = b - a
-        bisect = False
-        it = 0
-        while b - a > tol and it < 200:
-            it += 1
-            if bisect:
-                x = 0.5 * (a + b)
-            else:
-                den = fa - fb
-                x = a + (b - a) * (fa / den) if den != 0.0 else 0.5 * (a + b)
-                if not (x > a and x < b):
-                    x = 0.5 * (a + b)
-            _dense(rc, x, wy)
-            _kcall(events, t + x * h, wy, p, gm)
-            fx = gm[j]
-            if (fx > 0.0) == side_a:
-                a = x
-                fa = fx
-                for k in range(m):
-                    ga[k] = gm[k]
-                if kept == 1:
-                    fb *= 0.5
-                kept = 1
-            else:
-                b = x
-                fb = fx
-                for k in range(m):
-                    gb[k] = gm[k]
-                if kept == 2:
-                    fa *= 0.5
-                kept = 2
-            if it % 3 == 0:
-                bisect = (b - a) > 0.5 * w_check
-                w_check = b - a
-        lo = a
-        hi = b
-        if not _crossed(g0, ga):
-            break
-        # another component switched before lo: search [0, lo] for it
-        hi = lo
-        for k in range(m):
-            gb[k] = ga[k]
-    return lo, hi, kev
-
-
-@_jit
-def _stage_check(method, events, p, t, h, Y, g0, g1, gs):
-    """-1 if no internal stage state of the step lies across a switching surface.
-
-    Otherwise a shorter step that avoids it: for a stage at c = 1 (whose state differs from the
-    step's result by O(h^3)), h minus twice that difference measured in time along the event
-    function; for an earlier stage (the trajectory grazes the surface), half the stage time.
-    """
-    ns = _n_stages(method)
-    m = g0.shape[0]
-    best = -1.0
-    for s in range(1, ns):
-        c = _stage_c(method, s)
-        _kcall(events, t + c * h, Y[s], p, gs)
-        if not _crossed(g0, gs):
-            continue
-        if c < 1.0:
-            hc = 0.5 * c * h
-        else:
-            hc = h
+        G[_GA, k] = G[_G0, k]
+    side_a = fa > 0.0
+    kept = 0
+    w_check = b - a
+    bisect = False
+    it = 0
+    while b - a > tol and it < 200:
+        it += 1
+        den = fa - fb
+        x = a + (b - a) * (fa / den) if (den != 0.0 and not bisect) else 0.5 * (a + b)
+        if not (x > a and x < b):
+            x = 0.5 * (a + b)
+        _dense(rc, x, wy)
+        _kcall(events, t + x * h, wy, p, G[_GM])
+        fx = G[_GM, j]
+        if (fx > 0.0) == side_a:
+            a = x
+            fa = fx
             for k in range(m):
-                if _flipped(g0[k], gs[k]):
-                    slope = abs(g1[k] - g0[k]) / h
-                    dev = abs(gs[k] - g1[k])
-                    cand = h - 2.0 * dev / slope if slope > 0.0 else 0.5 * h
-                    hc = min(hc, cand)
-            hc = max(hc, 0.5 * h)
-        if best < 0.0 or hc < best:
-            best = hc
-    return best
-
-
-@_jit
-def _locate_step(method, rhs, events, p, t, y, h_try, K, Y, ynew, yerr, rc, g0, g1, ga, gb, gm,
-                 gs, wy, ttol_user, cnt):
-    """Replace a trial step that crosses a switching surface by one that ends on it.
-
-    On entry the trial (t, y) -> (t + h_try, ynew) is in K, Y, ynew, yerr and its end event
-    values in ``g1`` (with a side change). Returns ``(code, h, width, k, slope)``:
-
-    - 1: the step now ends at the surface (old side; the last trial, of size h, is in the
-      arrays); ``width`` is the bracket width in time, ``k`` the switching component, ``slope``
-      its rate of change along the step (for the nudge);
-    - 2: the step was shortened so that no stage lies across (a normal step, of size h);
-    - 3: the switch lies within the time tolerance of t: no step, only the nudge is needed;
-    - 4: gave up after many tries; the last trial (size h) stands as an unlocated step.
-
-    ``cnt[0]`` accumulates right-hand-side evaluations, ``cnt[1]`` event-function calls.
-    """
-    h_cur = h_try
-    h_done = h_try
-    need_locate = True
-    kind = 1
-    width = 0.0
-    kev = -1
-    h_e = h_try
-    for _it in range(16):
-        if need_locate:
-            _build_rc(method, y, ynew, K, h_cur, rc)
-            ttol = max(ttol_user, 16.0 * _EPS * max(abs(t), h_cur))
-            lo, hi, kev = _find_root(events, p, rc, t, h_cur, g0, g1, ttol, wy, ga, gb, gm)
-            width = (hi - lo) * h_cur
-            h_e = lo * h_cur
-            kind = 1
-            if t + h_e <= t:
-                slope = (gb[kev] - ga[kev]) / width if width > 0.0 else 0.0
-                return 3, 0.0, width, kev, slope
-        cnt[0] += _trial(method, rhs, t, y, h_e, p, K, Y, ynew, yerr)
-        h_done = h_e
-        _kcall(events, t + h_e, ynew, p, g1)
-        cnt[1] += 1
-        if _crossed(g0, g1):
-            h_cur = h_e
-            need_locate = True
-            continue
-        hpull = _stage_check(method, events, p, t, h_e, Y, g0, g1, gs)
-        cnt[1] += _n_stages(method) - 1
-        if hpull < 0.0:
-            if kind == 1:
-                slope = (g1[kev] - g0[kev]) / h_e
-                return 1, h_e, width, kev, slope
-            return 2, h_e, 0.0, -1, 0.0
-        h_e = hpull
-        kind = 2
-        need_locate = False
-    return 4, h_done, 0.0, -1, 0.0
-
-
-@_jit
-def _nudge(events, p, t, y, f0, g_at, width, kev, slope, h_scale, yb, gnew):
-    """A small Euler step from the event point across the surface; its size, or -1."""
-    d = 2.0 * width
-    if kev >= 0 and slope != 0.0 and math.isfinite(slope):
-        d = max(d, 1.5 * abs(g_at[kev]) / abs(slope))
-    floor = 8.0 * _EPS * max(abs(t), h_scale, 1e-300)
-    d = max(d, floor)
-    cap = max(1e-3 * h_scale, 16.0 * d)
-    n = y.shape[0]
-    for _it in range(40):
-        for i in range(n):
-            yb[i] = y[i] + d * f0[i]
-        _kcall(events, t + d, yb, p, gnew)
-        if _crossed(g_at, gnew):
-            return d
-        d *= 4.0
-        if d > cap:
-            break
-    return -1.0
-
-
-# ----------------------------------------------------------------------------------------------
-# observers
-# ----------------------------------------------------------------------------------------------
-
-
-@_jit
-def _push_sample(t, y, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist):
-    """Store one sample; the angles are unwrapped against the previous observation point."""
-    k = ist[_IS_NSAMP]
-    if k >= s_t.shape[0]:
-        ist[_IS_NSAMP_DROP] += 1
-        return
-    s_t[k] = t
-    for i in range(y.shape[0]):
-        s_y[k, i] = y[i]
-    if track:
-        for i in range(s_o.shape[1]):
-            s_o[k, i] = wo[i]
-        for j in range(aidx.shape[0]):
-            s_a[k, j] = aacc[1, j] + _wrap(wo[aidx[j]] - aacc[0, j])
-    ist[_IS_NSAMP] = k + 1
-
-
-@_jit
-def _push_poincare(t, y, wo, track, q_t, q_y, q_o, ist):
-    k = ist[_IS_NPOINC]
-    if k >= q_t.shape[0]:
-        ist[_IS_NPOINC_DROP] += 1
-        return
-    q_t[k] = t
-    for i in range(y.shape[0]):
-        q_y[k, i] = y[i]
-    if track:
-        for i in range(q_o.shape[1]):
-            q_o[k, i] = wo[i]
-    ist[_IS_NPOINC] = k + 1
-
-
-@_jit
-def _obs_first(outputs, p, t, y, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y, s_o, s_a, q_t, q_y,
-               q_o, ist, fst, wo):
-    """The first observation point (the window start)."""
-    track = ic[_IC_TRACK_OUT] != 0
-    ist[_IS_STARTED] = 1
-    fst[_FS_T_START] = t
-    fst[_FS_T_PREV] = t
-    for i in range(y.shape[0]):
-        yacc[0, i] = y[i]
-        yacc[1, i] = y[i]
-        yacc[2, i] = 0.0
-        yacc[3, i] = y[i]
-    if track:
-        _kcall(outputs, t, y, p, wo)
-        for i in range(wo.shape[0]):
-            oacc[0, i] = wo[i]
-            oacc[1, i] = wo[i]
-            oacc[2, i] = 0.0
-            oacc[3, i] = wo[i]
-        for j in range(aidx.shape[0]):
-            raw = wo[aidx[j]]
-            aacc[0, j] = raw
-            aacc[1, j] = raw
-            aacc[2, j] = raw
-    if fc[_FC_DT_OUT] > 0.0:
-        _push_sample(t, y, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist)
-        ist[_IS_GRID_K] = 1
-    elif ic[_IC_EVERY] > 0:
-        _push_sample(t, y, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist)
-        ist[_IS_EVERY_CNT] = 0
-    T = fc[_FC_STROBE_T]
-    if T > 0.0:
-        ph = fc[_FC_STROBE_PHASE]
-        k0 = math.ceil((t - ph) / T)
-        if ph + (k0 - 1) * T >= t - 1e-12 * T:
-            k0 -= 1
-        if ph + k0 * T <= t + 1e-12 * T:
-            _push_poincare(t, y, wo, track, q_t, q_y, q_o, ist)
-            k0 += 1
-        ist[_IS_STROBE_K] = k0
+                G[_GA, k] = G[_GM, k]
+            if kept == 1:
+                fb *= 0.5
+            kept = 1
+        else:
+            b = x
+            fb = fx
+            for k in range(m):
+                G[_GB, k] = G[_GM, k]
+            if kept == 2:
+                fa *= 0.5
+            kept = 2
+        if it % 3 == 0:
+            bisect = (b - a) > 0.5 * w_check
+            w_check = b - a
+    return a, b
 
 
 @_jit
 def _section_root(rc, i, value, a, b, tol):
-    """theta in [a, b] where the dense output's component i crosses ``value`` (Illinois)."""
+    """theta in [a, b] where the dense output's component i crosses ``value`` (Illinois; the
+    secant point of the final bracket)."""
     fa = _dense1(rc, a, i) - value
     fb = _dense1(rc, b, i) - value
-    if fa == 0.0:
-        return a
     side_a = fa > 0.0
     kept = 0
-    it = 0
     w_check = b - a
     bisect = False
-    while b - a > tol and it < 200:
+    it = 0
+    while b - a > tol and it < 200 and fa != 0.0:
         it += 1
-        if bisect:
+        den = fa - fb
+        x = a + (b - a) * (fa / den) if (den != 0.0 and not bisect) else 0.5 * (a + b)
+        if not (x > a and x < b):
             x = 0.5 * (a + b)
-        else:
-            den = fa - fb
-            x = a + (b - a) * (fa / den) if den != 0.0 else 0.5 * (a + b)
-            if not (x > a and x < b):
-                x = 0.5 * (a + b)
         fx = _dense1(rc, x, i) - value
-        if fx == 0.0:
-            return x
         if (fx > 0.0) == side_a:
             a = x
             fa = fx
@@ -748,131 +423,311 @@ def _section_root(rc, i, value, a, b, tol):
         if it % 3 == 0:
             bisect = (b - a) > 0.5 * w_check
             w_check = b - a
-    # final secant estimate inside the bracket
-    den = fa - fb
-    if den != 0.0:
-        x = a + (b - a) * (fa / den)
-        if x >= a and x <= b:
-            return x
+    fa = _dense1(rc, a, i) - value
+    fb = _dense1(rc, b, i) - value
+    if fa != fb:
+        return min(max(a + (b - a) * fa / (fa - fb), a), b)
     return 0.5 * (a + b)
 
 
 @_jit
-def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y,
-                  s_o, s_a, q_t, q_y, q_o, ist, fst, wy, wo):
+def _find_root(events, p, rc, t, h, G, ttol, wy):
+    """Earliest switch on the dense output of the step (t, t + h].
+
+    G[_G0]/G[_G1]: event values at the step ends (some component changed side). Returns
+    ``(lo, hi, k)`` (units of the step): at ``lo`` every component is on its G[_G0] side
+    (values in G[_GA]), at ``hi`` component ``k`` has changed side (values in G[_GB]) and
+    (hi - lo) h <= ttol. If another component has already switched at ``lo``, [0, lo] is
+    searched for it next, so the earliest switch wins.
+    """
+    m = G.shape[1]
+    for k in range(m):
+        G[_GB, k] = G[_G1, k]
+    hi = 1.0
+    lo = 0.0
+    kev = -1
+    for _pass in range(2 * m + 2):
+        j = -1
+        for k in range(m):
+            if _flipped(G[_G0, k], G[_GB, k]):
+                j = k
+                break
+        if j < 0:
+            break
+        kev = j
+        lo, hi = _illinois(events, p, rc, t, h, G, j, hi, ttol, wy)
+        if not _crossed(G[_G0], G[_GA]):
+            break
+        hi = lo
+        for k in range(m):
+            G[_GB, k] = G[_GA, k]
+    return lo, hi, kev
+
+
+@_jit
+def _stage_check(T, ns, events, p, t, h, Y, G):
+    """-1 if no internal stage state of the step lies across a switching surface.
+
+    Otherwise a shorter step that avoids it: for a stage at c = 1 (its state differs from the
+    step's result by O(h^3)), h minus twice that difference measured in time along the event
+    function; for an earlier stage (the trajectory grazes the surface), half the stage time.
+    """
+    m = G.shape[1]
+    best = -1.0
+    for s in range(1, ns):
+        c = T[_T_C, s]
+        _kcall(events, t + c * h, Y[s], p, G[_GS])
+        if not _crossed(G[_G0], G[_GS]):
+            continue
+        hc = 0.5 * c * h
+        if c >= 1.0:
+            hc = h
+            for k in range(m):
+                if _flipped(G[_G0, k], G[_GS, k]):
+                    slope = abs(G[_G1, k] - G[_G0, k]) / h
+                    dev = abs(G[_GS, k] - G[_G1, k])
+                    hc = min(hc, h - 2.0 * dev / slope if slope > 0.0 else 0.5 * h)
+            hc = max(hc, 0.5 * h)
+        if best < 0.0 or hc < best:
+            best = hc
+    return best
+
+
+@_jit
+def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user,
+                 cnt):
+    """Replace a trial step that crosses a switching surface by one that ends on it.
+
+    On entry the trial (t, y) -> (t + h_try, ynew) is in K, Y, ynew, yerr and its end event
+    values in G[_G1] (with a side change). Returns ``(code, h, width, k, slope)``:
+
+    - 1: the step now ends at the surface (old side; the last trial, of size h, is in the
+      arrays); ``width`` is the root bracket's width in time, ``k`` the switching component,
+      ``slope`` its rate along the step (for the nudge);
+    - 2: the step was shortened so that no stage lies across (a normal step, of size h);
+    - 3: the switch lies within the time tolerance of t: no step, only the nudge is needed;
+    - 4: gave up after many tries; the last trial (size h) stands as an unlocated step.
+
+    ``cnt[0]`` accumulates right-hand-side evaluations, ``cnt[1]`` event-function calls.
+    """
+    h_cur = h_try
+    h_done = h_try
+    need_locate = True
+    kind = 1
+    width = 0.0
+    kev = -1
+    h_e = h_try
+    for _it in range(16):
+        if need_locate:
+            _build_rc(T, y, ynew, K, h_cur, rc)
+            ttol = max(ttol_user, 16.0 * _EPS * max(abs(t), h_cur))
+            lo, hi, kev = _find_root(events, p, rc, t, h_cur, G, ttol, wy)
+            width = (hi - lo) * h_cur
+            h_e = lo * h_cur
+            kind = 1
+            if t + h_e <= t:
+                slope = (G[_GB, kev] - G[_GA, kev]) / width if width > 0.0 else 0.0
+                return 3, 0.0, width, kev, slope
+        cnt[0] += _trial(rhs, T, ns, t, y, h_e, p, K, Y, ynew, yerr)
+        h_done = h_e
+        _kcall(events, t + h_e, ynew, p, G[_G1])
+        cnt[1] += ns
+        if _crossed(G[_G0], G[_G1]):
+            h_cur = h_e
+            need_locate = True
+            continue
+        hpull = _stage_check(T, ns, events, p, t, h_e, Y, G)
+        if hpull < 0.0:
+            if kind == 1:
+                return 1, h_e, width, kev, (G[_G1, kev] - G[_G0, kev]) / h_e
+            return 2, h_e, 0.0, -1, 0.0
+        h_e = hpull
+        kind = 2
+        need_locate = False
+    return 4, h_done, 0.0, -1, 0.0
+
+
+# ----------------------------------------------------------------------------------------------
+# observers
+#
+# acc (4, n + n_out + n_ang): columns [0, n) states, [n, n + n_out) outputs (rows: min, max,
+# time integral, previous value), then the angles (rows: previous raw value, unwrapped value,
+# unwrapped value at the window start).
+# S (max_samples, 1 + n + n_out + n_ang): t, y, outputs, unwrapped angles.
+# Q (max_poincare, 1 + n + n_out): t, y, outputs.
+# E (max_events, 3 + n): t, component, direction, y.
+# ----------------------------------------------------------------------------------------------
+
+
+@_jit
+def _push(buf, counts, t, y, wo, track, acc, aidx):
+    """Append a row (t, y[, outputs[, unwrapped angles]]) to ``buf``, or count a drop.
+
+    ``counts`` = [stored, dropped] (a view into the statistics).
+    """
+    k = counts[0]
+    if k >= buf.shape[0]:
+        counts[1] += 1
+        return
+    n = y.shape[0]
+    n_out = wo.shape[0]
+    buf[k, 0] = t
+    for i in range(n):
+        buf[k, 1 + i] = y[i]
+    if track:
+        for i in range(n_out):
+            buf[k, 1 + n + i] = wo[i]
+        if buf.shape[1] > 1 + n + n_out:
+            c = n + n_out
+            for j in range(aidx.shape[0]):
+                buf[k, 1 + c + j] = acc[1, c + j] + _wrap(wo[aidx[j]] - acc[0, c + j])
+    counts[0] = k + 1
+
+
+@_jit
+def _obs_first(outputs, p, t, y, fc, ic, aidx, acc, S, Q, ist, fst, wo):
+    """The first observation point (the window start)."""
+    track = ic[_IC_TRACK_OUT] != 0
+    n = y.shape[0]
+    n_out = wo.shape[0]
+    ist[_IS_STARTED] = 1
+    fst[_FS_T_START] = t
+    fst[_FS_T_PREV] = t
+    if track:
+        _kcall(outputs, t, y, p, wo)
+    for c in range(n + n_out):
+        v = y[c] if c < n else wo[c - n]
+        acc[0, c] = v
+        acc[1, c] = v
+        acc[2, c] = 0.0
+        acc[3, c] = v
+    if track:
+        for j in range(aidx.shape[0]):
+            raw = wo[aidx[j]]
+            acc[0, n + n_out + j] = raw
+            acc[1, n + n_out + j] = raw
+            acc[2, n + n_out + j] = raw
+    if fc[_FC_DT_OUT] > 0.0 or ic[_IC_EVERY] > 0:
+        _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], t, y, wo, track, acc, aidx)
+        ist[_IS_GRID_K] = 1
+        ist[_IS_EVERY_CNT] = 0
+    period = fc[_FC_STROBE_T]
+    if period > 0.0:
+        ph = fc[_FC_STROBE_PHASE]
+        k0 = math.ceil((t - ph) / period)
+        if ph + (k0 - 1) * period >= t - 1e-12 * period:
+            k0 -= 1
+        if ph + k0 * period <= t + 1e-12 * period:
+            _push(Q, ist[_IS_NPOINC:_IS_NPOINC + 2], t, y, wo, track, acc, aidx)
+            k0 += 1
+        ist[_IS_STROBE_K] = k0
+
+
+@_jit
+def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, acc, S, Q, ist, fst, wy, wo):
     """Observe the interval (t_a, t_b] of the trajectory (dense output ``rc``, end state y_b)."""
     track = ic[_IC_TRACK_OUT] != 0
+    n = y_b.shape[0]
+    n_out = wo.shape[0]
     if ist[_IS_STARTED] == 0:
         t_obs = fc[_FC_T_OBS]
         if t_obs > t_b:
             return
         _dense(rc, (t_obs - t_a) / h, wy)
-        _obs_first(outputs, p, t_obs, wy, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y, s_o, s_a,
-                   q_t, q_y, q_o, ist, fst, wo)
+        _obs_first(outputs, p, t_obs, wy, fc, ic, aidx, acc, S, Q, ist, fst, wo)
         if t_obs >= t_b:
-            # the window starts exactly at t_b: y_b is already observed
             return
     t_prev = fst[_FS_T_PREV]
-    # uniform output grid
-    dt_out = fc[_FC_DT_OUT]
-    if dt_out > 0.0:
-        t0w = fst[_FS_T_START]
-        slack = 1e-9 * dt_out
+    # the uniform output grid, and stroboscopic Poincare samples
+    for which in range(2):
+        if which == 0:
+            step = fc[_FC_DT_OUT]
+            base = fst[_FS_T_START]
+            i_k = _IS_GRID_K
+        else:
+            step = fc[_FC_STROBE_T]
+            base = fc[_FC_STROBE_PHASE]
+            i_k = _IS_STROBE_K
+        if step <= 0.0:
+            continue
+        slack = 1e-9 * step
         while True:
-            tk = t0w + ist[_IS_GRID_K] * dt_out
+            tk = base + ist[i_k] * step
             if tk > t_b + slack:
                 break
             _dense(rc, (tk - t_a) / h, wy)
             if track:
                 _kcall(outputs, tk, wy, p, wo)
-            _push_sample(tk, wy, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist)
-            ist[_IS_GRID_K] += 1
-    # stroboscopic Poincare samples
-    T = fc[_FC_STROBE_T]
-    if T > 0.0:
-        ph = fc[_FC_STROBE_PHASE]
-        slack = 1e-12 * T
-        while True:
-            tk = ph + ist[_IS_STROBE_K] * T
-            if tk > t_b + slack:
-                break
-            _dense(rc, (tk - t_a) / h, wy)
-            if track:
-                _kcall(outputs, tk, wy, p, wo)
-            _push_poincare(tk, wy, wo, track, q_t, q_y, q_o, ist)
-            ist[_IS_STROBE_K] += 1
-    # Poincare section: crossings of y[idx] = value
+            if which == 0:
+                _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], tk, wy, wo, track, acc, aidx)
+            else:
+                _push(Q, ist[_IS_NPOINC:_IS_NPOINC + 2], tk, wy, wo, track, acc, aidx)
+            ist[i_k] += 1
+    # Poincare section: crossings of y[idx] through value
     idx = ic[_IC_SECTION_IDX]
     if idx >= 0:
         val = fc[_FC_SECTION_VALUE]
-        va = yacc[3, idx] - val
+        va = acc[3, idx] - val
         vb = y_b[idx] - val
         dirn = ic[_IC_SECTION_DIR]
-        up = va < 0.0 and vb >= 0.0
-        down = va > 0.0 and vb <= 0.0
-        if (dirn >= 0 and up) or (dirn <= 0 and down):
+        if (dirn >= 0 and va < 0.0 and vb >= 0.0) or (dirn <= 0 and va > 0.0 and vb <= 0.0):
             th_a = (t_prev - t_a) / h
-            tol = max(fc[_FC_TTOL] / h, 16.0 * _EPS * max(abs(t_b), h) / h, 4.0 * _EPS)
-            th = _section_root(rc, idx, val, th_a, 1.0, tol)
+            tol = max(fc[_FC_TTOL], 16.0 * _EPS * max(abs(t_b), h)) / h
+            th = _section_root(rc, idx, val, th_a, 1.0, max(tol, 4.0 * _EPS))
             ts = t_a + th * h
             _dense(rc, th, wy)
             if track:
                 _kcall(outputs, ts, wy, p, wo)
-            _push_poincare(ts, wy, wo, track, q_t, q_y, q_o, ist)
+            _push(Q, ist[_IS_NPOINC:_IS_NPOINC + 2], ts, wy, wo, track, acc, aidx)
     # the end point
     dt = t_b - t_prev
-    for i in range(y_b.shape[0]):
-        v = y_b[i]
-        if v < yacc[0, i]:
-            yacc[0, i] = v
-        if v > yacc[1, i]:
-            yacc[1, i] = v
-        yacc[2, i] += 0.5 * dt * (yacc[3, i] + v)
-        yacc[3, i] = v
     if track:
         _kcall(outputs, t_b, y_b, p, wo)
-        for i in range(wo.shape[0]):
-            v = wo[i]
-            if v < oacc[0, i]:
-                oacc[0, i] = v
-            if v > oacc[1, i]:
-                oacc[1, i] = v
-            oacc[2, i] += 0.5 * dt * (oacc[3, i] + v)
-            oacc[3, i] = v
+    for c in range(n + (n_out if track else 0)):
+        v = y_b[c] if c < n else wo[c - n]
+        if v < acc[0, c]:
+            acc[0, c] = v
+        if v > acc[1, c]:
+            acc[1, c] = v
+        acc[2, c] += 0.5 * dt * (acc[3, c] + v)
+        acc[3, c] = v
     every = ic[_IC_EVERY]
-    if every > 0 and dt_out <= 0.0:
+    if every > 0:
         ist[_IS_EVERY_CNT] += 1
         if ist[_IS_EVERY_CNT] >= every:
-            _push_sample(t_b, y_b, wo, aacc, aidx, track, s_t, s_y, s_o, s_a, ist)
+            _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], t_b, y_b, wo, track, acc, aidx)
             ist[_IS_EVERY_CNT] = 0
     if track:
+        c = n + n_out
         for j in range(aidx.shape[0]):
             raw = wo[aidx[j]]
-            aacc[1, j] += _wrap(raw - aacc[0, j])
-            aacc[0, j] = raw
+            acc[1, c + j] += _wrap(raw - acc[0, c + j])
+            acc[0, c + j] = raw
     fst[_FS_T_PREV] = t_b
 
 
 @_jit
-def _record_events(ga, gb, t_e, y_e, lin_t0, lin_t1, linear, e_t, e_i, e_d, e_y, ist):
-    """Record the components that changed side between ``ga`` and ``gb``."""
+def _record_events(ga, gb, t0, t1, y, E, ist):
+    """Record the components that changed side between ``ga`` (at t0) and ``gb`` (at t1).
+
+    The time is interpolated linearly in the event values (exact when t0 == t1).
+    """
+    n = y.shape[0]
     for k in range(ga.shape[0]):
         if not _flipped(ga[k], gb[k]):
             continue
-        te = t_e
-        if linear:
-            den = ga[k] - gb[k]
-            te = lin_t0 + (lin_t1 - lin_t0) * (ga[k] / den) if den != 0.0 else lin_t1
+        den = ga[k] - gb[k]
+        te = t0 + (t1 - t0) * (ga[k] / den) if den != 0.0 else t1
         j = ist[_IS_NEV] - ist[_IS_NEV_DROP]
         ist[_IS_NEV] += 1
-        if j >= e_t.shape[0]:
+        if j >= E.shape[0]:
             ist[_IS_NEV_DROP] += 1
             continue
-        e_t[j] = te
-        e_i[j] = k
-        e_d[j] = 1 if gb[k] > 0.0 else -1
-        for i in range(y_e.shape[0]):
-            e_y[j, i] = y_e[i]
+        E[j, 0] = te
+        E[j, 1] = k
+        E[j, 2] = 1.0 if gb[k] > 0.0 else -1.0
+        for i in range(n):
+            E[j, 3 + i] = y[i]
 
 
 @_jit
@@ -883,77 +738,116 @@ def _terminal_hit(ga, gb, term):
     return False
 
 
+@_jit
+def _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope, h_scale, yb, rc, wy, wo,
+           term, fc, ic, aidx, acc, S, Q, E, ist, fst):
+    """Step across the switching surface at the event point (t, y) (old side, G[_G0]).
+
+    A small Euler step (a few times the root bracket, grown if needed, at most 1e-3 of the
+    step scale) to the first point where some event function has changed side; then the
+    switch is recorded, observed (a straight-line interval) and the right-hand side is
+    re-evaluated there, on the new branch, into K[0]. Returns ``(status, t)``: 0 done,
+    1 a terminal event (nothing committed), -1 the nudge failed (nothing changed).
+    """
+    n = y.shape[0]
+    d = 2.0 * width
+    if kev >= 0 and slope != 0.0 and math.isfinite(slope):
+        d = max(d, 1.5 * abs(G[_G0, kev]) / abs(slope))
+    d = max(d, 8.0 * _EPS * max(max(abs(t), h_scale), 1e-300))
+    cap = max(1e-3 * h_scale, 16.0 * d)
+    ok = False
+    for _it in range(40):
+        for i in range(n):
+            yb[i] = y[i] + d * K[0, i]
+        _kcall(events, t + d, yb, p, G[_GN])
+        if _crossed(G[_G0], G[_GN]):
+            ok = True
+            break
+        d *= 4.0
+        if d > cap:
+            break
+    if not ok:
+        ist[_IS_NNUDGE_FAIL] += 1
+        return -1, t
+    _record_events(G[_G0], G[_GN], t, t, y, E, ist)
+    ist[_IS_NEV_LOC] += 1
+    if _terminal_hit(G[_G0], G[_GN], term):
+        return 1, t
+    for i in range(n):
+        rc[0, i] = y[i]
+        rc[1, i] = yb[i] - y[i]
+        rc[2, i] = 0.0
+        rc[3, i] = 0.0
+        rc[4, i] = 0.0
+    _obs_interval(outputs, p, t, d, rc, t + d, yb, fc, ic, aidx, acc, S, Q, ist, fst, wy, wo)
+    for i in range(n):
+        y[i] = yb[i]
+    for k in range(G.shape[1]):
+        G[_G0, k] = G[_GN, k]
+    _kcall(rhs, t + d, y, p, K[0])
+    return 0, t + d
+
+
 # ----------------------------------------------------------------------------------------------
 # the driver
 # ----------------------------------------------------------------------------------------------
 
 
-def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc, aacc, s_t, s_y,
-               s_o, s_a, q_t, q_y, q_o, e_t, e_i, e_d, e_y, ist, fst, y_out, y_fail):
+def _fail(ist, fst, t, y_src, yo):
+    ist[_IS_STATUS] = -1
+    fst[_FS_T_FAIL] = t
+    for i in range(y_src.shape[0]):
+        yo[1, i] = y_src[i]
+
+
+_fail = _jit(_fail)
+
+
+def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S, Q, E, ist, fst,
+               yo):
     """Integrate from fc[T0] to fc[T_END]; results go into the output arrays (see integrate)."""
     n = y0.shape[0]
     m = term.shape[0]
-    n_out = oacc.shape[1]
+    n_out = acc.shape[1] - n - aidx.shape[0]
     method = ic[_IC_METHOD]
-    adaptive = ic[_IC_ADAPTIVE] != 0 and method == _DOPRI5
+    ns = 4 if method == _RK4 else 6
+    adaptive = ic[_IC_ADAPTIVE] != 0
     evmode = ic[_IC_EVMODE] if m > 0 else _EV_OFF
-    track = ic[_IC_TRACK_OUT] != 0
     max_steps = ic[_IC_MAX_STEPS]
     max_rapid = ic[_IC_MAX_RAPID]
-    t0 = fc[_FC_T0]
     t_end = fc[_FC_T_END]
     dt = fc[_FC_DT]
     rtol = fc[_FC_RTOL]
     h_max = fc[_FC_H_MAX]
-    h_min = fc[_FC_H_MIN]
     runaway = fc[_FC_RUNAWAY]
-    ttol_user = fc[_FC_TTOL]
-    ev_gap = fc[_FC_EVENT_GAP]
-    dense_obs = (
-        fc[_FC_DT_OUT] > 0.0 or fc[_FC_STROBE_T] > 0.0 or ic[_IC_SECTION_IDX] >= 0
-    )
+    dense_obs = fc[_FC_DT_OUT] > 0.0 or fc[_FC_STROBE_T] > 0.0 or ic[_IC_SECTION_IDX] >= 0
 
     # workspace, allocated once per run
     K = np.zeros((7, n))
     Y = np.zeros((7, n))
-    y = y0.copy()
-    ynew = np.zeros(n)
-    yerr = np.zeros(n)
-    yb = np.zeros(n)
-    wy = np.zeros(n)
+    V = np.zeros((5, n))
+    y = V[0]
+    ynew = V[1]
+    yerr = V[2]
+    yb = V[3]
+    wy = V[4]
     rc = np.zeros((5, n))
-    wo = np.zeros(n_out)
-    g0 = np.zeros(m)
-    g1 = np.zeros(m)
-    ga = np.zeros(m)
-    gb = np.zeros(m)
-    gm = np.zeros(m)
-    gs = np.zeros(m)
-    gn = np.zeros(m)
-    gprev = np.zeros(m)
-    cnt = np.zeros(2, dtype=np.int64)
+    wo = np.zeros((1, n_out))[0]
+    G = np.zeros((8, m))
+    cnt = ist[_IS_CNT:_IS_CNT + 2]
 
-    for k in range(ist.shape[0]):
-        ist[k] = 0
+    for i in range(n):
+        y[i] = y0[i]
     ist[_IS_STATUS] = _RUNNING
-    t = t0
+    t = fc[_FC_T0]
     _kcall(rhs, t, y, p, K[0])
     nrhs = 1
     if evmode != _EV_OFF:
-        _kcall(events, t, y, p, g0)
-        ist[_IS_NEVCALL] += 1
-    if fc[_FC_T_OBS] <= t0:
-        _obs_first(outputs, p, t0, y, fc, ic, aidx, yacc, oacc, aacc, s_t, s_y, s_o, s_a, q_t,
-                   q_y, q_o, ist, fst, wo)
+        _kcall(events, t, y, p, G[_G0])
+    if fc[_FC_T_OBS] <= t:
+        _obs_first(outputs, p, t, y, fc, ic, aidx, acc, S, Q, ist, fst, wo)
 
-    if adaptive:
-        if dt > 0.0:
-            h = min(dt, h_max)
-        else:
-            h = _initial_step(rhs, t, y, p, K[0], t_end, h_max, rtol, atol, wy, K[1])
-            nrhs += 1
-    else:
-        h = dt
+    h = min(dt, h_max) if adaptive else dt
     facold = 1e-4
     last_rej = False
     t_base = t
@@ -966,20 +860,16 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
 
     while True:
         if nsteps >= max_steps:
-            ist[_IS_STATUS] = -1
             ist[_IS_FAIL] = FAIL_MAX_STEPS
-            fst[_FS_T_FAIL] = t
-            for i in range(n):
-                y_fail[i] = y[i]
+            _fail(ist, fst, t, y, yo)
             break
         last = False
         if adaptive:
             h = min(h, h_max)
+            h_try = h
             if t + h >= t_end:
                 h_try = t_end - t
                 last = True
-            else:
-                h_try = h
         else:
             t_next = t_base + (m_base + 1) * dt
             if t_next >= t_end - 1e-9 * dt:
@@ -987,178 +877,116 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
                 last = True
             h_try = t_next - t
         h_orig = h_try
-        nrhs += _trial(method, rhs, t, y, h_try, p, K, Y, ynew, yerr)
+        nrhs += _trial(rhs, T, ns, t, y, h_try, p, K, Y, ynew, yerr)
         finite = _all_finite(ynew) and _all_finite(K[6])
         code = 0
         width = 0.0
         kev = -1
         slope = 0.0
         if evmode != _EV_OFF and finite:
-            _kcall(events, t + h_try, ynew, p, g1)
+            _kcall(events, t + h_try, ynew, p, G[_G1])
             ist[_IS_NEVCALL] += 1
-            if evmode == _EV_LOCATE and allow_loc and _crossed(g0, g1):
+            if evmode == _EV_LOCATE and allow_loc and _crossed(G[_G0], G[_G1]):
                 cnt[0] = 0
                 cnt[1] = 0
                 code, h_e, width, kev, slope = _locate_step(
-                    method, rhs, events, p, t, y, h_try, K, Y, ynew, yerr, rc, g0, g1, ga, gb,
-                    gm, gs, wy, ttol_user, cnt)
+                    rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy,
+                    fc[_FC_TTOL], cnt)
                 nrhs += cnt[0]
                 ist[_IS_NEVCALL] += cnt[1]
                 if code != 3:
                     h_try = h_e
                     last = False
                     finite = _all_finite(ynew) and _all_finite(K[6])
-        if code == 3:
-            # the switch is at the current point: nudge across, no step
-            d = _nudge(events, p, t, y, K[0], g0, width, kev, slope, max(h_orig, abs(dt)), yb,
-                       gn)
-            if d > 0.0:
-                if _terminal_hit(g0, gn, term):
-                    _record_events(g0, gn, t, y, t, t, False, e_t, e_i, e_d, e_y, ist)
-                    ist[_IS_NEV_LOC] += 1
-                    ist[_IS_STATUS] = 1
-                    break
-                _record_events(g0, gn, t, y, t, t, False, e_t, e_i, e_d, e_y, ist)
-                ist[_IS_NEV_LOC] += 1
-                _build_linear(y, yb, rc)
-                _obs_interval(outputs, p, t, d, rc, t + d, yb, fc, ic, aidx, yacc, oacc, aacc,
-                              s_t, s_y, s_o, s_a, q_t, q_y, q_o, ist, fst, wy, wo)
-                t = t + d
-                for i in range(n):
-                    y[i] = yb[i]
-                _kcall(rhs, t, y, p, K[0])
-                nrhs += 1
-                for k in range(m):
-                    g0[k] = gn[k]
-                if t - t_last_ev < ev_gap:
-                    rapid += 1
-                else:
-                    rapid = 0
-                t_last_ev = t
-                if rapid > max_rapid:
-                    allow_loc = False
-                    ist[_IS_NZENO] += 1
-                    rapid = 0
-                if not adaptive:
-                    t_base = t
-                    m_base = 0
-            else:
-                ist[_IS_NNUDGE_FAIL] += 1
-                allow_loc = False
-            continue
 
-        hnew = h_try
-        if adaptive:
-            err = _errnorm(y, ynew, yerr, atol, rtol) if finite else np.inf
-            if not err <= 1.0:
-                nrej += 1
-                if finite:
-                    fac11 = err**_EXPO1
-                    h = h_try / min(_FACC1, fac11 / _SAFE)
-                else:
-                    h = 0.2 * h_try
-                last_rej = True
-                h_floor = max(h_min, 16.0 * _EPS * abs(t))
-                if h < h_floor:
-                    ist[_IS_STATUS] = -1
-                    ist[_IS_FAIL] = FAIL_UNDERFLOW
-                    fst[_FS_T_FAIL] = t
-                    fst[_FS_H_FAIL] = h
-                    for i in range(n):
-                        y_fail[i] = y[i]
-                    break
-                continue
-            fac11 = err**_EXPO1
-            fac = fac11 / facold**_BETA
-            fac = max(_FACC2, min(_FACC1, fac / _SAFE))
-            hnew = h_try / fac
-            if last_rej:
-                hnew = min(hnew, h_try)
-            if code == 0:
-                facold = max(err, 1e-4)
-            last_rej = False
-        elif not finite:
-            ist[_IS_STATUS] = -1
-            ist[_IS_FAIL] = FAIL_NONFINITE
-            fst[_FS_T_FAIL] = t + h_try
-            for i in range(n):
-                y_fail[i] = ynew[i]
-            break
-        if runaway < np.inf:
+        if code != 3:
+            hnew = h_try
+            if adaptive:
+                err = _errnorm(y, ynew, yerr, atol, rtol) if finite else np.inf
+                if not err <= 1.0:
+                    nrej += 1
+                    if finite:
+                        h = h_try / min(_FACC1, err**_EXPO1 / _SAFE)
+                    else:
+                        h = 0.2 * h_try
+                    last_rej = True
+                    if h < max(fc[_FC_H_MIN], 16.0 * _EPS * abs(t)):
+                        ist[_IS_FAIL] = FAIL_UNDERFLOW
+                        _fail(ist, fst, t, y, yo)
+                        fst[_FS_H_FAIL] = h
+                        break
+                    continue
+                fac = err**_EXPO1 / facold**_BETA
+                fac = max(_FACC2, min(_FACC1, fac / _SAFE))
+                hnew = h_try / fac
+                if last_rej:
+                    hnew = min(hnew, h_try)
+                if code == 0:
+                    facold = max(err, 1e-4)
+                last_rej = False
+            elif not finite:
+                ist[_IS_FAIL] = FAIL_NONFINITE
+                _fail(ist, fst, t + h_try, ynew, yo)
+                break
             big = False
             for i in range(n):
                 if abs(ynew[i]) > runaway:
                     big = True
             if big:
-                ist[_IS_STATUS] = -1
                 ist[_IS_FAIL] = FAIL_RUNAWAY
-                fst[_FS_T_FAIL] = t + h_try
-                for i in range(n):
-                    y_fail[i] = ynew[i]
+                _fail(ist, fst, t + h_try, ynew, yo)
                 break
 
-        # accept the step
-        t_new = t_end if last else t + h_try
-        if dense_obs or ist[_IS_STARTED] == 0:
-            _build_rc(method, y, ynew, K, h_try, rc)
-        _obs_interval(outputs, p, t, h_try, rc, t_new, ynew, fc, ic, aidx, yacc, oacc, aacc,
-                      s_t, s_y, s_o, s_a, q_t, q_y, q_o, ist, fst, wy, wo)
-        t_start_step = t
-        t = t_new
-        for i in range(n):
-            y[i] = ynew[i]
-            K[0, i] = K[6, i]
-        nsteps += 1
-        allow_loc = True
-        if evmode != _EV_OFF:
-            for k in range(m):
-                gprev[k] = g0[k]
-                g0[k] = g1[k]
-            if code != 1 and _crossed(gprev, g0):
-                # an unlocated switch (event detection only, or location suspended)
-                _record_events(gprev, g0, t, y, t_start_step, t, True, e_t, e_i, e_d, e_y, ist)
-                if _terminal_hit(gprev, g0, term):
-                    ist[_IS_STATUS] = 1
-                    break
-        if adaptive:
-            h = hnew if code == 0 else max(h_orig, hnew)
-        elif code == 0:
-            m_base += 1
-
-        if code == 1:
-            d = _nudge(events, p, t, y, K[0], g0, width, kev, slope, max(h_try, abs(dt)), yb,
-                       gn)
-            if d > 0.0:
-                _record_events(g0, gn, t, y, t, t, False, e_t, e_i, e_d, e_y, ist)
-                ist[_IS_NEV_LOC] += 1
-                if _terminal_hit(g0, gn, term):
-                    ist[_IS_STATUS] = 1
-                    break
-                _build_linear(y, yb, rc)
-                _obs_interval(outputs, p, t, d, rc, t + d, yb, fc, ic, aidx, yacc, oacc, aacc,
-                              s_t, s_y, s_o, s_a, q_t, q_y, q_o, ist, fst, wy, wo)
-                t = t + d
-                for i in range(n):
-                    y[i] = yb[i]
-                _kcall(rhs, t, y, p, K[0])
-                nrhs += 1
+            # accept the step
+            t_new = t_end if last else t + h_try
+            if dense_obs or ist[_IS_STARTED] == 0:
+                _build_rc(T, y, ynew, K, h_try, rc)
+            _obs_interval(outputs, p, t, h_try, rc, t_new, ynew, fc, ic, aidx, acc, S, Q, ist,
+                          fst, wy, wo)
+            t_prev_step = t
+            t = t_new
+            for i in range(n):
+                y[i] = ynew[i]
+                K[0, i] = K[6, i]
+            nsteps += 1
+            allow_loc = True
+            if evmode != _EV_OFF:
                 for k in range(m):
-                    g0[k] = gn[k]
-                if t - t_last_ev < ev_gap:
-                    rapid += 1
-                else:
-                    rapid = 0
-                t_last_ev = t
+                    G[_GP, k] = G[_G0, k]
+                    G[_G0, k] = G[_G1, k]
+                if code != 1 and _crossed(G[_GP], G[_G0]):
+                    # a switch not located (detection only, or location suspended)
+                    _record_events(G[_GP], G[_G0], t_prev_step, t, y, E, ist)
+                    if _terminal_hit(G[_GP], G[_G0], term):
+                        ist[_IS_STATUS] = 1
+                        break
+            if adaptive:
+                h = hnew if code == 0 else max(h_orig, hnew)
+            elif code == 0:
+                m_base += 1
+
+        if code == 1 or code == 3:
+            st, t_c = _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope,
+                             max(h_orig, abs(dt)), yb, rc, wy, wo, term, fc, ic, aidx, acc, S,
+                             Q, E, ist, fst)
+            if st == 1:
+                ist[_IS_STATUS] = 1
+                break
+            if st == 0:
+                nrhs += 1
+                rapid = rapid + 1 if t_c - t_last_ev < fc[_FC_EVENT_GAP] else 0
+                t_last_ev = t_c
+                t = t_c
                 if rapid > max_rapid:
                     allow_loc = False
                     ist[_IS_NZENO] += 1
                     rapid = 0
-            else:
-                ist[_IS_NNUDGE_FAIL] += 1
+            elif code == 3:
+                allow_loc = False
             if not adaptive:
                 t_base = t
                 m_base = 0
-        if last or t >= t_end:
+        if (last and code != 3) or t >= t_end:
             ist[_IS_STATUS] = 0
             break
 
@@ -1168,7 +996,7 @@ def _driver_py(rhs, events, outputs, y0, p, fc, ic, atol, term, aidx, yacc, oacc
     fst[_FS_T] = t
     fst[_FS_H] = h
     for i in range(n):
-        y_out[i] = y[i]
+        yo[0, i] = y[i]
 
 
 _F8 = types.float64
@@ -1180,13 +1008,11 @@ _KERNEL_FN = types.FunctionType(types.void(_F8, _A1, _A1, _A1))
 _KERNEL_ARGS = (_F8, _A1, _A1, _A1)
 _DRIVER_SIG = types.void(
     _KERNEL_FN, _KERNEL_FN, _KERNEL_FN,  # rhs, events, outputs
-    _A1, _A1, _A1, _I1, _A1, _I1, _I1,  # y0, p, fc, ic, atol, term, aidx
-    _A2, _A2, _A2,  # yacc, oacc, aacc
-    _A1, _A2, _A2, _A2,  # s_t, s_y, s_o, s_a
-    _A1, _A2, _A2,  # q_t, q_y, q_o
-    _A1, _I1, _I1, _A2,  # e_t, e_i, e_d, e_y
-    _I1, _A1, _A1, _A1,  # ist, fst, y_out, y_fail
+    _A1, _A1, _A2, _A1, _I1, _A1, _I1, _I1,  # y0, p, T, fc, ic, atol, term, aidx
+    _A2, _A2, _A2, _A2,  # acc, S, Q, E
+    _I1, _A1, _A2,  # ist, fst, yo
 )
+_TABLEAUX = {_RK4: _tableau(_RK4), _DOPRI5: _tableau(_DOPRI5)}
 
 _DRIVER: Any = None
 
@@ -1311,6 +1137,27 @@ class RawResult:
 
 
 _CHECKED_FUNCS: dict[int, Any] = {}
+
+
+def _initial_step(rhs: Any, t: float, y: np.ndarray, p: np.ndarray, t_end: float,
+                  h_max: float, rtol: float, atol: np.ndarray) -> float:
+    """Hairer's starting step for a 5th-order method (dopri5.f, HINIT); two rhs calls."""
+    f0 = np.empty_like(y)
+    rhs(t, y, p, f0)
+    sk = atol + rtol * np.abs(y)
+    dnf = float(np.sum((f0 / sk) ** 2))
+    dny = float(np.sum((y / sk) ** 2))
+    h = 1e-6 if (dnf <= 1e-10 or dny <= 1e-10 or not math.isfinite(dnf)) else \
+        math.sqrt(dny / dnf) * 0.01
+    h = min(h, h_max, t_end - t)
+    f1 = np.empty_like(y)
+    rhs(t + h, y + h * f0, p, f1)
+    der2 = math.sqrt(float(np.sum(((f1 - f0) / sk) ** 2))) / h
+    der12 = max(der2, math.sqrt(dnf))
+    if not math.isfinite(der12):
+        return min(1e-6, t_end - t)
+    h1 = max(1e-6, h * 1e-3) if der12 <= 1e-15 else (0.01 / der12) ** 0.2
+    return min(100.0 * h, h1, h_max, t_end - t)
 
 
 def _kernel_module(kernel: Any) -> Any:
@@ -1627,6 +1474,9 @@ def integrate(
     _check_kernel_function(mod.events, "events")
     _check_kernel_function(mod.outputs, "outputs")
 
+    if not fixed and step == 0.0:
+        step = _initial_step(mod.rhs, t0, y0a, pa, t1, h_max_f, rtol_f, atol_a)
+
     fc = np.zeros(_FC_SIZE)
     fc[_FC_T0] = t0
     fc[_FC_T_END] = t1
@@ -1656,27 +1506,16 @@ def integrate(
     n_ang = len(angle_index) if outputs else 0
     aidx = np.array(angle_index[:n_ang], dtype=np.int64)
     n_o = n_out if outputs else 0
-    yacc = np.zeros((4, n))
-    oacc = np.zeros((4, n_out))
-    aacc = np.zeros((3, n_ang))
-    s_t = np.empty(ms)
-    s_y = np.empty((ms, n))
-    s_o = np.empty((ms, n_o))
-    s_a = np.empty((ms, n_ang))
-    q_t = np.empty(mq)
-    q_y = np.empty((mq, n))
-    q_o = np.empty((mq, n_o))
-    e_t = np.empty(me)
-    e_i = np.empty(me, dtype=np.int64)
-    e_d = np.empty(me, dtype=np.int64)
-    e_y = np.empty((me, n))
+    acc = np.zeros((4, n + n_out + n_ang))
+    S = np.empty((ms, 1 + n + n_o + n_ang))
+    Q = np.empty((mq, 1 + n + n_o))
+    E = np.empty((me, 3 + n))
     ist = np.zeros(_IS_SIZE, dtype=np.int64)
     fst = np.zeros(_FS_SIZE)
-    y_out = np.empty(n)
-    y_fail = np.full(n, np.nan)
+    yo = np.full((2, n), np.nan)
 
-    driver()(mod.rhs, mod.events, mod.outputs, y0a, pa, fc, ic, atol_a, term, aidx, yacc, oacc,
-             aacc, s_t, s_y, s_o, s_a, q_t, q_y, q_o, e_t, e_i, e_d, e_y, ist, fst, y_out, y_fail)
+    driver()(mod.rhs, mod.events, mod.outputs, y0a, pa, _TABLEAUX[mcode], fc, ic, atol_a, term,
+             aidx, acc, S, Q, E, ist, fst, yo)
 
     ns = int(ist[_IS_NSAMP])
     nq = int(ist[_IS_NPOINC])
@@ -1693,15 +1532,19 @@ def integrate(
     nan_n = np.full(n, np.nan)
     nan_o = np.full(n_out, np.nan)
     nan_a = np.full(len(angle_index), np.nan)
+    y_out = yo[0]
+    y_fail = yo[1]
     if started:
-        y_min, y_max = yacc[0].copy(), yacc[1].copy()
-        y_mean = yacc[2] / span if span > 0 else yacc[3].copy()
+        y_min, y_max = acc[0, :n].copy(), acc[1, :n].copy()
+        y_mean = acc[2, :n] / span if span > 0 else acc[3, :n].copy()
     else:
         y_min = y_max = y_mean = nan_n
     if started and outputs:
-        out_min, out_max = oacc[0].copy(), oacc[1].copy()
-        out_mean = oacc[2] / span if span > 0 else oacc[3].copy()
-        a_start, a_end = aacc[2].copy(), aacc[1].copy()
+        o = slice(n, n + n_out)
+        out_min, out_max = acc[0, o].copy(), acc[1, o].copy()
+        out_mean = acc[2, o] / span if span > 0 else acc[3, o].copy()
+        a = slice(n + n_out, n + n_out + n_ang)
+        a_start, a_end = acc[2, a].copy(), acc[1, a].copy()
         a_rate = (a_end - a_start) / span if span > 0 else np.full(n_ang, np.nan)
     else:
         out_min = out_max = out_mean = nan_o
@@ -1745,12 +1588,14 @@ def integrate(
         msg = msg + "; " + "; ".join(notes)
 
     res = RawResult(
-        t=s_t[:ns], y=s_y[:ns], out=s_o[:ns], angle=s_a[:ns],
+        t=S[:ns, 0], y=S[:ns, 1:1 + n], out=S[:ns, 1 + n:1 + n + n_o],
+        angle=S[:ns, 1 + n + n_o:],
         y_min=y_min, y_max=y_max, y_mean=y_mean,
         out_min=out_min, out_max=out_max, out_mean=out_mean,
         angle_index=angle_index, angle_start=a_start, angle_end=a_end, angle_rate=a_rate,
-        poincare_t=q_t[:nq], poincare_y=q_y[:nq], poincare_out=q_o[:nq],
-        event_t=e_t[:ne], event_index=e_i[:ne], event_direction=e_d[:ne], event_y=e_y[:ne],
+        poincare_t=Q[:nq, 0], poincare_y=Q[:nq, 1:1 + n], poincare_out=Q[:nq, 1 + n:],
+        event_t=E[:ne, 0], event_index=E[:ne, 1].astype(np.int64),
+        event_direction=E[:ne, 2].astype(np.int64), event_y=E[:ne, 3:],
         t_final=t_fin, y_final=y_out, t_window=tw,
         n_steps=int(ist[_IS_NSTEPS]), n_rejected=int(ist[_IS_NREJ]), n_rhs=int(ist[_IS_NRHS]),
         n_events=int(ist[_IS_NEV]), n_located=int(ist[_IS_NEV_LOC]),
