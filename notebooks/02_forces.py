@@ -29,11 +29,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 import sympy as sp
 from IPython.display import Math, display
+from pipsym.derive import build_pip_model
+from pipsym.derive import pip as P
 from scipy.integrate import solve_ivp
 
 import pipsym
-from pipsym.derive import build_pip_model
-from pipsym.derive import pip as P
 from pipsym.integrate import integrate
 from pipsym.params import paper_groups, single_riser_groups
 
@@ -184,7 +184,7 @@ gc = paper_groups("pip_dry", Ur=0.0, mu0=0.0, drive=0.0, eccentricity=0.0)
 y = contact_state(kdry, gc, 1e-3)
 dy = kdry.eval_rhs(0.0, y, gc.to_array())
 f_n = kdry.eval_outputs(0.0, y, gc.to_array())["f_n"]
-acc = dict(zip(kdry.state_names[:5], dy[5:]))
+acc = dict(zip(kdry.state_names[:5], dy[5:], strict=True))
 print(f"f_n = {f_n:.4f}")
 print(f"x_d'' = {acc['x_d']:.4f}   (-Omega_ld^2 x_d - f_n = {-gc.Omega_ld**2 * y[0] - f_n:.4f})")
 print(f"x_r'' = {acc['x_r']:.4f}   (eta_m f_n             = {gc.eta_m * f_n:.4f})")
@@ -345,7 +345,7 @@ res = {name: [riser_response(u, pipsym.load(name)) for u in Ur_grid]
        for name in ("riser_viv", "riser_viv_e9")}
 print(f"{2 * len(Ur_grid)} runs in {time.perf_counter() - start:.1f} s")
 print("  Ur    A_y    A_x  Omega_n   w_y    w_q   (frequencies in units of w_s)")
-for u, r in zip(Ur_grid, res["riser_viv"]):
+for u, r in zip(Ur_grid, res["riser_viv"], strict=True):
     print(f"{u:4.1f} {r['A_y']:6.3f} {r['A_x']:6.3f} {r['Omega_n']:7.3f} {r['w_y']:6.3f} "
           f"{r['w_q']:6.3f}")
 

@@ -28,12 +28,12 @@ import dataclasses
 import numpy as np
 import sympy as sp
 from IPython.display import Math, display
-
-import pipsym
-from pipsym import params
 from pipsym.derive import build_pip_model, first_order
 from pipsym.derive import pip as P
 from pipsym.derive.scaling import ScalingError, scale_system
+
+import pipsym
+from pipsym import params
 
 G = P.G  # the dimensionless groups, as SymPy symbols
 # Rates are plain symbols (dx_d, ddx_d); print them as tau-derivatives.
@@ -271,10 +271,10 @@ assert abs(float(ratio) - 1.8425) < 1e-4
 
 # %%
 eta_m_as_27 = t2.eta_m * t2.m_star / (1 + t2.m_star)
-print(f"eta_m = m_d/m_rs = {t2.eta_m}:          Omega_c/Omega_ld = "
-      f"{params.coupling_frequency(Omega_ld=t1.w_ld, Omega_lr=t1.w_lr, eta_m=t2.eta_m) / t1.w_ld:.4f}")
-print(f"eta_m = m_d/m_r (27), m_d/m_rs = {eta_m_as_27:.4f}: Omega_c/Omega_ld = "
-      f"{params.coupling_frequency(Omega_ld=t1.w_ld, Omega_lr=t1.w_lr, eta_m=eta_m_as_27) / t1.w_ld:.4f}")
+for label, em in (("eta_m = m_d/m_rs = 0.2528:         ", t2.eta_m),
+                  (f"eta_m = m_d/m_r (27), m_d/m_rs = {eta_m_as_27:.4f}:", eta_m_as_27)):
+    Oc = params.coupling_frequency(Omega_ld=t1.w_ld, Omega_lr=t1.w_lr, eta_m=em) / t1.w_ld
+    print(f"{label} Omega_c/Omega_ld = {Oc:.4f}")
 for eta_w in (2.0, 0.5):
     print(f"(34) as printed, eta_w = {eta_w}:    Omega_c/Omega_ld = "
           f"{params.eq34_as_printed(t2.eta_m, eta_w, t2.m_star):.4f}")

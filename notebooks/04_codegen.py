@@ -32,12 +32,19 @@ from pathlib import Path
 
 import numpy as np
 import sympy as sp
+from pipsym.derive import (
+    ModelOptions,
+    build_pip_model,
+    build_variant,
+    first_order,
+    kernel_source,
+    load_kernel,
+    write_kernel,
+)
+from pipsym.derive.emit import KernelPrinter, read_stamp
 from sympy.printing.numpy import NumPyPrinter
 
 import pipsym
-from pipsym.derive import (ModelOptions, build_pip_model, build_variant, first_order,
-                           kernel_source, load_kernel, write_kernel)
-from pipsym.derive.emit import KernelPrinter, read_stamp
 from pipsym.integrate import integrate
 from pipsym.params import paper_groups
 
@@ -201,7 +208,8 @@ diff = list(difflib.unified_diff(rhs_lines(default_src), rhs_lines(path.read_tex
                                  "pip_dry (unit normal)", "pip_dry_e6 (literal)", n=0,
                                  lineterm=""))
 print(f"{len(diff)} diff lines; those that mention R_0:")
-print("\n".join(line[:140] for line in diff if "R_0" in line and not line.startswith(("+++", "---"))))
+changed = [line for line in diff if "R_0" in line and not line.startswith(("+++", "---"))]
+print("\n".join(line[:140] for line in changed))
 
 # %% [markdown]
 # At a contact state the two kernels disagree in proportion to the penetration: the literal

@@ -78,7 +78,8 @@ a, b = last_periods(fw)
 plots.whirl_speed(fw, a, b)
 plots.time_histories(fw, ("y_d", "y_r"), a, b, title="cross-flow displacements (Fig. 9b)")
 plots.slip_velocity(fw, a, b)
-plots.axis_trajectories(fw, fw.t[0], b, title="Fig. 9e-g: axis trajectories");
+plots.axis_trajectories(fw, fw.t[0], b, title="Fig. 9e-g: axis trajectories")
+plt.show()
 
 # %% [markdown]
 # The drill string never leaves the wall and is carried around by the riser: the whirl speed
@@ -123,7 +124,8 @@ print(bw)
 a, b = last_periods(bw, 2)
 plots.whirl_speed(bw, a, b)
 plots.time_histories(bw, ("x_d", "x_r"), a, b, title="in-line displacements (Fig. 10a)")
-plots.axis_trajectories(bw, a, b, title="Fig. 10d-f: axis trajectories");
+plots.axis_trajectories(bw, a, b, title="Fig. 10d-f: axis trajectories")
+plt.show()
 
 # %% [markdown]
 # Now the drill string rolls along the riser wall *against* its own rotation. If it rolled
@@ -153,7 +155,8 @@ wc = coupling_frequency(g10)
 wbw = abs(bw.mean_whirl_speed)
 plots.spectra(bw, ("psi", "x_r"), marks={"Ωc": wc, "|Ωbw|": wbw, "|Ωbw|-Ωc": wbw - wc,
                                         "|Ωbw|+Ωc": wbw + wc},
-              omega_max=30 * g10.Omega_ld);
+              omega_max=30 * g10.Omega_ld)
+plt.show()
 
 # %% [markdown]
 # ### A caution: the stick zone and the step size

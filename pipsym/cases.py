@@ -162,7 +162,8 @@ def case_figures(name: str, runs: list[SimulationResult], out_dir: Path) -> list
         if name == "fig11":
             save(plots.phase_trajectory(res, a, b), "b_phase")
     elif name == "fig7":
-        save(plots.axis_trajectories(res, a, b, title=CASES[name].description), "orbits")
+        save(plots.axis_trajectories(res, b - 100.0, b, title=CASES[name].description),
+             "orbits")
     elif name == "fig13":
         p = res.params
         wc = coupling_frequency(p)

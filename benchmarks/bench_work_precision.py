@@ -1,0 +1,195 @@
+"""Work-precision of the integrators on contact dynamics (issue 6).
+
+Run: ``python benchmarks/bench_work_precision.py [--quick]``. Writes
+``benchmarks/results/work_precision.png``, ``work_precision.md`` and ``work_precision.json``.
+
+For three cases -- Fig. 9 (following whirling, Ur = 6, mu0 = 0.2, 1.04 Omega_ld), Fig. 10
+(backward whirl, 3.64 Omega_ld) and the Ur = 0 continuous-contact backward whirl (pip_dry,
+mu0 = 0.02, 3 Omega_ld) -- each run starts from a state on the attractor (after a transient) and
+is compared with a tight reference at checkpoints over a short window in which nearby
+trajectories stay close (the model is chaotic in places; the window is checked by comparing two
+references: the project's DOPRI5 with event location at rtol 1e-12 and SciPy's DOP853 at rtol
+1e-12 on the compiled rhs). Error = max over checkpoints and states of |y - y_ref|.
+
+Methods: RK4 at several dt (no event location: the paper's method), DOPRI5 at several
+tolerances with and without event location, and ``scipy.integrate.solve_ivp`` RK45, DOP853 and
+LSODA on the numba-compiled rhs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import pipsym
+from pipsym.integrate import integrate
+from pipsym.kernels import load
+from pipsym.params import paper_groups
+
+HERE = Path(__file__).resolve().parent
+
+
+def _rolling_start(g) -> np.ndarray:
+    y0 = np.zeros(10)
+    y0[0] = g.R_0 * 1.0005
+    y0[6] = -g.Omega_0 * g.R_od
+    y0[7] = g.Omega_0
+    return y0
+
+
+def cases(quick: bool) -> dict:
+    """name -> (variant, groups, y0 on the attractor, t0, window)."""
+    out = {}
+    for name, drive in (("fig9", 1.04), ("fig10", 3.64)):
+        g = paper_groups("pip_viv", Ur=6, mu0=0.2, drive=drive)
+        pre = pipsym.simulate("pip_viv", g, t_end=200 if quick else 400, dt=5e-4, dt_out=None,
+                              max_samples=0)
+        out[name] = ("pip_viv", g, pre.raw.y_final, pre.raw.t_final, 5.0 if quick else 10.0)
+    g = paper_groups("pip_dry", Ur=0, mu0=0.02, drive=3.0)
+    pre = pipsym.simulate("pip_dry", g, t_end=100, dt=2e-4, dt_out=None, max_samples=0,
+                          y0=_rolling_start(g))
+    out["ur0_backward"] = ("pip_dry", g, pre.raw.y_final, pre.raw.t_final, 5.0 if quick else 10.0)
+    return out
+
+
+def _ours(kernel, y0, p, t0, T, ck, **kw):
+    t_start = time.perf_counter()
+    raw = integrate(kernel, y0, p, (t0, t0 + T), dt_out=T / ck, outputs=False, **kw)
+    wall = time.perf_counter() - t_start
+    if raw.status < 0:
+        return None, wall, raw.n_rhs
+    return raw.y[: ck + 1], wall, raw.n_rhs
+
+
+def _scipy(kernel, y0, p, t0, T, ck, method, rtol):
+    rhs = kernel.rhs
+    out = np.empty(y0.size)
+
+    def f(t, y):
+        rhs(t, y, p, out)
+        return out.copy()
+
+    t_eval = t0 + np.linspace(0, T, ck + 1)
+    t_start = time.perf_counter()
+    sol = solve_ivp(f, (t0, t0 + T), y0, method=method, rtol=rtol, atol=rtol * 1e-3,
+                    t_eval=t_eval)
+    wall = time.perf_counter() - t_start
+    if not sol.success:
+        return None, wall, sol.nfev
+    return sol.y.T, wall, sol.nfev
+
+
+def run(quick: bool) -> dict:
+    ck = 50
+    results: dict = {}
+    for name, (variant, g, y0, t0, T) in cases(quick).items():
+        kernel = load(variant)
+        p = g.to_array()
+        dt_max = pipsym.params.max_stable_rk4_step(g)
+        _ours(kernel, y0, p, t0, 0.1, 5, method="dopri5")  # compile
+        ref, _, _ = _ours(kernel, y0, p, t0, T, ck, method="dopri5", rtol=1e-12, atol=1e-14,
+                          max_steps=50_000_000)
+        ref2, _, _ = _scipy(kernel, y0, p, t0, T, ck, "DOP853", 1e-12)
+        ref_gap = float(np.abs(ref - ref2).max()) if ref2 is not None else float("nan")
+        rows = []
+
+        def add(method, setting, res):
+            y, wall, nfev = res
+            err = float(np.abs(y - ref).max()) if y is not None else float("nan")
+            rows.append({"method": method, "setting": setting, "error": err, "wall_s": wall,
+                         "nfev": int(nfev)})
+            print(f"  {name:13s} {method:22s} {setting:>10s}  err {err:9.2e}  "
+                  f"{wall:8.4f} s  nfev {nfev}", flush=True)
+
+        for f in (0.8, 0.4, 0.2, 0.1, 0.05, 0.025) + (() if quick else (0.0125,)):
+            dt = f * dt_max
+            add("RK4", f"dt={dt:.2e}", _ours(kernel, y0, p, t0, T, ck, method="rk4", dt=dt))
+        for rtol in (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10):
+            for ev in (True, False):
+                add(f"DOPRI5 events={'on' if ev else 'off'}", f"rtol={rtol:.0e}",
+                    _ours(kernel, y0, p, t0, T, ck, method="dopri5", rtol=rtol,
+                          atol=rtol * 1e-3, events=ev, max_steps=20_000_000))
+        for method in ("RK45", "DOP853", "LSODA"):
+            for rtol in ((1e-4, 1e-6) if quick else (1e-4, 1e-6, 1e-8)):
+                add(f"solve_ivp {method}", f"rtol={rtol:.0e}",
+                    _scipy(kernel, y0, p, t0, T, ck, method, rtol))
+        results[name] = {"window": [t0, t0 + T], "reference_gap": ref_gap, "rows": rows}
+    return results
+
+
+def _time_at(rows, method_prefix, target):
+    """Least wall time among runs of a method family reaching error <= target."""
+    ok = [r["wall_s"] for r in rows if r["method"].startswith(method_prefix)
+          and np.isfinite(r["error"]) and r["error"] <= target]
+    return min(ok) if ok else float("nan")
+
+
+def report(results: dict, target: float = 1e-6) -> str:
+    lines = ["# Work-precision (issue 6)", "",
+             f"Machine: {os.cpu_count()} cores, Python {sys.version.split()[0]}. "
+             f"Error = max abs state error at 51 checkpoints over the window.", ""]
+    for name, r in results.items():
+        rows = r["rows"]
+        lines += [f"## {name} (window tau in [{r['window'][0]:.1f}, {r['window'][1]:.1f}], "
+                  f"reference gap DOPRI5 vs DOP853 = {r['reference_gap']:.1e})", "",
+                  "| method | setting | error | wall [s] | rhs evals |", "|---|---|---|---|---|"]
+        lines += [f"| {x['method']} | {x['setting']} | {x['error']:.2e} | {x['wall_s']:.4f} | "
+                  f"{x['nfev']} |" for x in rows]
+        t_ad = _time_at(rows, "DOPRI5 events=on", target)
+        t_rk = _time_at(rows, "RK4", target)
+        t_sp = min(_time_at(rows, f"solve_ivp {m}", target) for m in ("RK45", "DOP853",
+                                                                       "LSODA"))
+        lines += ["", f"At error <= {target:g}: DOPRI5+events {t_ad:.4f} s, RK4 {t_rk:.4f} s, "
+                  f"fastest solve_ivp {t_sp:.4f} s -> speed-up vs solve_ivp "
+                  f"{t_sp / t_ad:.1f}x (target >= 10x), vs RK4 {t_rk / t_ad:.1f}x "
+                  "(target > 1x).", ""]
+    return "\n".join(lines)
+
+
+def plot(results: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axs = plt.subplots(1, len(results), figsize=(5 * len(results), 4.2),
+                            constrained_layout=True)
+    styles = {"RK4": "o-", "DOPRI5 events=on": "s-", "DOPRI5 events=off": "s--",
+              "solve_ivp RK45": "^:", "solve_ivp DOP853": "v:", "solve_ivp LSODA": "d:"}
+    for ax, (name, r) in zip(np.atleast_1d(axs), results.items(), strict=True):
+        for m, st in styles.items():
+            rows = [x for x in r["rows"] if x["method"] == m and np.isfinite(x["error"])]
+            if rows:
+                ax.loglog([x["wall_s"] for x in rows], [max(x["error"], 1e-16) for x in rows],
+                          st, label=m, ms=4)
+        ax.axhline(1e-6, color="0.5", lw=0.8)
+        ax.set_title(name)
+        ax.set_xlabel("wall time [s]")
+        ax.set_ylabel("max abs error over window")
+        ax.legend(fontsize=7)
+    fig.savefig(path, dpi=110)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    results = run(args.quick)
+    out = HERE / "results"
+    out.mkdir(exist_ok=True)
+    (out / "work_precision.json").write_text(json.dumps(results, indent=2))
+    md = report(results)
+    (out / "work_precision.md").write_text(md)
+    plot(results, out / "work_precision.png")
+    print(md)
+
+
+if __name__ == "__main__":
+    main()
