@@ -34,7 +34,6 @@ from pipsym.derive import pip as P
 from scipy.integrate import solve_ivp
 
 import pipsym
-from pipsym.integrate import integrate
 from pipsym.params import paper_groups, single_riser_groups
 
 # Rates are plain symbols (dX_d, ddX_d; dimensionless dx_r, ddx_r); print them as derivatives.
@@ -297,15 +296,16 @@ plt.show()
 # %% [markdown]
 # The generated kernel contains the same equation: the `riser_viv` kernel with the coupling
 # switched off ($A = \kappa = 0$) integrates $q$ exactly like the bare oscillator, whatever the
-# riser does (here with the project's compiled integrator, `pipsym.integrate.integrate`).
+# riser does. We run it with `pipsym.simulate` (the project's compiled integrator; notebook 5
+# introduces it), with the adaptive Dormand-Prince method and tight tolerances:
 
 # %%
 g_free = gr.replace(A=0.0, kappa=0.0)
 y0 = np.zeros(kr.n_states)
 y0[ir["q"]] = 0.1
-run = integrate(kr, y0, g_free.to_array(), (0.0, 400.0), method="dopri5", rtol=1e-10,
-                atol=1e-12, dt_out=0.05)
-q_kernel = np.interp(tau, run.t, run.y[:, ir["q"]])
+run = pipsym.simulate("riser_viv", g_free, y0=y0, t_end=400.0, method="dopri5", rtol=1e-10,
+                      atol=1e-12, dt_out=0.05)
+q_kernel = np.interp(tau, run.t, run["q"])
 print(f"max |q_kernel - q_free| = {np.abs(q_kernel - q_free).max():.2e}")
 assert np.abs(q_kernel - q_free).max() < 1e-5
 
@@ -321,27 +321,20 @@ assert np.abs(q_kernel - q_free).max() < 1e-5
 # $U_r$ from rest with $q(0) = 2$, recording the steady amplitudes and the cross-flow frequency.
 
 # %%
-def dominant_frequency(x, dt):
-    """Angular frequency of the largest peak of the spectrum of ``x`` (mean removed)."""
-    spec = np.abs(np.fft.rfft(x - x.mean()))
-    return 2 * np.pi * np.fft.rfftfreq(x.size, d=dt)[spec.argmax()]
-
-
-def riser_response(Ur, kernel=kr, t_end=800.0, t_obs=500.0, dt=0.1):
+def riser_response(Ur, variant="riser_viv", t_end=800.0, t_obs=500.0):
     g = single_riser_groups(Ur)
-    y0 = np.zeros(kernel.n_states)
+    y0 = np.zeros(kr.n_states)
     y0[ir["q"]] = 2.0
-    r = integrate(kernel, y0, g.to_array(), (0.0, t_end), method="dopri5", rtol=1e-8,
-                  t_transient=t_obs, dt_out=dt)
+    r = pipsym.simulate(variant, g, y0=y0, t_end=t_end, t_transient=t_obs, dt_out=0.1,
+                        method="dopri5", rtol=1e-8)
     assert r.success, r.message
-    yr, xr, qw = (r.y[:, ir[n]] for n in ("y_r", "x_r", "q"))
-    return {"A_y": np.ptp(yr) / 2, "A_x": np.ptp(xr) / 2, "w_y": dominant_frequency(yr, dt),
-            "w_q": dominant_frequency(qw, dt), "Omega_n": g.Omega_lr}
+    return {"A_y": r.cf_amplitude, "A_x": r.il_amplitude, "Omega_n": g.Omega_lr,
+            "w_y": r.spectrum("y_r").peaks(1)[0], "w_q": r.spectrum("q").peaks(1)[0]}
 
 
 Ur_grid = np.arange(1.0, 16.5, 1.0)
 start = time.perf_counter()
-res = {name: [riser_response(u, pipsym.load(name)) for u in Ur_grid]
+res = {name: [riser_response(u, name) for u in Ur_grid]
        for name in ("riser_viv", "riser_viv_e9")}
 print(f"{2 * len(Ur_grid)} runs in {time.perf_counter() - start:.1f} s")
 print("  Ur    A_y    A_x  Omega_n   w_y    w_q   (frequencies in units of w_s)")

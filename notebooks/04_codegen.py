@@ -26,6 +26,7 @@
 
 # %%
 import difflib
+import shutil
 import tempfile
 import time
 from pathlib import Path
@@ -257,3 +258,6 @@ for k in (kv, kv14):
 # where the runs happen, an evaluation costs a fraction of a microsecond. A model option is one
 # keyword of `build_pip_model` plus `write_kernel`/`load_kernel` away. The registered variants
 # live in `derive/variants.py`; `pipsym derive` regenerates them all.
+
+# %%
+shutil.rmtree(folder, ignore_errors=True)  # the temporary kernel folder of 4.3

@@ -95,9 +95,22 @@ for k, v in c5.items():
     print(f"  {k:24s} {v if isinstance(v, str) else round(float(v), 4)}")
 
 # %% [markdown]
-# Everything but the peak whirl speed is as the paper describes; the peak is about $7.6\Omega_0$
-# against the paper's "about 5", so the measure calls C5 reproduced with a peak between 3 and 8.
-#
+# Everything is as the paper describes except the size of the peaks: the instantaneous whirl
+# speed reaches about $7.6\,\Omega_0$ against the paper's "five times the driving speed".
+# `case_claims` accepts a peak between 3 and 8 $\Omega_0$ and calls C5 reproduced; the
+# difference in the peak is worth keeping in mind. It is not the eccentricity $e$, which the
+# paper does not give and we had to assume: the peak hardly moves with it.
+
+# %%
+for ecc in (0.0, 0.3, 0.6):
+    r = pipsym.simulate("pip_viv", paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=1.04,
+                                                eccentricity=ecc),
+                        t_end=1500.0, t_transient=1000.0, dt_out=0.02)
+    c = cases.case_claims("fig9", [r])["C5"]
+    print(f"e = {ecc:.1f} R_0:  peak chi'/Omega_0 = {c['peak_whirl_over_drive']:.3f}   "
+          f"mean = {c['mean_whirl_over_drive']:+.4f}")
+
+# %% [markdown]
 # A cross-check with the other integrator: adaptive Dormand-Prince 5(4) with location of every
 # contact and stick/slip switch gives the same motion:
 
@@ -242,7 +255,8 @@ for drive, g in ((1.04, g9), (3.64, g10)):
 # %% [markdown]
 # E6 (literal normal) and E14 (clipped normal force) change nothing visible: the penetrations
 # are small and the pipes rarely separate fast. E9 (the wake equation's denominator as (32)
-# prints it) changes the amplitudes a little. E10 is different: without the $\pi$ in the added
+# prints it) changes the amplitudes a little and makes the backward whirl less regular (less
+# contact, a slower mean whirl). E10 is different: without the $\pi$ in the added
 # mass ($m_{ar} = C_a\rho d^2L/4$ as the text writes it) the same $m^*$ means a fluid $\pi$
 # times denser relative to the riser, hence fluid forces per unit mass $\pi$ times larger, and
 # at $3.64\,\Omega_{ld}$ the drill string no longer whirls backwards. The paper's

@@ -465,86 +465,127 @@ def _find_root(events, p, rc, t, h, G, ttol, wy):
 
 
 @_jit
-def _stage_check(T, ns, events, p, t, h, Y, G):
-    """-1 if no internal stage state of the step lies across a switching surface.
-
-    Otherwise a shorter step that avoids it: for a stage at c = 1 (its state differs from the
-    step's result by O(h^3)), h minus twice that difference measured in time along the event
-    function; for an earlier stage (the trajectory grazes the surface), half the stage time.
-    """
-    m = G.shape[1]
-    best = -1.0
-    for s in range(1, ns):
-        c = T[_T_C, s]
-        _kcall(events, t + c * h, Y[s], p, G[_GS])
-        if not _crossed(G[_G0], G[_GS]):
-            continue
-        hc = 0.5 * c * h
-        if c >= 1.0:
-            hc = h
-            for k in range(m):
-                if _flipped(G[_G0, k], G[_GS, k]):
-                    slope = abs(G[_G1, k] - G[_G0, k]) / h
-                    dev = abs(G[_GS, k] - G[_G1, k])
-                    hc = min(hc, h - 2.0 * dev / slope if slope > 0.0 else 0.5 * h)
-            hc = max(hc, 0.5 * h)
-        if best < 0.0 or hc < best:
-            best = hc
-    return best
-
-
-@_jit
 def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user,
                  cnt):
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
     On entry the trial (t, y) -> (t + h_try, ynew) is in K, Y, ynew, yerr and its end event
-    values in G[_G1] (with a side change). Returns ``(code, h, width, k, slope)``:
+    values in G[_G1] (with a side change). The step size h is searched so that the method's
+    own step from (t, y) ends on the surface: phi(h) = g_k(y_h), bracketed in [h_lo, h_hi]
+    (h_lo: end and all internal stages on the old side; h_hi: something crossed). Guesses come
+    from the dense output of the last crossing trial (its earliest root), else from the secant
+    through the last two old-side points; the Illinois/bisection rule keeps them in the bracket.
 
-    - 1: the step now ends at the surface (old side; the last trial, of size h, is in the
-      arrays); ``width`` is the root bracket's width in time, ``k`` the switching component,
-      ``slope`` its rate along the step (for the nudge);
-    - 2: the step was shortened so that no stage lies across (a normal step, of size h);
-    - 3: the switch lies within the time tolerance of t: no step, only the nudge is needed;
-    - 4: gave up after many tries; the last trial (size h) stands as an unlocated step.
+    Returns ``(code, h, width, k, slope)``:
+
+    - 1: the step (of size h, in the arrays) ends on the old side within ``width`` (time)
+      of the surface; ``k`` is the switching component and ``slope`` its rate;
+    - 2: the bracket closed on a point where an internal stage, not the end, crosses (the end is
+      O(h^3) short of the surface) or the search gave up: a normal step of size h (in the
+      arrays), ending before the surface;
+    - 3: the surface is within the tolerance of t: no step, only the nudge is needed;
+    - 4: no clean step was found (should not happen): the last trial, of size h, stands.
 
     ``cnt[0]`` accumulates right-hand-side evaluations, ``cnt[1]`` event-function calls.
     """
-    h_cur = h_try
-    h_done = h_try
-    need_locate = True
-    kind = 1
-    width = 0.0
+    m = G.shape[1]
+    ttol = max(ttol_user, 16.0 * _EPS * max(abs(t), h_try))
+    close = max(ttol_user, 1e3 * _EPS * max(abs(t), h_try))
+    h_lo = 0.0
+    phi_lo = 0.0
+    h_lo2 = 0.0
+    phi_lo2 = 0.0
+    h_hi = h_try
+    phi_hi = 0.0
     kev = -1
+    have_lo = False
+    crossed_last = True
+    h_done = h_try
     h_e = h_try
-    for _it in range(16):
-        if need_locate:
-            _build_rc(T, y, ynew, K, h_cur, rc)
-            ttol = max(ttol_user, 16.0 * _EPS * max(abs(t), h_cur))
-            lo, hi, kev = _find_root(events, p, rc, t, h_cur, G, ttol, wy)
-            width = (hi - lo) * h_cur
-            h_e = lo * h_cur
-            kind = 1
-            if t + h_e <= t:
-                slope = (G[_GB, kev] - G[_GA, kev]) / width if width > 0.0 else 0.0
-                return 3, 0.0, width, kev, slope
+    kept = 0
+    collapsed = False
+    for _it in range(40):
+        if crossed_last:
+            # the earliest switch on the dense output of the trial that crossed
+            _build_rc(T, y, ynew, K, h_done, rc)
+            lo, hi, k = _find_root(events, p, rc, t, h_done, G, ttol, wy)
+            if k != kev:
+                # (another) component is the earliest: restart its bracket
+                kev = k
+                phi_hi = G[_G1, kev]
+                have_lo = False
+                h_lo = 0.0
+                phi_lo = G[_G0, kev]
+            h_e = lo * h_done
+        else:
+            # secant through the last two old-side points, towards the surface
+            den = phi_lo - phi_lo2
+            h_e = h_lo - phi_lo * (h_lo - h_lo2) / den - 0.25 * close if den != 0.0 else -1.0
+        if not (h_e > h_lo and h_e < h_hi):
+            # regula falsi with the bracket values (Illinois), or bisection
+            den = phi_lo - phi_hi
+            h_e = h_lo + (h_hi - h_lo) * phi_lo / den if den != 0.0 else 0.5 * (h_lo + h_hi)
+            if not (h_e > h_lo and h_e < h_hi):
+                h_e = 0.5 * (h_lo + h_hi)
+        if h_hi - h_lo <= ttol or t + h_e <= t:
+            collapsed = True
+            break
         cnt[0] += _trial(rhs, T, ns, t, y, h_e, p, K, Y, ynew, yerr)
-        h_done = h_e
         _kcall(events, t + h_e, ynew, p, G[_G1])
-        cnt[1] += ns
-        if _crossed(G[_G0], G[_G1]):
-            h_cur = h_e
-            need_locate = True
+        cnt[1] += 1
+        h_done = h_e
+        crossed_last = _crossed(G[_G0], G[_G1])
+        if not crossed_last:
+            # internal stages across the surface count as crossing
+            for s in range(1, ns):
+                _kcall(events, t + T[_T_C, s] * h_e, Y[s], p, G[_GS])
+                if _crossed(G[_G0], G[_GS]):
+                    crossed_last = True
+                    for j in range(m):
+                        G[_G1, j] = G[_GS, j]
+                    break
+            cnt[1] += ns - 1
+            if crossed_last:
+                # a stage, not the end: no useful dense output; bisect-like update below
+                h_hi = h_e
+                phi_hi = G[_G1, kev]
+                if kept == 2:
+                    phi_lo *= 0.5
+                kept = 2
+                crossed_last = False
+                # force a bracket step next (the secant would point beyond h_hi)
+                h_lo2 = h_lo
+                phi_lo2 = phi_lo
+                continue
+        if crossed_last:
+            h_hi = h_e
+            phi_hi = G[_G1, kev]
+            if kept == 2:
+                phi_lo *= 0.5
+            kept = 2
             continue
-        hpull = _stage_check(T, ns, events, p, t, h_e, Y, G)
-        if hpull < 0.0:
-            if kind == 1:
-                return 1, h_e, width, kev, (G[_G1, kev] - G[_G0, kev]) / h_e
-            return 2, h_e, 0.0, -1, 0.0
-        h_e = hpull
-        kind = 2
-        need_locate = False
-    return 4, h_done, 0.0, -1, 0.0
+        # a clean old-side step
+        slope = (G[_G1, kev] - (phi_lo if have_lo else G[_G0, kev])) / (h_e - h_lo)
+        h_lo2 = h_lo if have_lo else 0.0
+        phi_lo2 = phi_lo if have_lo else G[_G0, kev]
+        h_lo = h_e
+        phi_lo = G[_G1, kev]
+        have_lo = True
+        if kept == 1:
+            phi_hi *= 0.5
+        kept = 1
+        if slope != 0.0 and abs(phi_lo / slope) <= close:
+            return 1, h_e, abs(phi_lo / slope), kev, slope
+    # the bracket closed (or the search gave up) without reaching the surface
+    if not have_lo:
+        if collapsed and kev >= 0:
+            return 3, 0.0, ttol, kev, 0.0
+        return 4, h_done, 0.0, -1, 0.0
+    if h_done != h_lo:
+        cnt[0] += _trial(rhs, T, ns, t, y, h_lo, p, K, Y, ynew, yerr)
+        _kcall(events, t + h_lo, ynew, p, G[_G1])
+        cnt[1] += 1
+    return 2, h_lo, 0.0, -1, 0.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -886,7 +927,7 @@ def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S,
         if evmode != _EV_OFF and finite:
             _kcall(events, t + h_try, ynew, p, G[_G1])
             ist[_IS_NEVCALL] += 1
-            if evmode == _EV_LOCATE and allow_loc and _crossed(G[_G0], G[_G1]):
+            if _WITH_LOCATE and evmode == _EV_LOCATE and allow_loc and _crossed(G[_G0], G[_G1]):
                 cnt[0] = 0
                 cnt[1] = 0
                 code, h_e, width, kev, slope = _locate_step(
@@ -965,7 +1006,7 @@ def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S,
             elif code == 0:
                 m_base += 1
 
-        if code == 1 or code == 3:
+        if _WITH_LOCATE and (code == 1 or code == 3):
             st, t_c = _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope,
                              max(h_orig, abs(dt)), yb, rc, wy, wo, term, fc, ic, aidx, acc, S,
                              Q, E, ist, fst)
@@ -1014,15 +1055,39 @@ _DRIVER_SIG = types.void(
 )
 _TABLEAUX = {_RK4: _tableau(_RK4), _DOPRI5: _tableau(_DOPRI5)}
 
-_DRIVER: Any = None
+# The driver is compiled in two variants from the same source: "full", and "lite" without the
+# event-location machinery (a global constant the compiler folds, so the branches and their
+# helpers are not compiled at all). The lite one serves runs without event location (the
+# paper's plain RK4) and compiles in about half the time.
+_WITH_LOCATE = True
+_DRIVERS: dict[bool, Any] = {}
 
 
-def driver() -> Any:
-    """The compiled driver (compiled, or loaded from numba's cache, on first use)."""
-    global _DRIVER
-    if _DRIVER is None:
-        _DRIVER = numba.njit(_DRIVER_SIG, cache=True, error_model="numpy")(_driver_py)
-    return _DRIVER
+def _lite_py() -> Any:
+    import types as pytypes
+
+    g = dict(_driver_py.__globals__)
+    g["_WITH_LOCATE"] = False
+    f = pytypes.FunctionType(_driver_py.__code__, g, "_driver_lite", _driver_py.__defaults__)
+    f.__qualname__ = "_driver_lite"  # its own cache entry
+    f.__module__ = _driver_py.__module__
+    f.__doc__ = _driver_py.__doc__
+    return f
+
+
+def driver(locate: bool = True) -> Any:
+    """The compiled driver (compiled, or loaded from numba's cache, on first use).
+
+    Parameters
+    ----------
+    locate : bool
+        The full driver (with event location) or the lite one (without).
+    """
+    d = _DRIVERS.get(locate)
+    if d is None:
+        py = _driver_py if locate else _lite_py()
+        d = _DRIVERS[locate] = numba.njit(_DRIVER_SIG, cache=True, error_model="numpy")(py)
+    return d
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1387,7 +1452,7 @@ def integrate(
     else:
         step = 0.0 if h0 is None else _pos_float("h0", h0)
     rtol_f = _pos_float("rtol", rtol)
-    atol_a = np.ascontiguousarray(np.broadcast_to(np.asarray(atol, dtype=np.float64), (n,)))
+    atol_a = np.array(np.broadcast_to(np.asarray(atol, dtype=np.float64), (n,)))
     if not np.all(np.isfinite(atol_a)) or np.any(atol_a < 0):
         raise ValueError(f"atol = {atol!r} is out of range: allowed [0, inf) per component")
     if not fixed and rtol_f < 100 * _EPS and np.any(atol_a == 0):
@@ -1514,8 +1579,9 @@ def integrate(
     fst = np.zeros(_FS_SIZE)
     yo = np.full((2, n), np.nan)
 
-    driver()(mod.rhs, mod.events, mod.outputs, y0a, pa, _TABLEAUX[mcode], fc, ic, atol_a, term,
-             aidx, acc, S, Q, E, ist, fst, yo)
+    run = driver(evmode == _EV_LOCATE)
+    run(mod.rhs, mod.events, mod.outputs, y0a, pa, _TABLEAUX[mcode], fc, ic, atol_a, term, aidx,
+        acc, S, Q, E, ist, fst, yo)
 
     ns = int(ist[_IS_NSAMP])
     nq = int(ist[_IS_NPOINC])

@@ -139,6 +139,7 @@ __all__ = [
     "run_point",
     "run_sweep",
     "warmup",
+    "whirl_state",
 ]
 
 _T1 = table1()
@@ -338,9 +339,11 @@ class Sweep:
         Continuation directions (ignored when ``along`` is None).
     seeds : tuple of int
         Initial-condition seeds (a dimension of the result).
-    start : {"random", "default"}
-        Initial condition of each line: seeded random (:func:`random_state`) or
-        :func:`pipsym.result.default_state` (then use a single seed).
+    start : {"random", "default", "state"}
+        Initial condition of each line: seeded random (:func:`random_state`),
+        :func:`pipsym.result.default_state` (then use a single seed), or ``y0``.
+    y0 : sequence of float, optional
+        The initial state of every line for ``start="state"``.
     run : RunConfig
     name : str
         Label (progress bar, store attributes).
@@ -354,6 +357,7 @@ class Sweep:
     directions: tuple[str, ...] = ("up", "down")
     seeds: tuple[int, ...] = (0,)
     start: str = "random"
+    y0: tuple[float, ...] | None = None
     run: RunConfig = field(default_factory=RunConfig)
     name: str = "sweep"
 
@@ -400,11 +404,21 @@ class Sweep:
         if not seeds or len(set(seeds)) != len(seeds):
             raise _err(f"seeds = {self.seeds!r}: need distinct integers >= 0")
         object.__setattr__(self, "seeds", tuple(_int("seed", s, 0) for s in seeds))
-        if self.start not in ("random", "default"):
-            raise _err(f"start = {self.start!r}: allowed 'random', 'default'")
+        if self.start not in ("random", "default", "state"):
+            raise _err(f"start = {self.start!r}: allowed 'random', 'default', 'state'")
+        states = STATE_NAMES[base]
+        if self.start == "state":
+            if self.y0 is None:
+                raise _err("start = 'state' needs y0 (the initial state)")
+            y0 = tuple(_finite(f"y0[{i}]", v) for i, v in enumerate(self.y0))
+            if len(y0) != len(states):
+                raise _err(f"y0 has {len(y0)} entries; {self.variant!r} needs {len(states)} "
+                           f"({', '.join(states)})")
+            object.__setattr__(self, "y0", y0)
+        elif self.y0 is not None:
+            raise _err("y0 is used only with start = 'state'")
         if not isinstance(self.run, RunConfig):
             raise _err(f"run = {self.run!r} is not a RunConfig")
-        states = STATE_NAMES[base]
         if self.run.poincare != "none" and self.run.section_state not in states:
             raise _err(f"section_state = {self.run.section_state!r}: allowed {', '.join(states)}")
         if self.run.poincare == "period" and "psi" not in states:
@@ -455,7 +469,8 @@ class Sweep:
             "variant": self.variant, "axes": [[a, list(v)] for a, v in self.axes],
             "along": self.along, "fixed": dict(self.fixed), "builder": self.builder,
             "directions": list(self.directions), "seeds": list(self.seeds),
-            "start": self.start, "run": self.run.to_dict(), "name": self.name,
+            "start": self.start, "y0": None if self.y0 is None else list(self.y0),
+            "run": self.run.to_dict(), "name": self.name,
         }
 
     @classmethod
@@ -465,7 +480,8 @@ class Sweep:
         run = RunConfig(**{k: (tuple(v) if k == "spectra" and v is not None else v)
                            for k, v in dict(d.pop("run", {})).items()})
         axes = [(a, v) for a, v in d.pop("axes")]
-        return cls(axes=axes, run=run, **{k: (tuple(v) if k in ("directions", "seeds") else v)
+        conv = ("directions", "seeds", "y0")
+        return cls(axes=axes, run=run, **{k: (tuple(v) if k in conv and v is not None else v)
                                           for k, v in d.items()})
 
     def key(self) -> str:
@@ -485,6 +501,7 @@ def continuation(
     directions: Sequence[str] = ("up", "down"),
     seeds: Sequence[int] = (0,),
     start: str = "random",
+    y0: Sequence[float] | None = None,
     builder: str = "paper",
     run: RunConfig | None = None,
     name: str = "continuation",
@@ -502,7 +519,7 @@ def continuation(
     axes = [*(dict(others or {}).items()), (along, list(values))]
     return Sweep(variant=variant, axes=axes, along=along, fixed=dict(fixed or {}),
                  builder=builder, directions=tuple(directions), seeds=tuple(seeds), start=start,
-                 run=run or RunConfig(), name=name)
+                 y0=None if y0 is None else tuple(y0), run=run or RunConfig(), name=name)
 
 
 def grid(
@@ -592,7 +609,32 @@ def random_state(variant: str, groups, rng: np.random.Generator) -> np.ndarray:
     return y
 
 
+def whirl_state(variant: str, groups, kind: str = "backward") -> np.ndarray:
+    """A state on a whirl orbit: the drill string touching the riser wall (Gamma = R_0, at
+    chi = 0) and moving along it at the rolling-without-slip backward whirl speed
+    chi' = -Omega_0 R_od / R_0 (E7), or at chi' = Omega_0 (``kind="forward"``); psi' =
+    Omega_0, riser at rest, wake at amplitude 2. Use it with ``start="state"``."""
+    base = base_variant(variant)
+    names = STATE_NAMES[base]
+    if "x_d" not in names:
+        raise _err(f"whirl_state needs a PIP variant, not {variant!r}")
+    if kind not in ("backward", "forward"):
+        raise _err(f"kind = {kind!r}: allowed 'backward', 'forward'")
+    d = groups.as_dict()
+    y = np.zeros(len(names))
+    om = d["Omega_0"]
+    rate = -om * d["R_od"] / d["R_0"] if kind == "backward" else om
+    y[names.index("x_d")] = d["R_0"]
+    y[names.index("dy_d")] = rate * d["R_0"]
+    y[names.index("dpsi")] = om
+    if "q" in names:
+        y[names.index("q")] = 2.0
+    return y
+
+
 def _initial_state(sweep: Sweep, groups, entropy: Sequence[int]) -> np.ndarray:
+    if sweep.start == "state":
+        return np.array(sweep.y0, dtype=float)
     if sweep.start == "default":
         from .result import default_state
 

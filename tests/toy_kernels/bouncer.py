@@ -118,7 +118,7 @@ def exact(t_end, x0, v0, g, k, c):
             # refine on the closed form
             xs, vs = x, v
             tau_hit = brentq(lambda s, xs=xs, vs=vs: _free(s, xs, vs)[0] - g,
-                             tau_hit - 1e-6, tau_hit + 1e-6, xtol=1e-16, rtol=4.5e-16)
+                             tau_hit - 1e-6, tau_hit + 1e-6, xtol=1e-16, rtol=9e-16)
             x, v = _free(tau_hit, x, v)
             x = g
             t += tau_hit
@@ -133,7 +133,7 @@ def exact(t_end, x0, v0, g, k, c):
             while fn(s1) > 0.0:
                 s0 = s1
                 s1 += step
-            tau_out = brentq(fn, s0, s1, xtol=1e-16, rtol=4.5e-16)
+            tau_out = brentq(fn, s0, s1, xtol=1e-16, rtol=9e-16)
             if t + tau_out >= t_end:
                 x, v = _contact(t_end - t, x, v, g, k, c)
                 contact_time += t_end - t
