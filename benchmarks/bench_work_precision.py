@@ -100,7 +100,7 @@ def run(quick: bool) -> dict:
         ref_gap = float(np.abs(ref - ref2).max()) if ref2 is not None else float("nan")
         rows = []
 
-        def add(method, setting, res):
+        def add(method, setting, res, ref=ref, rows=rows, name=name):
             y, wall, nfev = res
             err = float(np.abs(y - ref).max()) if y is not None else float("nan")
             rows.append({"method": method, "setting": setting, "error": err, "wall_s": wall,
