@@ -66,6 +66,7 @@ samples (stroboscopic or at a section), event records, all after a transient.
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -219,19 +220,18 @@ _GP = 7  # previous point
 # Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
 # of their own (they are compiled into the cached driver).
 _jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+# Helpers on the per-step path are inlined by LLVM (``forceinline``): a call to a separately
+# compiled numba function increfs and decrefs every array argument and view, dozens of atomic
+# operations per step; inlined, numba's reference-count pruning removes them.
+_jit_hot = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True,
+                      forceinline=True)
 
 # ----------------------------------------------------------------------------------------------
 # small compiled helpers
 # ----------------------------------------------------------------------------------------------
 
 
-@_jit
-def _kcall(f, t, y, p, out):
-    """The only place a kernel function is called (one first-class call site)."""
-    f(t, y, p, out)
-
-
-@_jit
+@_jit_hot
 def _all_finite(y):
     for i in range(y.shape[0]):
         if not math.isfinite(y[i]):
@@ -239,12 +239,12 @@ def _all_finite(y):
     return True
 
 
-@_jit
+@_jit_hot
 def _flipped(a, b):
     return (a > 0.0) != (b > 0.0) and math.isfinite(a) and math.isfinite(b)
 
 
-@_jit
+@_jit_hot
 def _crossed(ga, gb):
     """Whether any finite component changed side (side = value > 0)."""
     for k in range(ga.shape[0]):
@@ -253,13 +253,13 @@ def _crossed(ga, gb):
     return False
 
 
-@_jit
+@_jit_hot
 def _wrap(d):
     """``d`` reduced to [-pi, pi)."""
     return d - _TWO_PI * math.floor((d + math.pi) / _TWO_PI)
 
 
-@_jit
+@_jit_hot
 def _dense1(rc, theta, i):
     th1 = 1.0 - theta
     return rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i])))
@@ -276,61 +276,112 @@ def _build_rc(T, y, ynew, K, h, rc):
     """Dense-output coefficients of the step (t, y) -> (t + h, ynew).
 
     y(t + theta h) = rc0 + theta (rc1 + (1 - theta) (rc2 + theta (rc3 + (1 - theta) rc4))).
-    DOPRI5: its 4th-order continuous extension; RK4 (d = 0): the cubic Hermite interpolant on
-    (y, f(y)), (ynew, f(ynew)); ``K[0]``/``K[6]`` hold f at the step ends.
+    DOPRI5: its 4th-order continuous extension (CONTD5); RK4 (d = 0): the cubic Hermite
+    interpolant on (y, f(y)), (ynew, f(ynew)); ``K[0]``/``K[6]`` hold f at the step ends.
     """
+    d0 = T[_T_D, 0]
+    d2 = T[_T_D, 2]
+    d3 = T[_T_D, 3]
+    d4 = T[_T_D, 4]
+    d5 = T[_T_D, 5]
+    d6 = T[_T_D, 6]
     for i in range(y.shape[0]):
         d = ynew[i] - y[i]
+        bspl = h * K[0, i] - d
         rc[0, i] = y[i]
         rc[1, i] = d
-        bspl = h * K[0, i] - d
         rc[2, i] = bspl
         rc[3, i] = d - h * K[6, i] - bspl
-        s = 0.0
-        for j in range(7):
-            s += T[_T_D, j] * K[j, i]
-        rc[4, i] = h * s
+        rc[4, i] = h * (d0 * K[0, i] + d2 * K[2, i] + d3 * K[3, i] + d4 * K[4, i]
+                        + d5 * K[5, i] + d6 * K[6, i])
 
 
 @_jit
-def _trial(rhs, T, ns, t, y, h, p, K, Y, ynew, yerr):
-    """One trial step of the explicit RK method ``T`` (``ns`` stages) from (t, y), size h.
+def _trial(rhs, T, ns, t, y, h, p, K, ynew, yerr):
+    """One trial step from (t, y) of size h; RK4 (``ns`` = 4) or DOPRI5 (``ns`` = 6).
 
-    ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:ns], the internal stage states
-    Y[1:ns], ``ynew``, ``K[6]`` = f(t + h, ynew) (FSAL for DOPRI5; for RK4 the Hermite dense
-    output's end slope and the next step's k1) and the error estimate ``yerr`` (zero for RK4).
-    Returns the number of right-hand-side evaluations.
+    ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:ns], ``ynew``, ``K[6]`` =
+    f(t + h, ynew) (FSAL for DOPRI5; for RK4 the Hermite dense output's end slope and the next
+    step's k1) and, for DOPRI5, the error estimate ``yerr``. The stage states are built in
+    ``ynew`` and not kept (see :func:`_stage_states`). Returns the number of rhs evaluations.
     """
     n = y.shape[0]
-    for s in range(1, ns):
+    if ns == 4:
+        hh = 0.5 * h
         for i in range(n):
+            ynew[i] = y[i] + hh * K[0, i]
+        rhs(t + hh, ynew, p, K[1])
+        for i in range(n):
+            ynew[i] = y[i] + hh * K[1, i]
+        rhs(t + hh, ynew, p, K[2])
+        for i in range(n):
+            ynew[i] = y[i] + h * K[2, i]
+        rhs(t + h, ynew, p, K[3])
+        h6 = h / 6.0
+        for i in range(n):
+            ynew[i] = y[i] + h6 * (K[0, i] + 2.0 * (K[1, i] + K[2, i]) + K[3, i])
+        rhs(t + h, ynew, p, K[6])
+        return 4
+    a10 = h * T[1, 0]
+    for i in range(n):
+        ynew[i] = y[i] + a10 * K[0, i]
+    rhs(t + T[_T_C, 1] * h, ynew, p, K[1])
+    a20 = h * T[2, 0]
+    a21 = h * T[2, 1]
+    for i in range(n):
+        ynew[i] = y[i] + a20 * K[0, i] + a21 * K[1, i]
+    rhs(t + T[_T_C, 2] * h, ynew, p, K[2])
+    a30 = h * T[3, 0]
+    a31 = h * T[3, 1]
+    a32 = h * T[3, 2]
+    for i in range(n):
+        ynew[i] = y[i] + a30 * K[0, i] + a31 * K[1, i] + a32 * K[2, i]
+    rhs(t + T[_T_C, 3] * h, ynew, p, K[3])
+    a40 = h * T[4, 0]
+    a41 = h * T[4, 1]
+    a42 = h * T[4, 2]
+    a43 = h * T[4, 3]
+    for i in range(n):
+        ynew[i] = y[i] + a40 * K[0, i] + a41 * K[1, i] + a42 * K[2, i] + a43 * K[3, i]
+    rhs(t + T[_T_C, 4] * h, ynew, p, K[4])
+    a50 = h * T[5, 0]
+    a51 = h * T[5, 1]
+    a52 = h * T[5, 2]
+    a53 = h * T[5, 3]
+    a54 = h * T[5, 4]
+    for i in range(n):
+        ynew[i] = (y[i] + a50 * K[0, i] + a51 * K[1, i] + a52 * K[2, i] + a53 * K[3, i]
+                   + a54 * K[4, i])
+    rhs(t + h, ynew, p, K[5])
+    b0 = h * T[_T_B, 0]
+    b2 = h * T[_T_B, 2]
+    b3 = h * T[_T_B, 3]
+    b4 = h * T[_T_B, 4]
+    b5 = h * T[_T_B, 5]
+    for i in range(n):
+        ynew[i] = y[i] + b0 * K[0, i] + b2 * K[2, i] + b3 * K[3, i] + b4 * K[4, i] + b5 * K[5, i]
+    rhs(t + h, ynew, p, K[6])
+    e0 = h * T[_T_E, 0]
+    e2 = h * T[_T_E, 2]
+    e3 = h * T[_T_E, 3]
+    e4 = h * T[_T_E, 4]
+    e5 = h * T[_T_E, 5]
+    e6 = h * T[_T_E, 6]
+    for i in range(n):
+        yerr[i] = (e0 * K[0, i] + e2 * K[2, i] + e3 * K[3, i] + e4 * K[4, i] + e5 * K[5, i]
+                   + e6 * K[6, i])
+    return 6
+
+
+@_jit
+def _stage_states(T, ns, y, h, K, Y):
+    """The internal stage states Y[s] = y + h sum_j a_sj K[j], s = 1 .. ns - 1."""
+    for s in range(1, ns):
+        for i in range(y.shape[0]):
             a = 0.0
             for j in range(s):
                 a += T[s, j] * K[j, i]
             Y[s, i] = y[i] + h * a
-        _kcall(rhs, t + T[_T_C, s] * h, Y[s], p, K[s])
-    for i in range(n):
-        a = 0.0
-        for j in range(ns):
-            a += T[_T_B, j] * K[j, i]
-        ynew[i] = y[i] + h * a
-    _kcall(rhs, t + h, ynew, p, K[6])
-    for i in range(n):
-        a = T[_T_E, 6] * K[6, i]
-        for j in range(ns):
-            a += T[_T_E, j] * K[j, i]
-        yerr[i] = h * a
-    return ns
-
-
-@_jit
-def _errnorm(y, ynew, yerr, atol, rtol):
-    n = y.shape[0]
-    s = 0.0
-    for i in range(n):
-        e = yerr[i] / (atol[i] + rtol * max(abs(y[i]), abs(ynew[i])))
-        s += e * e
-    return math.sqrt(s / n)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -366,7 +417,7 @@ def _illinois(events, p, rc, t, h, G, j, b, ttol, wy):
         if not (x > a and x < b):
             x = 0.5 * (a + b)
         _dense(rc, x, wy)
-        _kcall(events, t + x * h, wy, p, G[_GM])
+        events(t + x * h, wy, p, G[_GM])
         fx = G[_GM, j]
         if (fx > 0.0) == side_a:
             a = x
@@ -471,19 +522,20 @@ def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
 
     On entry the trial (t, y) -> (t + h_try, ynew) is in K, Y, ynew, yerr and its end event
     values in G[_G1] (with a side change). The step size h is searched so that the method's
-    own step from (t, y) ends on the surface: phi(h) = g_k(y_h), bracketed in [h_lo, h_hi]
-    (h_lo: end and all internal stages on the old side; h_hi: something crossed). Guesses come
-    from the dense output of the last crossing trial (its earliest root), else from the secant
-    through the last two old-side points; the Illinois/bisection rule keeps them in the bracket.
+    own step from (t, y) ends on the surface: phi(h) = g_k(y_h) is bracketed in [h_lo, h_hi]
+    (h_lo: the end and all internal stages on the old side; h_hi: the end crossed). Guesses:
+    the earliest root on the dense output of the last trial that crossed, else the secant
+    through the last two old-side points; the Illinois rule keeps them in the bracket. If an
+    internal stage state crosses while the end does not (the end is then within O(h^3) of the
+    surface), the step is pulled back by twice that stage's distance and ends as a normal step;
+    the next step, very short, finishes the approach.
 
     Returns ``(code, h, width, k, slope)``:
 
-    - 1: the step (of size h, in the arrays) ends on the old side within ``width`` (time)
-      of the surface; ``k`` is the switching component and ``slope`` its rate;
-    - 2: the bracket closed on a point where an internal stage, not the end, crosses (the end is
-      O(h^3) short of the surface) or the search gave up: a normal step of size h (in the
-      arrays), ending before the surface;
-    - 3: the surface is within the tolerance of t: no step, only the nudge is needed;
+    - 1: the step (of size h, in the arrays) ends on the old side within ``width`` (time) of
+      the surface; ``k`` is the switching component and ``slope`` its rate;
+    - 2: a normal step of size h (in the arrays) ending before the surface;
+    - 3: the surface is within the time tolerance of t: no step, only the nudge is needed;
     - 4: no clean step was found (should not happen): the last trial, of size h, stands.
 
     ``cnt[0]`` accumulates right-hand-side evaluations, ``cnt[1]`` event-function calls.
@@ -502,27 +554,31 @@ def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
     crossed_last = True
     h_done = h_try
     h_e = h_try
+    h_pull = -1.0
     kept = 0
     collapsed = False
+    hi_is_stage = False
     for _it in range(40):
         if crossed_last:
             # the earliest switch on the dense output of the trial that crossed
             _build_rc(T, y, ynew, K, h_done, rc)
             lo, hi, k = _find_root(events, p, rc, t, h_done, G, ttol, wy)
             if k != kev:
-                # (another) component is the earliest: restart its bracket
+                # (another) component switches first: restart its bracket
                 kev = k
                 phi_hi = G[_G1, kev]
                 have_lo = False
                 h_lo = 0.0
                 phi_lo = G[_G0, kev]
             h_e = lo * h_done
+        elif h_pull > 0.0:
+            h_e = h_pull
+            h_pull = -1.0
         else:
-            # secant through the last two old-side points, towards the surface
+            # secant through the last two old-side points, aiming just short of the surface
             den = phi_lo - phi_lo2
             h_e = h_lo - phi_lo * (h_lo - h_lo2) / den - 0.25 * close if den != 0.0 else -1.0
         if not (h_e > h_lo and h_e < h_hi):
-            # regula falsi with the bracket values (Illinois), or bisection
             den = phi_lo - phi_hi
             h_e = h_lo + (h_hi - h_lo) * phi_lo / den if den != 0.0 else 0.5 * (h_lo + h_hi)
             if not (h_e > h_lo and h_e < h_hi):
@@ -530,39 +586,46 @@ def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         if h_hi - h_lo <= ttol or t + h_e <= t:
             collapsed = True
             break
-        cnt[0] += _trial(rhs, T, ns, t, y, h_e, p, K, Y, ynew, yerr)
-        _kcall(events, t + h_e, ynew, p, G[_G1])
+        cnt[0] += _trial(rhs, T, ns, t, y, h_e, p, K, ynew, yerr)
+        events(t + h_e, ynew, p, G[_G1])
         cnt[1] += 1
         h_done = h_e
         crossed_last = _crossed(G[_G0], G[_G1])
-        if not crossed_last:
-            # internal stages across the surface count as crossing
-            for s in range(1, ns):
-                _kcall(events, t + T[_T_C, s] * h_e, Y[s], p, G[_GS])
-                if _crossed(G[_G0], G[_GS]):
-                    crossed_last = True
-                    for j in range(m):
-                        G[_G1, j] = G[_GS, j]
-                    break
-            cnt[1] += ns - 1
-            if crossed_last:
-                # a stage, not the end: no useful dense output; bisect-like update below
-                h_hi = h_e
-                phi_hi = G[_G1, kev]
-                if kept == 2:
-                    phi_lo *= 0.5
-                kept = 2
-                crossed_last = False
-                # force a bracket step next (the secant would point beyond h_hi)
-                h_lo2 = h_lo
-                phi_lo2 = phi_lo
-                continue
         if crossed_last:
             h_hi = h_e
+            hi_is_stage = False
             phi_hi = G[_G1, kev]
             if kept == 2:
                 phi_lo *= 0.5
             kept = 2
+            continue
+        # the end is on the old side: are the internal stages too?
+        _stage_states(T, ns, y, h_e, K, Y)
+        for s in range(1, ns):
+            c = T[_T_C, s]
+            events(t + c * h_e, Y[s], p, G[_GS])
+            cnt[1] += 1
+            if not _crossed(G[_G0], G[_GS]):
+                continue
+            hp = 0.5 * c * h_e  # an early stage: the trajectory grazes the surface
+            if c >= 1.0:
+                hp = 0.5 * h_e
+                for j in range(m):
+                    if _flipped(G[_G0, j], G[_GS, j]):
+                        sl = abs(G[_G1, j] - G[_G0, j]) / h_e
+                        dev = abs(G[_GS, j] - G[_G1, j])
+                        if sl > 0.0:
+                            hp = max(hp, h_e - 2.0 * dev / sl)
+            h_pull = hp if h_pull < 0.0 else min(h_pull, hp)
+        if h_pull > 0.0:
+            h_hi = h_e
+            hi_is_stage = True
+            if h_pull <= h_lo:
+                h_pull = 0.5 * (h_lo + h_e)
+            if have_lo and h_pull - h_lo < 0.5 * (h_e - h_lo):
+                # a clean step that close is already known
+                h_pull = -1.0
+                break
             continue
         # a clean old-side step
         slope = (G[_G1, kev] - (phi_lo if have_lo else G[_G0, kev])) / (h_e - h_lo)
@@ -576,14 +639,16 @@ def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         kept = 1
         if slope != 0.0 and abs(phi_lo / slope) <= close:
             return 1, h_e, abs(phi_lo / slope), kev, slope
-    # the bracket closed (or the search gave up) without reaching the surface
+        if hi_is_stage:
+            break  # stage-limited: the next, short, step finishes the approach
     if not have_lo:
         if collapsed and kev >= 0:
             return 3, 0.0, ttol, kev, 0.0
         return 4, h_done, 0.0, -1, 0.0
+    # a normal step to the closest clean point
     if h_done != h_lo:
-        cnt[0] += _trial(rhs, T, ns, t, y, h_lo, p, K, Y, ynew, yerr)
-        _kcall(events, t + h_lo, ynew, p, G[_G1])
+        cnt[0] += _trial(rhs, T, ns, t, y, h_lo, p, K, ynew, yerr)
+        events(t + h_lo, ynew, p, G[_G1])
         cnt[1] += 1
     return 2, h_lo, 0.0, -1, 0.0
 
@@ -635,7 +700,7 @@ def _obs_first(outputs, p, t, y, fc, ic, aidx, acc, S, Q, ist, fst, wo):
     fst[_FS_T_START] = t
     fst[_FS_T_PREV] = t
     if track:
-        _kcall(outputs, t, y, p, wo)
+        outputs(t, y, p, wo)
     for c in range(n + n_out):
         v = y[c] if c < n else wo[c - n]
         acc[0, c] = v
@@ -665,19 +730,20 @@ def _obs_first(outputs, p, t, y, fc, ic, aidx, acc, S, Q, ist, fst, wo):
 
 
 @_jit
-def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, acc, S, Q, ist, fst, wy, wo):
-    """Observe the interval (t_a, t_b] of the trajectory (dense output ``rc``, end state y_b)."""
+def _obs_dense(outputs, p, t_a, h, rc, t_b, fc, ic, aidx, acc, S, Q, ist, fst, wy, wo):
+    """The observers of the open interval (t_a, t_b) that need the dense output ``rc``: the
+    window start, the uniform output grid, stroboscopic and section Poincare samples. (The
+    end point t_b is observed by the driver.) Returns 0 if the window has not started, 1 if
+    it has and t_b is to be observed, 2 if it starts exactly at t_b (already observed)."""
     track = ic[_IC_TRACK_OUT] != 0
-    n = y_b.shape[0]
-    n_out = wo.shape[0]
     if ist[_IS_STARTED] == 0:
         t_obs = fc[_FC_T_OBS]
         if t_obs > t_b:
-            return
+            return 0
         _dense(rc, (t_obs - t_a) / h, wy)
         _obs_first(outputs, p, t_obs, wy, fc, ic, aidx, acc, S, Q, ist, fst, wo)
         if t_obs >= t_b:
-            return
+            return 2
     t_prev = fst[_FS_T_PREV]
     # the uniform output grid, and stroboscopic Poincare samples
     for which in range(2):
@@ -698,18 +764,18 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, acc, S, Q, ist
                 break
             _dense(rc, (tk - t_a) / h, wy)
             if track:
-                _kcall(outputs, tk, wy, p, wo)
+                outputs(tk, wy, p, wo)
             if which == 0:
                 _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], tk, wy, wo, track, acc, aidx)
             else:
                 _push(Q, ist[_IS_NPOINC:_IS_NPOINC + 2], tk, wy, wo, track, acc, aidx)
             ist[i_k] += 1
-    # Poincare section: crossings of y[idx] through value
+    # Poincare section: crossings of y[idx] through value (y at t_b is rc0 + rc1)
     idx = ic[_IC_SECTION_IDX]
     if idx >= 0:
         val = fc[_FC_SECTION_VALUE]
         va = acc[3, idx] - val
-        vb = y_b[idx] - val
+        vb = rc[0, idx] + rc[1, idx] - val
         dirn = ic[_IC_SECTION_DIR]
         if (dirn >= 0 and va < 0.0 and vb >= 0.0) or (dirn <= 0 and va > 0.0 and vb <= 0.0):
             th_a = (t_prev - t_a) / h
@@ -718,33 +784,9 @@ def _obs_interval(outputs, p, t_a, h, rc, t_b, y_b, fc, ic, aidx, acc, S, Q, ist
             ts = t_a + th * h
             _dense(rc, th, wy)
             if track:
-                _kcall(outputs, ts, wy, p, wo)
+                outputs(ts, wy, p, wo)
             _push(Q, ist[_IS_NPOINC:_IS_NPOINC + 2], ts, wy, wo, track, acc, aidx)
-    # the end point
-    dt = t_b - t_prev
-    if track:
-        _kcall(outputs, t_b, y_b, p, wo)
-    for c in range(n + (n_out if track else 0)):
-        v = y_b[c] if c < n else wo[c - n]
-        if v < acc[0, c]:
-            acc[0, c] = v
-        if v > acc[1, c]:
-            acc[1, c] = v
-        acc[2, c] += 0.5 * dt * (acc[3, c] + v)
-        acc[3, c] = v
-    every = ic[_IC_EVERY]
-    if every > 0:
-        ist[_IS_EVERY_CNT] += 1
-        if ist[_IS_EVERY_CNT] >= every:
-            _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], t_b, y_b, wo, track, acc, aidx)
-            ist[_IS_EVERY_CNT] = 0
-    if track:
-        c = n + n_out
-        for j in range(aidx.shape[0]):
-            raw = wo[aidx[j]]
-            acc[1, c + j] += _wrap(raw - acc[0, c + j])
-            acc[0, c + j] = raw
-    fst[_FS_T_PREV] = t_b
+    return 1
 
 
 @_jit
@@ -780,15 +822,13 @@ def _terminal_hit(ga, gb, term):
 
 
 @_jit
-def _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope, h_scale, yb, rc, wy, wo,
-           term, fc, ic, aidx, acc, S, Q, E, ist, fst):
-    """Step across the switching surface at the event point (t, y) (old side, G[_G0]).
+def _nudge(events, p, t, y, f0, G, width, kev, slope, h_scale, yb, term, E, ist):
+    """Step across the switching surface from the event point (t, y) (old side, G[_G0]).
 
-    A small Euler step (a few times the root bracket, grown if needed, at most 1e-3 of the
-    step scale) to the first point where some event function has changed side; then the
-    switch is recorded, observed (a straight-line interval) and the right-hand side is
-    re-evaluated there, on the new branch, into K[0]. Returns ``(status, t)``: 0 done,
-    1 a terminal event (nothing committed), -1 the nudge failed (nothing changed).
+    A small Euler step along ``f0`` (a few times the distance to the surface, grown if needed,
+    at most 1e-3 of the step scale) to the first point where some event function has changed
+    side (state in ``yb``, values in G[_GN]); the switch is recorded. Returns ``(status, d)``:
+    0 done (step d), 1 a terminal event (the run stops at the event point), -1 failed.
     """
     n = y.shape[0]
     d = 2.0 * width
@@ -796,37 +836,21 @@ def _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope, h_scale, yb, 
         d = max(d, 1.5 * abs(G[_G0, kev]) / abs(slope))
     d = max(d, 8.0 * _EPS * max(max(abs(t), h_scale), 1e-300))
     cap = max(1e-3 * h_scale, 16.0 * d)
-    ok = False
     for _it in range(40):
         for i in range(n):
-            yb[i] = y[i] + d * K[0, i]
-        _kcall(events, t + d, yb, p, G[_GN])
+            yb[i] = y[i] + d * f0[i]
+        events(t + d, yb, p, G[_GN])
         if _crossed(G[_G0], G[_GN]):
-            ok = True
-            break
+            _record_events(G[_G0], G[_GN], t, t, y, E, ist)
+            ist[_IS_NEV_LOC] += 1
+            if _terminal_hit(G[_G0], G[_GN], term):
+                return 1, d
+            return 0, d
         d *= 4.0
         if d > cap:
             break
-    if not ok:
-        ist[_IS_NNUDGE_FAIL] += 1
-        return -1, t
-    _record_events(G[_G0], G[_GN], t, t, y, E, ist)
-    ist[_IS_NEV_LOC] += 1
-    if _terminal_hit(G[_G0], G[_GN], term):
-        return 1, t
-    for i in range(n):
-        rc[0, i] = y[i]
-        rc[1, i] = yb[i] - y[i]
-        rc[2, i] = 0.0
-        rc[3, i] = 0.0
-        rc[4, i] = 0.0
-    _obs_interval(outputs, p, t, d, rc, t + d, yb, fc, ic, aidx, acc, S, Q, ist, fst, wy, wo)
-    for i in range(n):
-        y[i] = yb[i]
-    for k in range(G.shape[1]):
-        G[_G0, k] = G[_GN, k]
-    _kcall(rhs, t + d, y, p, K[0])
-    return 0, t + d
+    ist[_IS_NNUDGE_FAIL] += 1
+    return -1, 0.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -846,14 +870,21 @@ _fail = _jit(_fail)
 
 def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S, Q, E, ist, fst,
                yo):
-    """Integrate from fc[T0] to fc[T_END]; results go into the output arrays (see integrate)."""
+    """Integrate from fc[T0] to fc[T_END]; results go into the output arrays (see integrate).
+
+    Every pass of the loop produces at most one interval (t, t_b] of the trajectory, a method
+    step or a nudge across a switching surface, observes it and commits it.
+    """
     n = y0.shape[0]
     m = term.shape[0]
-    n_out = acc.shape[1] - n - aidx.shape[0]
-    method = ic[_IC_METHOD]
-    ns = 4 if method == _RK4 else 6
+    n_ang = aidx.shape[0]
+    n_out = acc.shape[1] - n - n_ang
+    ns = 4 if ic[_IC_METHOD] == _RK4 else 6
     adaptive = ic[_IC_ADAPTIVE] != 0
     evmode = ic[_IC_EVMODE] if m > 0 else _EV_OFF
+    track = ic[_IC_TRACK_OUT] != 0
+    n_obs = n + (n_out if track else 0)
+    every = ic[_IC_EVERY]
     max_steps = ic[_IC_MAX_STEPS]
     max_rapid = ic[_IC_MAX_RAPID]
     t_end = fc[_FC_T_END]
@@ -876,80 +907,105 @@ def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S,
     wo = np.zeros((1, n_out))[0]
     G = np.zeros((8, m))
     cnt = ist[_IS_CNT:_IS_CNT + 2]
+    k0 = K[0]
+    k6 = K[6]
+    g0 = G[_G0]
+    g1 = G[_G1]
+    gn = G[_GN]
+    gp = G[_GP]
 
     for i in range(n):
         y[i] = y0[i]
     ist[_IS_STATUS] = _RUNNING
     t = fc[_FC_T0]
-    _kcall(rhs, t, y, p, K[0])
+    rhs(t, y, p, k0)
     nrhs = 1
     if evmode != _EV_OFF:
-        _kcall(events, t, y, p, G[_G0])
+        events(t, y, p, g0)
     if fc[_FC_T_OBS] <= t:
         _obs_first(outputs, p, t, y, fc, ic, aidx, acc, S, Q, ist, fst, wo)
+    started = ist[_IS_STARTED] != 0
 
     h = min(dt, h_max) if adaptive else dt
     facold = 1e-4
     last_rej = False
     t_base = t
     m_base = 0
-    allow_loc = True
+    suspend = 0  # accepted steps left without event location (Zeno guard)
     rapid = 0
     t_last_ev = -np.inf
     nsteps = 0
     nrej = 0
+    pending = False  # a nudge across a located switch is due
+    code = 0
+    width = 0.0
+    kev = np.int64(-1)  # not a literal: one specialisation of _nudge
+    slope = 0.0
+    h_orig = h
 
     while True:
-        if nsteps >= max_steps:
-            ist[_IS_FAIL] = FAIL_MAX_STEPS
-            _fail(ist, fst, t, y, yo)
-            break
-        last = False
-        if adaptive:
-            h = min(h, h_max)
-            h_try = h
-            if t + h >= t_end:
-                h_try = t_end - t
-                last = True
+        if pending:
+            # ---- the nudge across the switch at the current point ----
+            pending = False
+            st, d = _nudge(events, p, t, y, k0, G, width, kev, slope, max(h_orig, abs(dt)), yb,
+                           term, E, ist)
+            if st == 1:
+                ist[_IS_STATUS] = 1
+                break
+            if st < 0:
+                if code == 3:
+                    suspend = 1  # the switch could not be crossed here: step over it
+                continue
+            is_step = False
+            t_b = t + d
+            y_b = yb
         else:
-            t_next = t_base + (m_base + 1) * dt
-            if t_next >= t_end - 1e-9 * dt:
-                t_next = t_end
-                last = True
-            h_try = t_next - t
-        h_orig = h_try
-        nrhs += _trial(rhs, T, ns, t, y, h_try, p, K, Y, ynew, yerr)
-        finite = _all_finite(ynew) and _all_finite(K[6])
-        code = 0
-        width = 0.0
-        kev = -1
-        slope = 0.0
-        if evmode != _EV_OFF and finite:
-            _kcall(events, t + h_try, ynew, p, G[_G1])
-            ist[_IS_NEVCALL] += 1
-            if _WITH_LOCATE and evmode == _EV_LOCATE and allow_loc and _crossed(G[_G0], G[_G1]):
-                cnt[0] = 0
-                cnt[1] = 0
-                code, h_e, width, kev, slope = _locate_step(
-                    rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy,
-                    fc[_FC_TTOL], cnt)
-                nrhs += cnt[0]
-                ist[_IS_NEVCALL] += cnt[1]
-                if code != 3:
+            # ---- a method step ----
+            if nsteps >= max_steps:
+                ist[_IS_FAIL] = FAIL_MAX_STEPS
+                _fail(ist, fst, t, y, yo)
+                break
+            last = False
+            if adaptive:
+                h = min(h, h_max)
+                h_try = h
+                if t + h >= t_end:
+                    h_try = t_end - t
+                    last = True
+            else:
+                t_next = t_base + (m_base + 1) * dt
+                if t_next >= t_end - 1e-9 * dt:
+                    t_next = t_end
+                    last = True
+                h_try = t_next - t
+            h_orig = h_try
+            nrhs += _trial(rhs, T, ns, t, y, h_try, p, K, ynew, yerr)
+            code = 0
+            if evmode != _EV_OFF:
+                events(t + h_try, ynew, p, g1)  # non-finite values count as no switch
+                if _WITH_LOCATE and evmode == _EV_LOCATE and suspend == 0 and _crossed(g0, g1):
+                    cnt[0] = 0
+                    cnt[1] = 0
+                    code, h_e, width, kev, slope = _locate_step(
+                        rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy,
+                        fc[_FC_TTOL], cnt)
+                    nrhs += cnt[0]
+                    if code == 3:
+                        pending = True  # the switch is at the current point
+                        continue
                     h_try = h_e
                     last = False
-                    finite = _all_finite(ynew) and _all_finite(K[6])
-
-        if code != 3:
             hnew = h_try
             if adaptive:
-                err = _errnorm(y, ynew, yerr, atol, rtol) if finite else np.inf
+                s = 0.0
+                for i in range(n):
+                    e = yerr[i] / (atol[i] + rtol * max(abs(y[i]), abs(ynew[i])))
+                    s += e * e
+                err = math.sqrt(s / n)  # NaN for a non-finite state or rhs: rejected
                 if not err <= 1.0:
                     nrej += 1
-                    if finite:
-                        h = h_try / min(_FACC1, err**_EXPO1 / _SAFE)
-                    else:
-                        h = 0.2 * h_try
+                    finite = math.isfinite(err)
+                    h = h_try / min(_FACC1, err**_EXPO1 / _SAFE) if finite else 0.2 * h_try
                     last_rej = True
                     if h < max(fc[_FC_H_MIN], 16.0 * _EPS * abs(t)):
                         ist[_IS_FAIL] = FAIL_UNDERFLOW
@@ -957,77 +1013,122 @@ def _driver_py(rhs, events, outputs, y0, p, T, fc, ic, atol, term, aidx, acc, S,
                         fst[_FS_H_FAIL] = h
                         break
                     continue
-                fac = err**_EXPO1 / facold**_BETA
-                fac = max(_FACC2, min(_FACC1, fac / _SAFE))
+                fac = max(_FACC2, min(_FACC1, err**_EXPO1 / facold**_BETA / _SAFE))
                 hnew = h_try / fac
                 if last_rej:
                     hnew = min(hnew, h_try)
                 if code == 0:
                     facold = max(err, 1e-4)
                 last_rej = False
-            elif not finite:
-                ist[_IS_FAIL] = FAIL_NONFINITE
-                _fail(ist, fst, t + h_try, ynew, yo)
-                break
-            big = False
+            bad = False
             for i in range(n):
-                if abs(ynew[i]) > runaway:
-                    big = True
-            if big:
-                ist[_IS_FAIL] = FAIL_RUNAWAY
+                if not abs(ynew[i]) <= runaway:  # also NaN
+                    bad = True
+            if bad:
+                ist[_IS_FAIL] = FAIL_RUNAWAY if _all_finite(ynew) else FAIL_NONFINITE
                 _fail(ist, fst, t + h_try, ynew, yo)
                 break
+            is_step = True
+            t_b = t_end if last else t + h_try
+            y_b = ynew
 
-            # accept the step
-            t_new = t_end if last else t + h_try
-            if dense_obs or ist[_IS_STARTED] == 0:
+        # ---- observe the interval (t, t_b] ----
+        obs = 1
+        need = False
+        if not started:
+            need = fc[_FC_T_OBS] <= t_b
+            obs = 0
+        elif dense_obs:
+            if fc[_FC_DT_OUT] > 0.0:
+                need = fst[_FS_T_START] + ist[_IS_GRID_K] * fc[_FC_DT_OUT] <= (
+                    t_b + 1e-9 * fc[_FC_DT_OUT])
+            if fc[_FC_STROBE_T] > 0.0:
+                need = need or fc[_FC_STROBE_PHASE] + ist[_IS_STROBE_K] * fc[_FC_STROBE_T] <= (
+                    t_b + 1e-9 * fc[_FC_STROBE_T])
+            i_sec = ic[_IC_SECTION_IDX]
+            if i_sec >= 0:
+                va = acc[3, i_sec] - fc[_FC_SECTION_VALUE]
+                vb = y_b[i_sec] - fc[_FC_SECTION_VALUE]
+                need = need or (va < 0.0 and vb >= 0.0) or (va > 0.0 and vb <= 0.0)
+        if need:
+            if is_step:
                 _build_rc(T, y, ynew, K, h_try, rc)
-            _obs_interval(outputs, p, t, h_try, rc, t_new, ynew, fc, ic, aidx, acc, S, Q, ist,
-                          fst, wy, wo)
-            t_prev_step = t
-            t = t_new
+            else:
+                for i in range(n):
+                    rc[0, i] = y[i]
+                    rc[1, i] = yb[i] - y[i]
+                    rc[2, i] = 0.0
+                    rc[3, i] = 0.0
+                    rc[4, i] = 0.0
+            obs = _obs_dense(outputs, p, t, t_b - t, rc, t_b, fc, ic, aidx, acc, S, Q, ist, fst,
+                             wy, wo)
+            started = obs > 0
+        if obs == 1:
+            if track:
+                outputs(t_b, y_b, p, wo)
+            half_dt = 0.5 * (t_b - fst[_FS_T_PREV])
+            for c in range(n_obs):
+                v = y_b[c] if c < n else wo[c - n]
+                if v < acc[0, c]:
+                    acc[0, c] = v
+                if v > acc[1, c]:
+                    acc[1, c] = v
+                acc[2, c] += half_dt * (acc[3, c] + v)
+                acc[3, c] = v
+            if every > 0:
+                ist[_IS_EVERY_CNT] += 1
+                if ist[_IS_EVERY_CNT] >= every:
+                    _push(S, ist[_IS_NSAMP:_IS_NSAMP + 2], t_b, y_b, wo, track, acc, aidx)
+                    ist[_IS_EVERY_CNT] = 0
+            if track:
+                for j in range(n_ang):
+                    c = n + n_out + j
+                    raw = wo[aidx[j]]
+                    acc[1, c] += _wrap(raw - acc[0, c])
+                    acc[0, c] = raw
+            fst[_FS_T_PREV] = t_b
+
+        # ---- commit ----
+        t_a = t
+        t = t_b
+        for i in range(n):
+            y[i] = y_b[i]
+        if not is_step:
+            rhs(t, y, p, k0)  # the new branch
+            nrhs += 1
+            for k in range(m):
+                g0[k] = gn[k]
+            rapid = rapid + 1 if t - t_last_ev < fc[_FC_EVENT_GAP] else 0
+            t_last_ev = t
+            if rapid > max_rapid:
+                suspend = max_rapid + 1
+                ist[_IS_NZENO] += 1
+                rapid = 0
+            if not adaptive:
+                t_base = t
+                m_base = 0
+        else:
             for i in range(n):
-                y[i] = ynew[i]
-                K[0, i] = K[6, i]
+                k0[i] = k6[i]
             nsteps += 1
-            allow_loc = True
+            if suspend > 0:
+                suspend -= 1
             if evmode != _EV_OFF:
                 for k in range(m):
-                    G[_GP, k] = G[_G0, k]
-                    G[_G0, k] = G[_G1, k]
-                if code != 1 and _crossed(G[_GP], G[_G0]):
+                    gp[k] = g0[k]
+                    g0[k] = g1[k]
+                if code != 1 and _crossed(gp, g0):
                     # a switch not located (detection only, or location suspended)
-                    _record_events(G[_GP], G[_G0], t_prev_step, t, y, E, ist)
-                    if _terminal_hit(G[_GP], G[_G0], term):
+                    _record_events(gp, g0, t_a, t, y, E, ist)
+                    if _terminal_hit(gp, g0, term):
                         ist[_IS_STATUS] = 1
                         break
             if adaptive:
                 h = hnew if code == 0 else max(h_orig, hnew)
             elif code == 0:
                 m_base += 1
-
-        if _WITH_LOCATE and (code == 1 or code == 3):
-            st, t_c = _cross(rhs, events, outputs, p, t, y, K, G, width, kev, slope,
-                             max(h_orig, abs(dt)), yb, rc, wy, wo, term, fc, ic, aidx, acc, S,
-                             Q, E, ist, fst)
-            if st == 1:
-                ist[_IS_STATUS] = 1
-                break
-            if st == 0:
-                nrhs += 1
-                rapid = rapid + 1 if t_c - t_last_ev < fc[_FC_EVENT_GAP] else 0
-                t_last_ev = t_c
-                t = t_c
-                if rapid > max_rapid:
-                    allow_loc = False
-                    ist[_IS_NZENO] += 1
-                    rapid = 0
-            elif code == 3:
-                allow_loc = False
-            if not adaptive:
-                t_base = t
-                m_base = 0
-        if (last and code != 3) or t >= t_end:
+            pending = _WITH_LOCATE and code == 1
+        if t >= t_end and not pending:
             ist[_IS_STATUS] = 0
             break
 
@@ -1491,6 +1592,9 @@ def integrate(
         every_i = 1 if every is None else _count("every", every)
         if every_i == 0:
             raise ValueError("every must be >= 1")
+    if max_samples == 0:
+        every_i = 0
+        dt_out_f = 0.0
     if max_samples is None:
         if dt_out is not None:
             ms = int(math.floor((t1 - t_obs) / dt_out_f * (1 + 1e-12))) + 2
@@ -1529,7 +1633,7 @@ def integrate(
                              "('section', index[, direction[, value]])")
     mq = _count("max_poincare", max_poincare) if poincare is not None else 0
     me = _count("max_events", max_events) if evmode != _EV_OFF else 0
-    runaway_f = math.inf if runaway is None else _pos_float("runaway", runaway)
+    runaway_f = sys.float_info.max if runaway is None else _pos_float("runaway", runaway)
     max_steps_i = 2**62 if max_steps is None else _count("max_steps", max_steps)
     ev_tol = _pos_float("event_tol", event_tol, allow_zero=True)
     gap = _pos_float("min_event_gap", min_event_gap, allow_zero=True)

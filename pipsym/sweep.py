@@ -81,9 +81,16 @@ Executors
 Points are pickle-safe plain data (variant name, parameter and state arrays, options): workers
 load the compiled kernel by name. ``run_sweep`` runs them in-process (``n_workers=1``), on local
 processes (default: all cores, at most one per line), on a Dask cluster (``scheduler=
-"tcp://..."`` or ``client=``), or on any ``concurrent.futures.Executor`` passed in. The parent
-submits the next point of a line when the previous one returns and writes the results, so the
-store has a single writer and the workers need no access to it.
+"tcp://..."`` or ``client=``), or on any ``concurrent.futures.Executor`` passed in. Locally the parent
+submits the next point of a line when the previous one returns; on Dask every point is submitted
+at once as a task that depends on the previous point of its line (:func:`run_chained`), so the
+scheduler starts it on the worker that holds the previous result without a round trip to the
+client. Either way the parent writes the results as they arrive: the store has a single writer
+and the workers need no access to it. Both paths derive a point's start with the same function
+(:func:`start_task`), so every executor gives the same numbers (bitwise for RK4).
+
+Scripts that use local processes must guard their entry point with
+``if __name__ == "__main__":`` (the workers are started with ``spawn``).
 """
 
 from __future__ import annotations
@@ -136,8 +143,10 @@ __all__ = [
     "open_sweep",
     "random_state",
     "riser_period",
+    "run_chained",
     "run_point",
     "run_sweep",
+    "start_task",
     "warmup",
     "whirl_state",
 ]
@@ -722,6 +731,7 @@ def run_point(task: Mapping[str, Any]) -> dict[str, Any]:
     ``Omega_0``, ``options``. Safe to pickle and to run on any worker.
     """
     t_start = time.perf_counter()
+    c_start = time.thread_time()
     kernel = load(task["variant"])
     names = kernel.state_names
     n = len(names)
@@ -778,6 +788,7 @@ def run_point(task: Mapping[str, Any]) -> dict[str, Any]:
         "spectrum": spec,
         "peaks": peaks,
         "elapsed": time.perf_counter() - t_start,
+        "cpu": time.thread_time() - c_start,  # not stored: CPU seconds of this point
     }
 
 
@@ -809,10 +820,7 @@ class _Line:
     points: list[tuple[int, ...]]  # full indices, in execution order
     entropy: tuple[int, ...]
     pos: int = 0  # next point to run
-    y: np.ndarray | None = None  # carry state
-    t: float = 0.0
-    prev: tuple[int, ...] | None = None  # index of the previous point (its groups)
-    fresh: bool = True  # next point starts from an initial condition
+    prev: dict[str, Any] | None = None  # the previous point's result (y_final, clock, status)
 
 
 class SweepPlan:
@@ -894,27 +902,21 @@ class SweepPlan:
             c[a] = s.axis(a)
         return c
 
-    def task(self, line: _Line) -> tuple[tuple[int, ...], dict[str, Any]]:
-        """The task of the line's next point (and that point's index)."""
+    def spec(self, line: _Line, k: int) -> tuple[tuple[int, ...], dict[str, Any]]:
+        """The static description of point ``k`` of a line (everything but where it starts,
+        which :func:`start_task` derives from the previous point's result)."""
         s, r = self.sweep, self.sweep.run
-        index = line.points[line.pos]
+        index = line.points[k]
         g = self.group(index)
         inp = self.point_inputs(index)
         T = riser_period(inp)
         om0 = float(g.as_dict().get("Omega_0", 0.0))
-        if line.fresh or line.y is None:
-            y0 = _initial_state(s, g, line.entropy)
-            t0 = 0.0
-            transient = r.first
+        if k > 0:
+            prev = line.points[k - 1]
+            prev_om0 = float(self.group(prev).as_dict().get("Omega_0", 0.0))
+            ratio = _w_s(self.point_inputs(prev)) / _w_s(inp)
         else:
-            prev_inp = self.point_inputs(line.prev)
-            prev_g = self.group(line.prev)
-            ratio = _w_s(prev_inp) / _w_s(inp)
-            y0, t0 = carry_state(s.variant, line.y, line.t,
-                                 float(prev_g.as_dict().get("Omega_0", 0.0)), om0, ratio)
-            transient = r.transient
-        t_obs = t0 + transient * T
-        t_end = t_obs + r.window * T
+            prev_om0, ratio = om0, 1.0
         if r.poincare == "period" and om0 > 0:
             pc: tuple | None = ("period", _TWO_PI / om0)
         elif r.poincare == "none":
@@ -924,26 +926,49 @@ class SweepPlan:
         dt = r.dt
         if r.method == "rk4" and dt is None:
             dt = 0.3 * max_stable_rk4_step(g)
-        task = {
-            "variant": s.variant, "p": g.to_array(), "y0": np.asarray(y0, dtype=float),
-            "t0": float(t0), "t_end": float(t_end), "t_obs": float(t_obs), "method": r.method,
-            "dt": dt, "poincare": pc, "max_poincare": r.max_poincare,
-            "dt_out": T / r.samples_per_period, "max_samples": r.max_samples,
-            "spectra": s.spectra, "omega_unit": omega_unit(inp), "omega_max": r.omega_max,
-            "n_omega": r.n_omega, "n_peaks": r.n_peaks, "Omega_0": om0,
-            "options": dict(r.options),
+        spec = {
+            "variant": s.variant, "p": g.to_array(), "method": r.method, "dt": dt,
+            "poincare": pc, "max_poincare": r.max_poincare, "dt_out": T / r.samples_per_period,
+            "max_samples": r.max_samples, "spectra": s.spectra, "omega_unit": omega_unit(inp),
+            "omega_max": r.omega_max, "n_omega": r.n_omega, "n_peaks": r.n_peaks,
+            "Omega_0": om0, "options": dict(r.options),
+            "y_init": np.asarray(_initial_state(s, g, line.entropy), dtype=float),
+            "first": r.first * T, "transient": r.transient * T, "window": r.window * T,
+            "prev_Omega_0": prev_om0, "ws_ratio": ratio, "restart": r.restart_on_failure,
         }
-        return index, task
+        return index, spec
 
-    def advance(self, line: _Line, index: tuple[int, ...], y_final: np.ndarray, t_final: float,
-                status: int) -> None:
-        """Record a finished point as the line's carry state."""
-        line.pos = line.points.index(index) + 1
-        line.prev = index
-        failed = status < 0 or not np.all(np.isfinite(y_final))
-        line.fresh = failed and self.sweep.run.restart_on_failure
-        line.y = None if line.fresh else np.asarray(y_final, dtype=float)
-        line.t = float(t_final)
+
+_SPEC_ONLY = ("y_init", "first", "transient", "window", "prev_Omega_0", "ws_ratio", "restart")
+
+
+def start_task(prev: Mapping[str, Any] | None, spec: Mapping[str, Any]) -> dict[str, Any]:
+    """The task of a point from its static ``spec`` and the previous point's result ``prev``
+    (None for the first point of a line): a fresh start from the line's initial condition, or
+    :func:`carry_state` of the previous final state. The same function runs in the parent
+    (local executors) and in the Dask workers (chained tasks), so both give the same numbers."""
+    fresh = prev is None
+    if not fresh:
+        y_prev = np.asarray(prev["y_final"], dtype=float)
+        failed = int(prev["status"]) < 0
+        fresh = not np.all(np.isfinite(y_prev)) or (failed and bool(spec["restart"]))
+    if fresh:
+        y0, t0, transient = np.array(spec["y_init"], dtype=float), 0.0, spec["first"]
+    else:
+        y0, t0 = carry_state(spec["variant"], y_prev, float(prev["clock"][1]),
+                             spec["prev_Omega_0"], spec["Omega_0"], spec["ws_ratio"])
+        transient = spec["transient"]
+    task = {k: v for k, v in spec.items() if k not in _SPEC_ONLY}
+    t_obs = t0 + transient
+    task.update(y0=np.asarray(y0, dtype=float), t0=float(t0), t_obs=float(t_obs),
+                t_end=float(t_obs + spec["window"]))
+    return task
+
+
+def run_chained(prev: Mapping[str, Any] | None, spec: Mapping[str, Any]) -> dict[str, Any]:
+    """:func:`run_point` of ``start_task(prev, spec)`` (a Dask task that depends on the task of
+    the previous point of its line)."""
+    return run_point(start_task(prev, spec))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -1031,9 +1056,10 @@ class _MemoryStore:
     def done(self) -> np.ndarray:
         return self.data["done"].astype(bool)
 
-    def carry(self, index: tuple[int, ...]) -> tuple[np.ndarray, float, int]:
-        return (self.data["y_final"][index].copy(), float(self.data["clock"][index][1]),
-                int(self.data["status"][index]))
+    def carry(self, index: tuple[int, ...]) -> dict[str, Any]:
+        return {"y_final": self.data["y_final"][index].copy(),
+                "clock": self.data["clock"][index].copy(),
+                "status": int(self.data["status"][index])}
 
     def write(self, index: tuple[int, ...], res: Mapping[str, Any]) -> None:
         for name in self.layout:
@@ -1126,9 +1152,10 @@ class _ZarrStore:
     def done(self) -> np.ndarray:
         return np.asarray(self.arrays["done"][...]).astype(bool)
 
-    def carry(self, index: tuple[int, ...]) -> tuple[np.ndarray, float, int]:
-        return (np.asarray(self.arrays["y_final"][index], dtype=float),
-                float(self.arrays["clock"][index][1]), int(self.arrays["status"][index]))
+    def carry(self, index: tuple[int, ...]) -> dict[str, Any]:
+        return {"y_final": np.asarray(self.arrays["y_final"][index], dtype=float),
+                "clock": np.asarray(self.arrays["clock"][index], dtype=float),
+                "status": int(self.arrays["status"][index])}
 
     def write(self, index: tuple[int, ...], res: Mapping[str, Any]) -> None:
         for name, arr in self.arrays.items():
@@ -1259,8 +1286,11 @@ class _Dask:
         self.n = 0
 
     def submit(self, fn: Callable, arg: Any) -> Any:
+        return self.submit2(fn, arg)
+
+    def submit2(self, fn: Callable, *args: Any) -> Any:
         self.n += 1
-        return self.client.submit(fn, arg, pure=False, key=f"pipsym-point-{os.getpid()}-"
+        return self.client.submit(fn, *args, pure=False, key=f"pipsym-point-{os.getpid()}-"
                                   f"{time.monotonic_ns()}-{self.n}")
 
     def wait_any(self, handles: list) -> list:
@@ -1312,6 +1342,54 @@ def local_pool(n_workers: int | None = None, variants: Sequence[str] = ("pip_viv
 # ----------------------------------------------------------------------------------------------
 # the driver
 # ----------------------------------------------------------------------------------------------
+
+
+def _run_local(ex: _Serial | _Futures, plan: SweepPlan, active: list[_Line],
+               finish: Callable) -> None:
+    """One point per line in flight; the parent builds the next task when a point returns."""
+    in_flight: dict[Any, tuple[_Line, tuple[int, ...]]] = {}
+
+    def submit(line: _Line) -> None:
+        index, spec = plan.spec(line, line.pos)
+        in_flight[ex.submit(run_point, start_task(line.prev, spec))] = (line, index)
+
+    try:
+        for line in active:
+            submit(line)
+        while in_flight:
+            for h in ex.wait_any(list(in_flight)):
+                line, index = in_flight.pop(h)
+                finish(line, index, h.result())
+                if line.pos < len(line.points):
+                    submit(line)
+    except BaseException:
+        ex.cancel(list(in_flight))
+        raise
+
+
+def _run_dask(ex: _Dask, plan: SweepPlan, active: list[_Line], finish: Callable) -> None:
+    """Every point submitted at once, each depending on the previous point of its line
+    (``run_chained``): the scheduler starts the next point as soon as the previous one ends,
+    on the worker that holds its result, without a round trip to this process, which writes
+    the results as they arrive."""
+    from distributed import as_completed
+
+    futures: dict[Any, tuple[_Line, tuple[int, ...]]] = {}
+    for line in active:
+        prev: Any = line.prev
+        for k in range(line.pos, len(line.points)):
+            index, spec = plan.spec(line, k)
+            f = ex.submit2(run_chained, prev, spec)
+            futures[f] = (line, index)
+            prev = f
+    try:
+        for f in as_completed(list(futures)):
+            line, index = futures.pop(f)
+            finish(line, index, f.result())
+            f.release()
+    except BaseException:
+        ex.cancel(list(futures))
+        raise
 
 
 def run_sweep(
@@ -1377,8 +1455,7 @@ def run_sweep(
             continue
         line.pos = k
         if k > 0:
-            y, t, status = st.carry(line.points[k - 1])
-            plan.advance(line, line.points[k - 1], y, t, status)
+            line.prev = st.carry(line.points[k - 1])
         active.append(line)
     n_todo = sum(len(li.points) - li.pos for li in active)
     if n_todo == 0:
@@ -1390,29 +1467,24 @@ def run_sweep(
                         scheduler=scheduler, client=client, variants=variants)
     bar = tqdm(total=plan.n_points, initial=n_skip, desc=sweep.name, unit="pt",
                file=sys.stderr, disable=not progress, dynamic_ncols=True, smoothing=0.05)
-    in_flight: dict[Any, tuple[_Line, tuple[int, ...]]] = {}
     failures: list[str] = []
+
+    def finish(line: _Line, index: tuple[int, ...], res: dict[str, Any]) -> None:
+        st.write(index, res)
+        if res["status"] < 0:
+            coords = plan.coords()
+            where = ", ".join(f"{d}={coords[d][i]}" for d, i in zip(plan.dims, index,
+                                                                     strict=True))
+            failures.append(f"{where}: {res['message']}")
+        bar.update(1)
+        line.prev = res
+        line.pos += 1
+
     try:
-        for line in active:
-            index, task = plan.task(line)
-            in_flight[ex.submit(run_point, task)] = (line, index)
-        while in_flight:
-            for h in ex.wait_any(list(in_flight)):
-                line, index = in_flight.pop(h)
-                res = h.result()
-                st.write(index, res)
-                if res["status"] < 0:
-                    where = ", ".join(f"{d}={plan.coords()[d][i]}" for d, i in
-                                      zip(plan.dims, index, strict=True))
-                    failures.append(f"{where}: {res['message']}")
-                bar.update(1)
-                plan.advance(line, index, res["y_final"], res["clock"][1], res["status"])
-                if line.pos < len(line.points):
-                    nidx, task = plan.task(line)
-                    in_flight[ex.submit(run_point, task)] = (line, nidx)
-    except BaseException:
-        ex.cancel(list(in_flight))
-        raise
+        if isinstance(ex, _Dask):
+            _run_dask(ex, plan, active, finish)
+        else:
+            _run_local(ex, plan, active, finish)
     finally:
         bar.close()
         ex.close()
