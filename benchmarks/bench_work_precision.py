@@ -59,10 +59,15 @@ def cases(quick: bool) -> dict:
     return out
 
 
+REPEATS = 3  # wall time = the best of REPEATS runs (the machine is shared)
+
+
 def _ours(kernel, y0, p, t0, T, ck, **kw):
-    t_start = time.perf_counter()
-    raw = integrate(kernel, y0, p, (t0, t0 + T), dt_out=T / ck, outputs=False, **kw)
-    wall = time.perf_counter() - t_start
+    wall = float("inf")
+    for _ in range(REPEATS):
+        t_start = time.perf_counter()
+        raw = integrate(kernel, y0, p, (t0, t0 + T), dt_out=T / ck, outputs=False, **kw)
+        wall = min(wall, time.perf_counter() - t_start)
     if raw.status < 0:
         return None, wall, raw.n_rhs
     return raw.y[: ck + 1], wall, raw.n_rhs
@@ -77,10 +82,12 @@ def _scipy(kernel, y0, p, t0, T, ck, method, rtol):
         return out.copy()
 
     t_eval = t0 + np.linspace(0, T, ck + 1)
-    t_start = time.perf_counter()
-    sol = solve_ivp(f, (t0, t0 + T), y0, method=method, rtol=rtol, atol=rtol * 1e-3,
-                    t_eval=t_eval)
-    wall = time.perf_counter() - t_start
+    wall = float("inf")
+    for _ in range(REPEATS if rtol > 1e-11 else 1):
+        t_start = time.perf_counter()
+        sol = solve_ivp(f, (t0, t0 + T), y0, method=method, rtol=rtol, atol=rtol * 1e-3,
+                        t_eval=t_eval)
+        wall = min(wall, time.perf_counter() - t_start)
     if not sol.success:
         return None, wall, sol.nfev
     return sol.y.T, wall, sol.nfev
@@ -94,7 +101,7 @@ def run(quick: bool) -> dict:
         p = g.to_array()
         dt_max = pipsym.params.max_stable_rk4_step(g)
         _ours(kernel, y0, p, t0, 0.1, 5, method="dopri5")  # compile
-        ref, _, _ = _ours(kernel, y0, p, t0, T, ck, method="dopri5", rtol=1e-12, atol=1e-14,
+        ref, _, _ = _ours(kernel, y0, p, t0, T, ck, method="dopri5", rtol=1e-13, atol=1e-15,
                           max_steps=50_000_000)
         ref2, _, _ = _scipy(kernel, y0, p, t0, T, ck, "DOP853", 1e-12)
         ref_gap = float(np.abs(ref - ref2).max()) if ref2 is not None else float("nan")

@@ -24,43 +24,55 @@ in this file on purpose: numba checks only the cached function's own source file
 decides whether a cache entry is stale, so a compiled helper in another module could be
 edited and the old cached driver would still be loaded.
 
-*Event location* (switching functions ``events``; a sign change is a switch). The right-hand
-side is discontinuous across a switching surface, so an RK step whose stages sample both sides
-has an O(h) local error, whatever the method's order. After each trial step, the sign of every
-event function at the step end is compared with the step start. On a change:
+*Event location* (switching functions ``events``; a change of side, value > 0 or not, is a
+switch). The right-hand side jumps across a switching surface, so an RK step whose stages
+sample both sides has an O(h) local error whatever the method's order. After each trial step
+the event values at the step end are compared with the step start; on a change:
 
-1. the earliest root on the trial step's dense output (DOPRI5's 4th-order extension, or the
-   cubic Hermite interpolant for RK4) is bracketed by the Illinois method to the time tolerance,
-   component by component, so the old-side end of the bracket has *all* components on the old
-   side;
-2. the step is redone from the step start to that old-side point (a re-step, not the
-   interpolated state: the interpolant of a step that straddles the switch was built from
-   stages on both sides and is only O(h) accurate, while the re-step's stages all lie on the
-   old side and keep the method's local order). If the re-step still ends across the surface,
-   its own, much less polluted, dense output is searched again;
-3. the internal stage states of the re-step are checked too: a stage at c = 1 (the RK4 k4, the
-   DOPRI5 k6 state) differs from the step's result by O(h^3) and can lie across the surface
-   when the step ends on it. Then the step is shortened by twice that distance (measured in
-   time along the event function); the next step meets the surface after a very short time,
-   where this distance is negligible;
-4. the accepted event point lies on the old side, on the surface to within the time tolerance;
-   a small explicit Euler step (the *nudge*, a few times the bracket width, grown if needed)
-   moves the state across, the right-hand side is evaluated there (the new branch; the FSAL
-   value is discarded) and integration continues. The nudge's error is O(delta) with
-   delta ~ 1e-12, far below any tolerance.
+1. The earliest switch on the trial's dense output (DOPRI5's 4th-order extension, or the cubic
+   Hermite interpolant of RK4) is bracketed by the Illinois method, component by component, so
+   that the old-side end of the bracket has *all* components on the old side.
+2. The step is *redone* from the step start to that time (a re-step). The interpolated state is
+   not used: the interpolant of a step that straddles the switch was built from stages on both
+   sides and is only O(h) accurate, and the root found on it is correspondingly rough. The
+   re-step's stages lie on the old side, so the method's local order is kept. The step size is
+   then refined as a root-finding problem in its own right: phi(h) = g(y_h), the event value at
+   the end of the method's step of size h from the fixed step start, bracketed between an
+   old-side and a crossing step size; guesses come from the dense output of the latest trial
+   that crossed (little polluted: the crossing lies near its end), else from the secant through
+   the old-side points, safeguarded by Illinois/bisection. Typically 2-4 re-steps per switch.
+3. A re-step whose end is on the old side is also checked at its internal stage states (a stage
+   at c = 1, the RK4 k4 or DOPRI5 k6 state, differs from the step's result by O(h^3) and may lie
+   across the surface when the step ends close to it). Such a step is pulled back by twice that
+   distance and taken as a normal step; the next step meets the surface after a short time,
+   where the distance is negligible.
+4. The accepted event point lies on the old side within ``1e3 eps max(|t|, h)`` of the surface
+   (in time). A small Euler step (the *nudge*) moves the state across, the right-hand side is
+   evaluated there (the new branch; the FSAL value is discarded) and integration continues.
+   Its error, O(delta |jump|) with delta ~ 1e-13, is far below any tolerance.
 
-Events closer together than ``min_event_gap`` count as rapid; after ``max_rapid_events`` of
-those in a row (a Zeno or chattering situation, e.g. a sliding mode) location is suspended for
-one step, which then crosses the surface unlocated under normal step control (counted in
-``n_zeno``). A run therefore always makes progress.
+Measured on a stiff spring-damper impact oscillator (tests/test_integrate.py): RK4 with location
+converges at 4th order, DOPRI5 with a fixed step at 5th order, and adaptive DOPRI5 reaches its
+tolerance with fewer evaluations than without location (which is 100x less accurate). A switch
+is seen only if the step *end* changes side (as in scipy's solve_ivp): a double crossing inside
+one step, or a stage-only crossing, goes unnoticed.
 
-*Observers* are evaluated at every observation point (the window start, each accepted step end,
-each event point and nudged point) and, through the dense output, at interpolated times, so a
-long run needs O(1) memory: decimated samples (every k-th step or a uniform ``dt_out`` grid),
-running extrema, time averages (trapezoidal rule over the observation points; the jump at a
-located event falls into the nudge interval, so averages of discontinuous outputs such as a
-contact indicator stay accurate), unwrapped angle outputs and their mean rates, Poincare
-samples (stroboscopic or at a section), event records, all after a transient.
+*Zeno guard.* Located switches closer together than ``min_event_gap`` count as rapid; after
+``max_rapid_events`` of them in a row (chattering, e.g. a sliding mode) location is suspended for
+that many accepted steps, which cross the surface under plain step control (counted in
+``n_zeno``), so a run always makes progress.
+
+*Observers* see every observation point (the window start, each accepted step end, each event
+point and nudged point) and, through the dense output, interpolated times, so a long run needs
+O(1) memory: decimated samples (every k-th point or a uniform ``dt_out`` grid), running extrema
+(over the observation points), time averages (trapezoidal rule over the observation points:
+2nd order in the step, exact for outputs constant between switches, such as a contact
+indicator, since the jump at a located switch falls in the nudge interval), unwrapped angle
+outputs and their mean rates, Poincare samples (stroboscopic, or section crossings located on
+the dense output), event records, all after a transient ``t_transient``.
+
+*Two compiled variants.* The driver is compiled "full" and "lite" (without the event-location
+code, for runs that do not locate switches, such as the paper's plain RK4), from one source.
 """
 
 from __future__ import annotations
@@ -79,8 +91,9 @@ __all__ = [
     "METHODS",
     "RawResult",
     "SimulationError",
-    "integrate",
     "driver",
+    "integrate",
+    "warmup",
 ]
 
 METHODS = ("rk4", "dopri5")
@@ -148,7 +161,6 @@ _IS_NPOINC = 9
 _IS_NPOINC_DROP = 10
 _IS_NZENO = 11
 _IS_NNUDGE_FAIL = 12
-_IS_NEVCALL = 13
 _IS_STARTED = 14
 _IS_EVERY_CNT = 15
 _IS_GRID_K = 16
@@ -198,8 +210,6 @@ def _tableau(method: int) -> np.ndarray:
     return T
 
 
-_N_STAGES = {_RK4: 4, _DOPRI5: 6}
-
 # PI step control (Hairer's dopri5 defaults)
 _SAFE = 0.9
 _FACC1 = 5.0  # 1 / fac1, fac1 = 0.2: the step shrinks at most 5x
@@ -220,9 +230,8 @@ _GP = 7  # previous point
 # Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
 # of their own (they are compiled into the cached driver).
 _jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
-# Helpers on the per-step path are inlined by LLVM (``forceinline``): a call to a separately
-# compiled numba function increfs and decrefs every array argument and view, dozens of atomic
-# operations per step; inlined, numba's reference-count pruning removes them.
+# Tiny helpers are inlined by LLVM (``forceinline``); larger ones stay separate functions
+# (inlining them at every call site multiplies the compile time for no measurable gain).
 _jit_hot = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True,
                       forceinline=True)
 
@@ -520,10 +529,11 @@ def _locate_step(rhs, events, T, ns, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
                  cnt):
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
-    On entry the trial (t, y) -> (t + h_try, ynew) is in K, Y, ynew, yerr and its end event
-    values in G[_G1] (with a side change). The step size h is searched so that the method's
-    own step from (t, y) ends on the surface: phi(h) = g_k(y_h) is bracketed in [h_lo, h_hi]
-    (h_lo: the end and all internal stages on the old side; h_hi: the end crossed). Guesses:
+    On entry the trial (t, y) -> (t + h_try, ynew) is in K, ynew, yerr and its end event
+    values in G[_G1] (with a side change); Y is workspace for the stage states. The step size
+    h is searched so that the method's own step from (t, y) ends on the surface:
+    phi(h) = g_k(y_h) is bracketed in [h_lo, h_hi] (h_lo: the end and all internal stages on
+    the old side; h_hi: the end crossed). Guesses:
     the earliest root on the dense output of the last trial that crossed, else the secant
     through the last two old-side points; the Illinois rule keeps them in the bracket. If an
     internal stage state crosses while the end does not (the end is then within O(h^3) of the
@@ -1176,6 +1186,18 @@ def _lite_py() -> Any:
     return f
 
 
+def warmup() -> None:
+    """Compile (or load from the cache) both driver variants now.
+
+    The first compilation after an install takes several seconds (about 6 s CPU for the lite
+    variant and 7 s more for the full one on a small machine); later processes load the cache in
+    well under a second. Call this once after installing (e.g. in CI) to move that cost out of
+    the first simulation. Kernels compile separately, on their first use.
+    """
+    driver(False)
+    driver(True)
+
+
 def driver(locate: bool = True) -> Any:
     """The compiled driver (compiled, or loaded from numba's cache, on first use).
 
@@ -1245,6 +1267,8 @@ class RawResult:
         What did not fit in the buffers (storing stops when a buffer is full; counting goes on).
     status : int
         0: reached t_end; 1: stopped at a terminal event; -1: failed (see ``message``).
+    failure : str
+        On failure: "non-finite", "runaway", "step-size underflow" or "max_steps"; else "".
     message : str
         Human-readable status, naming the time and state on failure and any buffer overflow.
     t_fail, y_fail : float, ndarray
@@ -1291,6 +1315,7 @@ class RawResult:
     n_events_dropped: int
     status: int
     message: str
+    failure: str = ""
     t_fail: float = math.nan
     y_fail: np.ndarray = field(default_factory=lambda: np.empty(0))
     method: str = ""
@@ -1302,6 +1327,8 @@ class RawResult:
         return self.status >= 0
 
 
+_FAILURES = {FAIL_NONFINITE: "non-finite", FAIL_RUNAWAY: "runaway",
+             FAIL_UNDERFLOW: "step-size underflow", FAIL_MAX_STEPS: "max_steps"}
 _CHECKED_FUNCS: dict[int, Any] = {}
 
 
@@ -1774,6 +1801,7 @@ def integrate(
         n_poincare_dropped=int(ist[_IS_NPOINC_DROP]),
         n_events_dropped=int(ist[_IS_NEV_DROP]),
         status=status, message=msg, t_fail=t_fail,
+        failure=_FAILURES.get(fail, "") if status == -1 else "",
         y_fail=y_fail if status == -1 else np.empty(0),
         method=method,
         options={"dt": dt, "rtol": rtol_f, "atol": atol, "adaptive": not fixed,

@@ -18,7 +18,7 @@ import numba
 import numpy as np
 import pytest
 
-from pipsym.integrate import SimulationError, integrate
+from pipsym.integrate import SimulationError, integrate, warmup
 
 try:
     from toy_kernels import blowup, bouncer, chatter, harmonic, slip
@@ -339,7 +339,7 @@ def test_outputs_off():
 
 def test_blowup_adaptive_ends_with_status_and_message():
     r = integrate(blowup, [1.0], [], (0.0, 2.0), method="dopri5")
-    assert r.status == -1 and not r.success
+    assert r.status == -1 and not r.success and r.failure == "runaway"
     assert r.message.startswith("blow-up")
     assert "t = 1.0000" in r.message and "y=" in r.message
     assert r.t_fail == pytest.approx(1.0, abs=1e-5)
@@ -349,13 +349,13 @@ def test_blowup_adaptive_ends_with_status_and_message():
 
 def test_blowup_without_runaway_bound_is_a_step_size_underflow():
     r = integrate(blowup, [1.0], [], (0.0, 2.0), method="dopri5", runaway=None)
-    assert r.status == -1
+    assert r.status == -1 and r.failure == "step-size underflow"
     assert "step-size underflow" in r.message and "t = 1.0000" in r.message
 
 
 def test_blowup_fixed_step_non_finite_state():
     r = integrate(blowup, [1.0], [], (0.0, 2.0), method="rk4", dt=0.01, runaway=None)
-    assert r.status == -1 and "non-finite" in r.message
+    assert r.status == -1 and "non-finite" in r.message and r.failure == "non-finite"
     assert np.all(np.isfinite(r.y_final)) and np.all(np.isfinite(r.y))
     assert 1.0 < r.t_fail < 2.0
     r = integrate(blowup, [1.0], [], (0.0, 2.0), method="rk4", dt=0.01)
@@ -374,7 +374,7 @@ def test_raise_on_failure():
 def test_max_steps():
     r = integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 10.0), method="rk4", dt=0.01,
                   max_steps=100)
-    assert r.status == -1 and "max_steps = 100" in r.message
+    assert r.status == -1 and "max_steps = 100" in r.message and r.failure == "max_steps"
     assert r.n_steps == 100 and r.t_final == pytest.approx(1.0)
 
 
@@ -433,6 +433,13 @@ def test_kernel_contract_is_checked():
         integrate(bad, [1.0], [], (0.0, 1.0), method="rk4", dt=0.1)
 
 
+def test_h_max_bounds_the_adaptive_step():
+    r = integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 10.0), method="dopri5", rtol=1e-3,
+                  h_max=0.05, every=1)
+    assert r.status == 0 and r.failure == ""
+    assert np.diff(r.t).max() <= 0.05 * (1 + 1e-12)
+
+
 def test_accepts_an_object_with_a_module_attribute():
     wrapped = types.SimpleNamespace(module=harmonic)
     r = integrate(wrapped, [1.0, 0.0], [1.0], (0.0, 1.0), method="rk4", dt=0.1)
@@ -445,9 +452,7 @@ def test_accepts_an_object_with_a_module_attribute():
 
 
 def test_compiled_driver_is_loaded_from_cache_in_a_new_process():
-    # make sure both driver variants are compiled and cached
-    integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), method="rk4", dt=0.1)
-    integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), method="dopri5")
+    warmup()  # both driver variants compiled and cached
     code = textwrap.dedent("""
         import sys
         sys.path.insert(0, {tests!r})
