@@ -33,7 +33,7 @@ def _overhead(**kw) -> dict:
     dt = 2e-3
     steps = 1_000_000
     inside = []
-    real = integ.driver()
+    real = integ.driver(False)  # RK4 without event location runs the lite driver
 
     def timed(*args):
         t0 = time.perf_counter()
@@ -41,7 +41,7 @@ def _overhead(**kw) -> dict:
         inside.append(time.perf_counter() - t0)
 
     pipsym.simulate("pip_viv", g, t_end=10 * dt, dt=dt, **kw)  # warm up (compile / cache)
-    integ._DRIVER = timed
+    integ._DRIVERS[False] = timed
     try:
         best = None
         for _ in range(3):
@@ -52,7 +52,7 @@ def _overhead(**kw) -> dict:
             if best is None or total < best[0]:
                 best = (total, inside[0])
     finally:
-        integ._DRIVER = real
+        integ._DRIVERS[False] = real
     total, loop = best
     return {"steps": steps, "total_s": total, "compiled_loop_s": loop,
             "overhead_pct": 100 * (total - loop) / loop,

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import sympy as sp
 
 from .lagrange import LagrangeSystem, solve_linear_blocks
-from .scaling import Scaling, ScalingError, scale_system
+from .scaling import Scaling, ScalingError, scale_system, strip_positive_factors
 
 __all__ = [
     "AuxiliaryODE",
@@ -268,7 +268,9 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
     declared = [(q.name, scaled(q, "event")) for q in model.events]
     event_names, events = [], []
     for g in _switching_functions(f):
-        name = next((n for n, e in declared if sp.expand(e - g) == 0 or sp.expand(e + g) == 0),
+        gs = strip_positive_factors(g)
+        name = next((n for n, e in declared
+                     if any(sp.expand(strip_positive_factors(e) + s * gs) == 0 for s in (1, -1))),
                     None)
         if name is None:
             name = f"switch_{len(event_names)}"

@@ -23,14 +23,14 @@ import sympy as sp
 
 from .lagrange import LagrangeSystem
 
-__all__ = ["Scaling", "ScalingError", "normalize", "scale_system"]
+__all__ = ["Scaling", "ScalingError", "normalize", "scale_system", "strip_positive_factors"]
 
 
 class ScalingError(ValueError):
     """The model definition's symbols do not close: something failed to cancel or is undefined."""
 
 
-def _strip_positive(expr: sp.Expr) -> sp.Expr:
+def strip_positive_factors(expr: sp.Expr) -> sp.Expr:
     """Drop the positive constant factors of ``expr`` (they do not change its sign)."""
     expr = sp.factor_terms(expr)
     if expr.is_Mul:
@@ -42,7 +42,7 @@ def _strip_positive(expr: sp.Expr) -> sp.Expr:
 def _normalize_relational(rel: sp.Basic) -> sp.Basic:
     """Write a relation as ``g <op> 0`` with the positive factors of ``g`` removed."""
     if isinstance(rel, sp.core.relational.Relational):
-        g = _strip_positive(normalize(rel.lhs - rel.rhs))
+        g = strip_positive_factors(normalize(rel.lhs - rel.rhs))
         return rel.func(g, 0)
     if isinstance(rel, (sp.And, sp.Or)):
         return rel.func(*[_normalize_relational(a) for a in rel.args])
@@ -72,7 +72,7 @@ def normalize(expr: sp.Expr) -> sp.Expr:
     if isinstance(expr, sp.Abs):
         return sp.Abs(sp.factor_terms(args[0]))
     if isinstance(expr, sp.sign):
-        return sp.sign(_strip_positive(args[0]))
+        return sp.sign(strip_positive_factors(args[0]))
     rebuilt = expr.func(*args)
     if rebuilt.is_Mul and rebuilt.has(sp.Piecewise):
         rebuilt = sp.piecewise_fold(rebuilt)

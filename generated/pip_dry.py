@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: dc3ba9871f76eb727bed6b6c7e6b3e0521b76bc16e38b269fcba87ddad51aa71
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             69fc8a8759d9b97ed00aab2982379931c5c98c03974c52629f6b5fc6524d076c
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             9537f0572ec8d48dc973bcd851cb820ceca594d74ce35b31a3feef6075b7402d
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -49,7 +49,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'dc3ba9871f76eb727bed6b6c7e6b3e0521b76bc16e38b269fcba87ddad51aa71'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 631edbd3b11400d84a2bdb7945dfc18527d91ec9bd661f384229e16482787577
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             3655227a8683dc6ba9836e1652b70c22f7c8cba02f57d6e84b82fbd37eb8b6de
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             adae0a7e43639ae24da8f55ac7ac81276ffb7fd7f3c95295ba15ec7850b4bd6c
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '631edbd3b11400d84a2bdb7945dfc18527d91ec9bd661f384229e16482787577'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='literal', clip_normal_force=False.
 
 Model definition hash: 9cc9908fd61ddb7ad9c805c6fd824862de330316cd56bc9baff3692e96558fb0
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             01207188b959d754ffdbf6eb748d30f3c7d237469ad51d794f12971ddf3895d4
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             44f9cc36847ae15388b511718b891dd74d6d5ae0318cf3ceec42a5a6c33b6938
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,7 +60,7 @@ import numba
 VARIANT = 'pip_viv_e10'
 OPTIONS = {'added_mass': 'literal', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9cc9908fd61ddb7ad9c805c6fd824862de330316cd56bc9baff3692e96558fb0'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -7,8 +7,8 @@ PIP model variant: drill string (X_d, Y_d, Psi_d) with contact and friction; ris
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=True.
 
 Model definition hash: 998ea5bfba406fb7f51e06a0323b37f3ca88892db7b910df77b6ed16e966e377
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             67f9780788b5db071ffd3277e347d144124a7364fbb5e02b246c80f426653e27
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             b4544fde993ca5a2afec9269750ebd4a6cec9fed4978fdc98124799686cad5f0
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_d
@@ -60,12 +60,12 @@ import numba
 VARIANT = 'pip_viv_e14'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': True, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '998ea5bfba406fb7f51e06a0323b37f3ca88892db7b910df77b6ed16e966e377'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
 ANGLE_OUTPUTS = (2,)
-EVENT_NAMES = ('Delta', 'slip', 'switch_2')
+EVENT_NAMES = ('Delta', 'slip', 'tension')
 N_STATES = 12
 N_PARAMS = 27
 N_OUTPUTS = 9
@@ -660,7 +660,7 @@ def events(t, y, p, out):
     c6 = dx_d - dx_r
     out[0] = c3
     out[1] = -v_st + abs(R_od*dpsi + c0*c4*c5 - c1*c5*c6)
-    out[2] = Omega_rb*c3 + 2.0*c5*zeta_rb*(c0*c6 + c1*c4)
+    out[2] = Omega_rb*(Omega_rb*c3 + 2.0*c5*zeta_rb*(c0*c6 + c1*c4))
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             7a79d4a233e3e49c9f24ed7431093b24674136c2e6d3e715c50437849d944497
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             46fb71543fe1d6fab9af50693156a50be7737b59ad40e58a692767e1c386c6b7
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'da73e394949bc63b34af2805978ef8fa5b550aacd20b3bde309682f116e97b12'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

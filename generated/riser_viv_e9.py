@@ -7,8 +7,8 @@ PIP model variant: riser (X_r, Y_r); hydrodynamic forces and the van der Pol wak
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540
-Generator hash:        806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819
-Body hash:             64a5f02600cd4463eb337668235a517c92976d679bafbbd83acc8a3dedc4f300
+Generator hash:        2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48
+Body hash:             0bd0edabec8356b3750434d6dfe176850fc4df5303e97f6c1fe94b6953ea9729
 
 Dimensionless time tau = omega_s t. State vector y:
     y[ 0] = x_r
@@ -38,7 +38,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '8fded0a22a649026ed54859d17ce542959c028f8eb6075166cf0f1193ff53540'
-GENERATOR_HASH = '806f0e565f141d2a136c8030f281d4b6a72749c8b8fa83f3da2c8b2f2b2a0819'
+GENERATOR_HASH = '2cfc968f35ff09379241426c5ee1a10a57dec20c5ef910e6ec13bb6a49c16b48'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

@@ -47,8 +47,34 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_warmup(args: argparse.Namespace) -> int:
+    import time
+
+    import numpy as np
+
+    from .integrate import warmup
+    from .kernels import available_variants, load
+
+    t0 = time.perf_counter()
+    warmup()
+    print(f"compiled the integrator drivers in {time.perf_counter() - t0:.1f} s")
+    for name in available_variants():
+        t1 = time.perf_counter()
+        k = load(name)
+        y, p = np.full(k.n_states, 0.01), np.full(len(k.param_names), 0.5)
+        k.eval_rhs(0.0, y, p)
+        k.eval_jac(0.0, y, p)
+        k.eval_outputs(0.0, y, p)
+        k.events(0.0, y, p, np.empty(max(1, len(k.event_names))))
+        print(f"compiled {name} in {time.perf_counter() - t1:.1f} s")
+    return 0
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the runtime subcommands to the ``pipsym`` parser."""
+    w = sub.add_parser("warmup", help="compile the integrators and kernels into numba's cache "
+                       "(once after installing; later processes start in about a second)")
+    w.set_defaults(func=_cmd_warmup)
     s = sub.add_parser("simulate", help="run a paper case (fig7, fig9, fig10, fig11, fig13, "
                        "fig15, fig17, all) and write data (NetCDF) and PNG figures")
     s.add_argument("--case", default="fig9")
