@@ -132,10 +132,20 @@ def run(quick: bool) -> dict:
 
 
 def _time_at(rows, method_prefix, target):
-    """Least wall time among runs of a method family reaching error <= target."""
-    ok = [r["wall_s"] for r in rows if r["method"].startswith(method_prefix)
-          and np.isfinite(r["error"]) and r["error"] <= target]
-    return min(ok) if ok else float("nan")
+    """Least wall time among runs of a method family reaching error <= target, and the best
+    error that family reached (with its wall time)."""
+    fam = [r for r in rows if r["method"].startswith(method_prefix) and np.isfinite(r["error"])]
+    ok = [r["wall_s"] for r in fam if r["error"] <= target]
+    best = min(fam, key=lambda r: r["error"]) if fam else None
+    return (min(ok) if ok else float("nan")), best
+
+
+def _fmt_at(t, best) -> str:
+    if np.isfinite(t):
+        return f"{t:.4f} s"
+    if best is None:
+        return "no run"
+    return f"not reached (best {best['error']:.1e} in {best['wall_s']:.3f} s)"
 
 
 def report(results: dict, target: float = 1e-6) -> str:
@@ -149,14 +159,20 @@ def report(results: dict, target: float = 1e-6) -> str:
                   "| method | setting | error | wall [s] | rhs evals |", "|---|---|---|---|---|"]
         lines += [f"| {x['method']} | {x['setting']} | {x['error']:.2e} | {x['wall_s']:.4f} | "
                   f"{x['nfev']} |" for x in rows]
-        t_ad = _time_at(rows, "DOPRI5 events=on", target)
-        t_rk = _time_at(rows, "RK4", target)
-        t_sp = min(_time_at(rows, f"solve_ivp {m}", target) for m in ("RK45", "DOP853",
-                                                                       "LSODA"))
-        lines += ["", f"At error <= {target:g}: DOPRI5+events {t_ad:.4f} s, RK4 {t_rk:.4f} s, "
-                  f"fastest solve_ivp {t_sp:.4f} s -> speed-up vs solve_ivp "
-                  f"{t_sp / t_ad:.1f}x (target >= 10x), vs RK4 {t_rk / t_ad:.1f}x "
-                  "(target > 1x).", ""]
+        t_ad, b_ad = _time_at(rows, "DOPRI5 events=on", target)
+        t_rk, b_rk = _time_at(rows, "RK4", target)
+        t_sp, b_sp = _time_at(rows, "solve_ivp", target)
+        line = (f"At error <= {target:g}: DOPRI5+events {_fmt_at(t_ad, b_ad)}, RK4 "
+                f"{_fmt_at(t_rk, b_rk)}, fastest solve_ivp {_fmt_at(t_sp, b_sp)}.")
+        if np.isfinite(t_ad):
+            ref_sp = t_sp if np.isfinite(t_sp) else (b_sp["wall_s"] if b_sp else np.nan)
+            ref_rk = t_rk if np.isfinite(t_rk) else (b_rk["wall_s"] if b_rk else np.nan)
+            bound = "" if np.isfinite(t_sp) else "more than "
+            vs_rk = (f"{ref_rk / t_ad:.1f}x over RK4" if np.isfinite(t_rk)
+                     else "RK4 does not reach it at the steps tried")
+            line += (f" Speed-up of DOPRI5+events: {bound}{ref_sp / t_ad:.0f}x over solve_ivp "
+                     f"(target >= 10x); {vs_rk} (target > 1x).")
+        lines += ["", line, ""]
     return "\n".join(lines)
 
 
@@ -187,11 +203,16 @@ def plot(results: dict, path: Path) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--report-only", action="store_true",
+                    help="redraw the table and plot from results/work_precision.json")
     args = ap.parse_args()
-    results = run(args.quick)
     out = HERE / "results"
     out.mkdir(exist_ok=True)
-    (out / "work_precision.json").write_text(json.dumps(results, indent=2))
+    if args.report_only:
+        results = json.loads((out / "work_precision.json").read_text())
+    else:
+        results = run(args.quick)
+        (out / "work_precision.json").write_text(json.dumps(results, indent=2))
     md = report(results)
     (out / "work_precision.md").write_text(md)
     plot(results, out / "work_precision.png")
