@@ -132,6 +132,15 @@ def _c2(ds5) -> dict[str, Any]:
            f"contact, chi'/Omega_0 = {_f(np.mean(r[bw]), 4)} +- {_f(np.std(r[bw]), 2)} "
            f"(rolling without slip, E7: -R_od/R_0 = {-gap:g}; the printed -R_or/R_0 = "
            f"{-0.5 / float(ds5['groups'].sel(param='R_0').values.flat[0]):.3g} is not seen)")
+    drives = np.broadcast_to(ds5["drive"].values, ds5["whirl_ratio"].shape).ravel()
+    gapzone = (drives > OMEGA_C) & (drives < 4.0)
+    upper = drives[fw_contact]
+    msg += (f"; the upper (contact) forward-whirl branch occurs at Omega_0 in "
+            f"[{_f(upper.min())}, {_f(upper[upper < OMEGA_C].max() if (upper < OMEGA_C).any() else np.nan)}]"
+            f" and [{_f(upper[upper > OMEGA_C].min() if (upper > OMEGA_C).any() else np.nan)}, "
+            f"{_f(upper.max())}], at {int((fw_contact & gapzone).sum())} points between Omega_c "
+            "and 2 Omega_lr = 4 Omega_ld (the paper: only the lower branch in the green and pink "
+            "regions)" if upper.size else "")
     ok = fw.sum() > 0 and bw.sum() > 0 and abs(np.mean(r[bw]) + gap) < 0.1 * gap
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
             "figures": ["fig5.png"]}
@@ -149,37 +158,47 @@ def _settle(drive: np.ndarray, ok: np.ndarray) -> float:
 
 def _c3(ds6) -> dict[str, Any]:
     drive = ds6["drive"].values
-    parts, xs, drops = [], [], []
+    parts, x2s, x3s, drops = [], [], [], []
     for d in ds6["direction"].values:
         x = ds6.sel(direction=d, seed=ds6["seed"].values[0])
         r, cf, a = _np(x, "whirl_ratio"), _np(x, "contact_fraction"), _np(x, "cf_amplitude")
+        om = _np(x, "Omega_0")
+        fluct = (_np(x.sel(stat="max", output="dchi"), "out_stats")
+                 - _np(x.sel(stat="min", output="dchi"), "out_stats")) / om
         locked = (np.abs(r - 1.0) < 0.01) & (cf > 0.99)
-        X = _settle(drive, locked)
-        fluct = (cf > 0.99) & (np.abs(r - 1.0) >= 0.01) & (np.abs(r - 1.0) < 0.3)
-        if np.isfinite(X):
-            below, above = a[drive < X], a[drive >= X]
+        X2 = _settle(drive, locked)  # continuous-contact forward whirl from here (region II)
+        X3 = {th: _settle(drive, locked & (fluct < th)) for th in (0.1, 0.05, 0.025)}
+        if np.isfinite(X2):
+            below, above = a[drive < X2], a[drive >= X2]
             drop = float(np.mean(above) / np.mean(below)) if below.size else math.nan
         else:
             drop = math.nan
-        xs.append(X)
+        x2s.append(X2)
+        x3s.append(X3[0.05])
         drops.append(drop)
-        parts.append(f"{d}: chi' = Omega_0 in continuous contact from Omega_0 = {_f(X)} "
-                     f"Omega_ld on; mean CF amplitude beyond / below that = {_f(drop, 2)} "
-                     f"({_f(np.mean(a[drive < X]) if np.isfinite(X) else math.nan, 2)} -> "
-                     f"{_f(np.mean(a[drive >= X]) if np.isfinite(X) else math.nan, 2)} d_or); "
-                     f"contact forward whirl with fluctuating speed (region II) at "
-                     f"{int(fluct.sum())} points")
-    X = float(np.nanmin(xs)) if np.any(np.isfinite(xs)) else math.nan
+        parts.append(
+            f"{d}: region I (collisions, contact fraction {_f(np.median(cf[drive < X2]), 2)}, "
+            f"mean chi'/Omega_0 scattered) up to {_f(X2)}; from Omega_0 = {_f(X2)} Omega_ld "
+            f"continuous-contact forward whirl with mean chi' = Omega_0 (region II), the "
+            f"instantaneous chi' fluctuating by {_f(fluct[drive >= X2][0], 2)} Omega_0 at its "
+            f"start; the fluctuation (max - min of chi') falls below 10 % / 5 % / 2.5 % of "
+            f"Omega_0 from {_f(X3[0.1])} / {_f(X3[0.05])} / {_f(X3[0.025])} Omega_ld on "
+            f"(region III); mean CF amplitude from region II on / in region I = {_f(drop, 2)} "
+            f"({_f(np.mean(a[drive < X2]), 2)} -> {_f(np.mean(a[drive >= X2]), 2)} d_or)")
+    X3 = float(np.nanmax(x3s)) if np.any(np.isfinite(x3s)) else math.nan
     drop = float(np.nanmax(drops)) if np.any(np.isfinite(drops)) else math.nan
-    if np.isfinite(X) and abs(X - 7.5) <= 0.75 and drop < 0.6:
+    if np.isfinite(X3) and abs(X3 - 7.5) <= 0.75 and drop < 0.6:
         verdict = "reproduced"
-    elif np.isfinite(X) and drop < 0.6:
+    elif np.any(np.isfinite(x2s)) and drop < 0.6:
         verdict = "in part"
     else:
         verdict = "not"
-    note = ("regions I (collisions, mean chi' scattered) and III (chi' = Omega_0) appear; the "
-            "locking speed is lower than the paper's 7.5 Omega_ld, and a separate region II is "
-            "not clearly resolved" if verdict == "in part" else "")
+    note = ("Regions I-III appear in this order in both sweep directions and the CF amplitude "
+            "drops sharply once the forward whirl is in continuous contact. Where region III "
+            "starts depends on how 'converged' is read: the mean whirl speed locks to Omega_0 "
+            f"already at {_f(np.nanmin(x2s))} Omega_ld, the instantaneous fluctuation decays "
+            "smoothly; with a 5 % criterion (our choice) region III starts at "
+            f"{_f(X3)} Omega_ld (paper: 7.5).")
     return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig6.png"],
             "notes": note}
 
