@@ -558,12 +558,7 @@ class Groups:
         """
         r_or = changes.pop("R_or", self._R_or)
         values = self.as_dict()
-        unknown = [n for n in changes if n not in values]
-        if unknown:
-            raise ParameterError(
-                f"unknown parameter(s) {', '.join(unknown)} for variant {self._variant!r}: "
-                f"allowed {', '.join(self.names)}, R_or"
-            )
+        _reject_unknown(changes, self.names, self._variant, extra=", R_or")
         values.update(changes)
         return Groups(self._variant, values, R_or=r_or)
 
@@ -599,6 +594,17 @@ class Groups:
         body = ", ".join(f"{n}={v!r}" for n, v in self.as_dict().items())
         tail = f", R_or={self._R_or!r}" if self._R_or is not None else ""
         return f"Groups({self._variant!r}, {body}{tail})"
+
+
+def _reject_unknown(given: Mapping[str, Any], names: Sequence[str], variant: str,
+                    extra: str = "") -> None:
+    """Raise ParameterError naming the entries of ``given`` that are not in ``names``."""
+    unknown = [n for n in given if n not in names]
+    if unknown:
+        raise ParameterError(
+            f"unknown parameter(s) {', '.join(unknown)} for variant {variant!r}: "
+            f"allowed {', '.join(names)}{extra}"
+        )
 
 
 def validate(groups: Groups) -> Groups:
@@ -840,12 +846,7 @@ def paper_groups(
     values["e_star"] = float(np.float64(ecc) * values["R_0"])
     names = PARAM_NAMES[variant]
     chosen = {n: values[n] for n in names}
-    unknown = [n for n in overrides if n not in names]
-    if unknown:
-        raise ParameterError(
-            f"unknown parameter(s) {', '.join(unknown)} for variant {variant!r}: "
-            f"allowed {', '.join(names)}"
-        )
+    _reject_unknown(overrides, names, variant)
     chosen.update(overrides)
     return Groups(variant, chosen, R_or=None if variant == "riser_viv" else t2.R_or)
 

@@ -135,12 +135,14 @@ def _c2(ds5) -> dict[str, Any]:
     drives = np.broadcast_to(ds5["drive"].values, ds5["whirl_ratio"].shape).ravel()
     gapzone = (drives > OMEGA_C) & (drives < 4.0)
     upper = drives[fw_contact]
-    msg += (f"; the upper (contact) forward-whirl branch occurs at Omega_0 in "
-            f"[{_f(upper.min())}, {_f(upper[upper < OMEGA_C].max() if (upper < OMEGA_C).any() else np.nan)}]"
-            f" and [{_f(upper[upper > OMEGA_C].min() if (upper > OMEGA_C).any() else np.nan)}, "
-            f"{_f(upper.max())}], at {int((fw_contact & gapzone).sum())} points between Omega_c "
-            "and 2 Omega_lr = 4 Omega_ld (the paper: only the lower branch in the green and pink "
-            "regions)" if upper.size else "")
+    if upper.size:
+        lo_b, hi_b = upper[upper < OMEGA_C], upper[upper > OMEGA_C]
+        lo_txt = f"[{_f(lo_b.min())}, {_f(lo_b.max())}]" if lo_b.size else "none"
+        hi_txt = f"[{_f(hi_b.min())}, {_f(hi_b.max())}]" if hi_b.size else "none"
+        msg += (f"; the upper (contact) forward-whirl branch occurs below Omega_c at "
+                f"{lo_txt} and above it at {hi_txt} Omega_ld, at "
+                f"{int((fw_contact & gapzone).sum())} points between Omega_c and 2 Omega_lr = "
+                "4 Omega_ld (the paper: only the lower branch in the green and pink regions)")
     ok = fw.sum() > 0 and bw.sum() > 0 and abs(np.mean(r[bw]) + gap) < 0.1 * gap
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
             "figures": ["fig5.png"]}
@@ -236,9 +238,11 @@ def _c4(ds8) -> dict[str, Any]:
                    and abs(i_end - OMEGA_C) < 0.8)
     verdict = "reproduced" if all(oks) else ("in part" if any(oks) else "not")
     return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig8.png"],
-            "notes": (f"Omega_c = {OMEGA_C:.3f} Omega_ld; region II starts just above it. The "
-                      "CF amplitude stays above 1 d_or (the riser VIV at A = 20 is large, C7), "
-                      "so the suppression is moderate")}
+            "notes": (f"Omega_c = {OMEGA_C:.3f} Omega_ld: region II begins right above it, as "
+                      "the paper says; the Poincare samples scatter there (chaos) and collapse "
+                      "to a few values in region I. The backward whirl lowers the CF amplitude, "
+                      "but it stays above 1 d_or: the riser's VIV with Table 2's wake coupling "
+                      "is large (see C7), so the suppression is moderate")}
 
 
 def _near(ds, drive: float):
@@ -338,12 +342,11 @@ def _c7(data: Mapping[str, Any], q: str) -> dict[str, Any]:
 
 
 def _c8(data: Mapping[str, Any], q: str) -> dict[str, Any]:
-    parts, oks = [], {}
+    parts, rows = [], []
     for tag, A in (("A20", "A = 20"), ("A10", f"A = {A_FIT:g}")):
         g5, g25 = data[f"fig14_pip5_{tag}{q}"], data[f"fig16_pip25_{tag}{q}"]
         Ur = g25["Ur"].values
         sub = []
-        ok_all = []
         for d in g25["direction"].values:
             d = str(d)
             l5, l25 = _lock(g5, d), _lock(g25, d)
@@ -353,23 +356,38 @@ def _c8(data: Mapping[str, Any], q: str) -> dict[str, Any]:
             late = il[Ur > 11.0]
             grow = (float(np.nanmax(late) / np.nanmin(mid))
                     if late.size and mid.size else math.nan)
+            rel = float(np.nanmax(late) / l25[4]) if late.size else math.nan
             sub.append(f"{d}: gap 2.5 {_lock_txt(l25)} vs gap 5 {_lock_txt(l5)}; IL for "
                        f"Ur > 11 up to {np.nanmax(late) if late.size else math.nan:.3f} "
-                       f"(x{grow:.2g} of its minimum in [9.5, 11])")
-            larger = l25[3] > l5[3] and l25[4] > l5[4]
-            ok_all.append((abs(l25[2] - 6.5) <= 0.75 and larger and grow > 2.0, larger))
-        oks[tag] = ok_all
+                       f"(x{grow:.2g} of its minimum in [9.5, 11], {rel:.2g} of the lock-in IL "
+                       "maximum)")
+            rows.append({"tag": tag, "dir": d, "peak": l25[2], "larger_cf": l25[3] > l5[3],
+                         "larger_il": l25[4] > l5[4], "grow": grow, "rel": rel})
         parts.append(f"{A}: " + "; ".join(sub))
-    if all(full for full, _ in oks["A20"]):
+
+    def full(r: dict) -> bool:
+        return (abs(r["peak"] - 6.5) <= 0.75 and r["larger_cf"] and r["larger_il"]
+                and r["grow"] > 2.0)
+
+    a20 = [r for r in rows if r["tag"] == "A20"]
+    if all(full(r) for r in a20):
         verdict = "reproduced"
-    elif any(full or larger for v in oks.values() for full, larger in v):
+    elif any(full(r) or (r["larger_cf"] and r["larger_il"]) for r in rows):
         verdict = "in part"
     else:
         verdict = "not"
-    notes = ("Larger CF and IL amplitudes at gap ratio 2.5 reproduce with both couplings; the peak "
-             "position depends on the sweep direction (the lock-in range is hysteretic: sweeping "
-             "up, the smaller gap holds the lock-in to higher Ur). The IL growth past Ur ~ 11 is "
-             "weak in our model. Trajectories (Figs. 15, 17) are single runs (pipsym.cases).")
+    larger = [f"{r['tag']} {r['dir']}" for r in rows if r["larger_cf"] and r["larger_il"]]
+    at65 = [f"{r['tag']} {r['dir']} ({r['peak']:.3g})" for r in rows
+            if abs(r["peak"] - 6.5) <= 0.75]
+    grows = [f"{r['tag']} {r['dir']} (x{r['grow']:.2g})" for r in rows if r["grow"] > 2.0]
+    notes = (f"Larger CF and IL peak amplitudes at gap ratio 2.5: {', '.join(larger) or 'none'}. "
+             f"CF peak within 0.75 of Ur = 6.5: {', '.join(at65) or 'none'} (the lock-in is "
+             "hysteretic: sweeping up, the smaller gap holds the lock-in to higher Ur, sweeping "
+             "down it drops out near 7). IL growing again past Ur = 11 (more than twice its "
+             f"minimum in [9.5, 11]): {', '.join(grows) or 'none'}. With Table 2's A = 20 the "
+             "lock-in is as wide as in C7 and the peak lies near Ur = 9.5-11.5, so the peak "
+             "position is not reproduced there. Trajectories (Figs. 15, 17) are single runs "
+             "(pipsym.cases).")
     return {"measured": "; ".join(parts), "verdict": verdict,
             "figures": ["fig16.png", "fig16_A10.png", "fig15.png", "fig17.png"], "notes": notes}
 
