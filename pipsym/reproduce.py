@@ -110,7 +110,7 @@ def _c1(ds5) -> dict[str, Any]:
                      f"({rr[drive == p1][0]:.3g} d_or) near Omega_c = {oc:.3f} and at {p2:.2f} "
                      f"({rr[drive == p2][0]:.3g}) near 2 Omega_c = {2 * oc:.3f}; median "
                      f"{base:.3g} for 4.8 < Omega_0 < 7 (grid step {step:.2f})"),
-        "verdict": verdict, "figures": ["fig5.png"],
+        "verdict": verdict, "figures": ["fig5"],
         "numbers": {"Omega_c": oc, "peak1": p1, "peak2": p2},
     }
 
@@ -145,7 +145,7 @@ def _c2(ds5) -> dict[str, Any]:
                 "4 Omega_ld (the paper: only the lower branch in the green and pink regions)")
     ok = fw.sum() > 0 and bw.sum() > 0 and abs(np.mean(r[bw]) + gap) < 0.1 * gap
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
-            "figures": ["fig5.png"]}
+            "figures": ["fig5"]}
 
 
 def _settle(drive: np.ndarray, ok: np.ndarray) -> float:
@@ -201,7 +201,7 @@ def _c3(ds6) -> dict[str, Any]:
             f"already at {_f(np.nanmin(x2s))} Omega_ld, the instantaneous fluctuation decays "
             "smoothly; with a 5 % criterion (our choice) region III starts at "
             f"{_f(X3)} Omega_ld (paper: 7.5).")
-    return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig6.png"],
+    return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig6"],
             "notes": note}
 
 
@@ -237,7 +237,7 @@ def _c4(ds8) -> dict[str, Any]:
         oks.append(np.isfinite(i_end) and np.isfinite(iii) and two.any() and sup < 0.9
                    and abs(i_end - OMEGA_C) < 0.8)
     verdict = "reproduced" if all(oks) else ("in part" if any(oks) else "not")
-    return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig8.png"],
+    return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig8"],
             "notes": (f"Omega_c = {OMEGA_C:.3f} Omega_ld: region II begins right above it, as "
                       "the paper says; the Poincare samples scatter there (chaos) and collapse "
                       "to a few values in region I. The backward whirl lowers the CF amplitude, "
@@ -261,7 +261,7 @@ def _c5(ds8) -> dict[str, Any]:
     ok = (abs(float(x["whirl_ratio"])) < 0.2 and float(x["contact_fraction"]) > 0.95
           and dmax > 2.0)
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
-            "figures": ["fig8.png", "fig9.png", "fig11.png"]}
+            "figures": ["fig8", "fig9", "fig11"]}
 
 
 def _c6(ds8) -> dict[str, Any]:
@@ -289,7 +289,7 @@ def _c6(ds8) -> dict[str, Any]:
            + f"; strongest IL (x_r) frequencies {', '.join(f'{v:.2f}' for v in il)} Omega_ld")
     ok = abs(r + 5.0) < 0.25 and all(v[1] > 10 for v in found.values())
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
-            "figures": ["fig8.png", "fig10.png", "fig12.png", "fig13.png"]}
+            "figures": ["fig8", "fig10", "fig12", "fig13"]}
 
 
 def _lock(ds, d: str = "up") -> tuple[float, float, float, float, float]:
@@ -337,7 +337,7 @@ def _c7(data: Mapping[str, Any], q: str) -> dict[str, Any]:
              "different scaling of q) is the most likely explanation; we cannot decide which "
              "without the authors' code or Qu & Metrikine's paper.")
     return {"measured": "; ".join(parts), "verdict": verdict,
-            "figures": ["fig14.png", "fig14_A10.png", "wake_investigation.png"], "notes": notes,
+            "figures": ["fig14", "fig14_A10", "wake_investigation"], "notes": notes,
             "numbers": {f"{k[0]}_{k[1]}_{k[2]}": v for k, v in rows.items()}}
 
 
@@ -389,7 +389,7 @@ def _c8(data: Mapping[str, Any], q: str) -> dict[str, Any]:
              "position is not reproduced there. Trajectories (Figs. 15, 17) are single runs "
              "(pipsym.cases).")
     return {"measured": "; ".join(parts), "verdict": verdict,
-            "figures": ["fig16.png", "fig16_A10.png", "fig15.png", "fig17.png"], "notes": notes}
+            "figures": ["fig16", "fig16_A10", "fig15", "fig17"], "notes": notes}
 
 
 def measure_claims(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
@@ -523,6 +523,18 @@ def reproduce(
     return report
 
 
+def _figure_files(out: Path, claim: Mapping[str, Any]) -> list[Path]:
+    """The PNGs of a claim's figure stems (``fig9`` -> fig9.png, fig9_*.png)."""
+    files: list[Path] = []
+    for stem in claim.get("figures", []):
+        for p in [out / f"{stem}.png", *sorted(out.glob(f"{stem}_*.png"))]:
+            if p.exists() and p not in files:
+                if stem in ("fig14", "fig16") and p.name.endswith("_A10.png"):
+                    continue  # listed under their own stem
+                files.append(p)
+    return files
+
+
 def _report(out: Path, quick: bool, claims: Mapping[str, dict], paths: Mapping[str, list[Path]],
             data: Mapping[str, Any], timings: Mapping[str, float], single_note: str,
             total: float) -> str:
@@ -534,7 +546,7 @@ def _report(out: Path, quick: bool, claims: Mapping[str, dict], paths: Mapping[s
     L += ["## Summary", "", "| claim | paper | verdict | figures |", "|---|---|---|---|"]
     for cid in sorted(claims):
         c = claims[cid]
-        figs = ", ".join(f"[{f}]({f})" for f in c.get("figures", []) if (out / f).exists())
+        figs = ", ".join(f"[{p.name}]({p.name})" for p in _figure_files(out, c))
         L.append(f"| {cid} | {CLAIMS.get(cid, '')} | **{c['verdict']}** | {figs} |")
     L += ["", "## Claims, with the numbers measured", ""]
     for cid in sorted(claims):
