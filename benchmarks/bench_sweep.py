@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    python benchmarks/bench_sweep.py            # full run (about 5 minutes on 2 cores)
+    python benchmarks/bench_sweep.py            # full run (about 6 minutes on 2 cores)
     python benchmarks/bench_sweep.py --quick    # smaller sweeps, a smoke test
 
 It prints a table and writes ``benchmarks/results/sweep.json``:
@@ -13,13 +13,12 @@ It prints a table and writes ``benchmarks/results/sweep.json``:
    point, fixed-step RK4 at the default step (30 % of the contact stability limit, 0.0020 tau):
    about 230 000 steps per point. Local processes, all cores, written to a Zarr store; wall time
    including the worker start-up, and points per second. Target: <= 120 s on 2 cores.
-2. **Parallel efficiency** on a reduced Fig. 8 sweep (30 drive speeds up and down, the same
-   run length): wall time in-process (1 core) against 2 local worker processes, both warm;
-   efficiency = t_1 / (2 t_2). Target >= 90 %.
-3. **Dask**: the same reduced sweep on a 2-worker ``LocalCluster`` (processes, one thread each,
+2. **Parallel efficiency** on the same Fig. 8 sweep, in memory: wall time in-process (1 core)
+   against 2 local worker processes, both warm; efficiency = t_1 / (2 t_2). Target >= 90 %.
+3. **Dask**: the same sweep on a 2-worker ``LocalCluster`` (processes, one thread each,
    loopback) against the 2 local processes of (2), warm. Target: within 10 %.
 
-   (2) and (3) run round-robin 5 times; the minimum of each is reported (the least disturbed
+   (2) and (3) run round-robin 3 times; the minimum of each is reported (the least disturbed
    by other load on a shared machine), with the medians alongside.
 4. **Memory per point**: tracemalloc peak of :func:`pipsym.sweep.run_point` (NumPy buffers
    included) for observation windows of 20, 100 and 400 riser periods: the decimated samples
@@ -140,13 +139,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sweeps (smoke test)")
     args = ap.parse_args(argv)
-    n_full, n_par = (21, 8) if args.quick else (201, 30)
+    n_full, n_par = (21, 8) if args.quick else (201, 201)
     load0 = _load()
     with tempfile.TemporaryDirectory() as d:
         tmp = Path(d)
         S.warmup(["pip_viv"])
         full = bench_full(n_full, tmp)
-        par = bench_parallel(n_par, 2 if args.quick else 5)
+        par = bench_parallel(n_par, 2 if args.quick else 3)
         mem = bench_memory()
     load1 = _load()
     rows = [
@@ -158,7 +157,7 @@ def main(argv: list[str] | None = None) -> int:
          + ("  (target <= 120 s)" if not args.quick else "")),
         ("  points per second", f"{full['points_per_s']:.2f}"),
         ("  worker seconds per point", f"{full['cpu_s_per_point_in_workers']:.3f} s"),
-        (f"reduced sweep ({par['points']} points), best of {par['rounds']}: 1 process",
+        (f"same sweep in memory ({par['points']} points), best of {par['rounds']}: 1 process",
          f"{par['serial_s']:.1f} s"),
         ("  2 local processes (warm)", f"{par['local2_s']:.1f} s"),
         ("  parallel efficiency on 2 cores",

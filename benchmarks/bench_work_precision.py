@@ -200,19 +200,76 @@ def plot(results: dict, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
+def statistics(quick: bool) -> dict:
+    """Long-run statistics (beyond the window where trajectories can be compared pointwise):
+    mean whirl speed / Omega_0, CF and IL amplitudes and contact fraction over
+    tau in [t_end/2, t_end], for each integrator setting, with its wall time."""
+    t_end = 400.0 if quick else 1000.0
+    settings = [("RK4 dt=0.3 dt_max", dict(method="rk4", f=0.3)),
+                ("RK4 dt=0.1 dt_max", dict(method="rk4", f=0.1)),
+                ("DOPRI5+events rtol=1e-6", dict(method="dopri5", rtol=1e-6, atol=1e-9)),
+                ("DOPRI5+events rtol=1e-8", dict(method="dopri5", rtol=1e-8, atol=1e-11))]
+    out: dict = {}
+    specs = {"fig9": ("pip_viv", dict(Ur=6, mu0=0.2, drive=1.04), None),
+             "fig10": ("pip_viv", dict(Ur=6, mu0=0.2, drive=3.64), None),
+             "ur0_backward": ("pip_dry", dict(Ur=0, mu0=0.02, drive=3.0), "rolling")}
+    for name, (variant, kw, start) in specs.items():
+        g = paper_groups(variant, **kw)
+        y0 = _rolling_start(g) if start else None
+        rows = []
+        for label, st in settings:
+            st = dict(st)
+            f = st.pop("f", None)
+            if f is not None:
+                st["dt"] = f * pipsym.params.max_stable_rk4_step(g)
+            pipsym.simulate(variant, g, t_end=1.0, y0=y0, **st)  # compile
+            t0 = time.perf_counter()
+            r = pipsym.simulate(variant, g, t_end=t_end, t_transient=t_end / 2, y0=y0,
+                                dt_out=None, max_samples=0, **st)
+            wall = time.perf_counter() - t0
+            rows.append({"setting": label, "wall_s": wall,
+                         "mean_whirl_over_drive": r.mean_whirl_speed / g.Omega_0,
+                         "cf_amplitude": r.cf_amplitude, "il_amplitude": r.il_amplitude,
+                         "contact_fraction": r.contact_fraction})
+            print(f"  {name:13s} {label:26s} {wall:7.3f} s  chi'/W0 "
+                  f"{rows[-1]['mean_whirl_over_drive']:8.4f}  CF {r.cf_amplitude:.4f}  "
+                  f"IL {r.il_amplitude:.4f}  contact {r.contact_fraction:.4f}", flush=True)
+        out[name] = rows
+    return out
+
+
+def statistics_table(stats: dict) -> str:
+    lines = ["# Long-run statistics by integrator setting", "",
+             "| case | setting | wall [s] | mean chi'/Omega_0 | CF amp | IL amp | contact |",
+             "|---|---|---|---|---|---|---|"]
+    for name, rows in stats.items():
+        lines += [f"| {name} | {r['setting']} | {r['wall_s']:.3f} | "
+                  f"{r['mean_whirl_over_drive']:.4f} | {r['cf_amplitude']:.4f} | "
+                  f"{r['il_amplitude']:.4f} | {r['contact_fraction']:.4f} |" for r in rows]
+    return "\n".join(lines)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--statistics", action="store_true",
+                    help="also compare long-run statistics between integrator settings")
     ap.add_argument("--report-only", action="store_true",
                     help="redraw the table and plot from results/work_precision.json")
     args = ap.parse_args()
     out = HERE / "results"
     out.mkdir(exist_ok=True)
+    ap_stats = args.statistics
     if args.report_only:
         results = json.loads((out / "work_precision.json").read_text())
     else:
         results = run(args.quick)
         (out / "work_precision.json").write_text(json.dumps(results, indent=2))
+    if ap_stats:
+        stats = statistics(args.quick)
+        (out / "work_precision_statistics.json").write_text(json.dumps(stats, indent=2))
+        (out / "work_precision_statistics.md").write_text(statistics_table(stats))
+        print(statistics_table(stats))
     md = report(results)
     (out / "work_precision.md").write_text(md)
     plot(results, out / "work_precision.png")

@@ -46,6 +46,7 @@ __all__ = [
     "GAP_DRIVE",
     "OMEGA_C",
     "figure",
+    "figure_and_data",
     "figure_sweeps",
     "lockin_range",
     "plot_drive_sweep",
@@ -222,7 +223,7 @@ def run_figure_sweeps(
     out = {}
     for key, s in figure_sweeps(name, quick).items():
         out[key] = run_sweep(s, data / f"{key}.zarr", scheduler=scheduler, client=client,
-                             executor=executor, progress=progress)
+                             executor=executor, progress=progress).load()
     return out
 
 
@@ -550,12 +551,32 @@ def figure(
     list of Path
         The PNGs written.
     """
+    return figure_and_data(name, out_dir, quick, scheduler, client, executor=executor,
+                           progress=progress)[0]
+
+
+def figure_and_data(
+    name: str,
+    out_dir: str | Path,
+    quick: bool = False,
+    scheduler: str | None = None,
+    client: Any = None,
+    *,
+    executor: cf.Executor | None = None,
+    progress: bool = True,
+) -> tuple[list[Path], dict[str, Any]]:
+    """:func:`figure`, also returning the sweep datasets it plotted (store name -> Dataset,
+    loaded in memory)."""
     if name not in FIGURES:
         raise ParameterError(f"figure = {name!r} is not a sweep figure: allowed "
                              f"{', '.join(FIGURES)}")
     out = Path(out_dir)
     data = run_figure_sweeps(name, out, quick, scheduler, client, executor=executor,
                              progress=progress)
+    return _plot_figure(name, out, quick, data), data
+
+
+def _plot_figure(name: str, out: Path, quick: bool, data: Mapping[str, Any]) -> list[Path]:
     q = _sfx(quick)
     if name == "fig5":
         return [_save(plot_fig5(data[f"fig5{q}"]), out / "fig5.png")]

@@ -29,9 +29,8 @@ from .figures_sweep import (
     FIGURES,
     GAP_DRIVE,
     OMEGA_C,
-    figure,
+    figure_and_data,
     lockin_range,
-    run_figure_sweeps,
     wake_labels,
     whirl_class,
 )
@@ -188,19 +187,22 @@ def _c3(ds6) -> dict[str, Any]:
             f"(region III); mean CF amplitude from region II on / in region I = {_f(drop, 2)} "
             f"({_f(np.mean(a[drive < X2]), 2)} -> {_f(np.mean(a[drive >= X2]), 2)} d_or)")
     X3 = float(np.nanmax(x3s)) if np.any(np.isfinite(x3s)) else math.nan
+    X2 = float(np.nanmin(x2s)) if np.any(np.isfinite(x2s)) else math.nan
     drop = float(np.nanmax(drops)) if np.any(np.isfinite(drops)) else math.nan
-    if np.isfinite(X3) and abs(X3 - 7.5) <= 0.75 and drop < 0.6:
+    # the paper's Fig. 6a plots the *mean* whirl speed: it settles at 7.5 Omega_ld there
+    if np.isfinite(X2) and abs(X2 - 7.5) <= 0.75 and drop < 0.6:
         verdict = "reproduced"
-    elif np.any(np.isfinite(x2s)) and drop < 0.6:
+    elif np.isfinite(X2) and drop < 0.6:
         verdict = "in part"
     else:
         verdict = "not"
-    note = ("Regions I-III appear in this order in both sweep directions and the CF amplitude "
-            "drops sharply once the forward whirl is in continuous contact. Where region III "
-            "starts depends on how 'converged' is read: the mean whirl speed locks to Omega_0 "
-            f"already at {_f(np.nanmin(x2s))} Omega_ld, the instantaneous fluctuation decays "
-            "smoothly; with a 5 % criterion (our choice) region III starts at "
-            f"{_f(X3)} Omega_ld (paper: 7.5).")
+    note = ("The CF amplitude drops sharply (to about a third) once the forward whirl is in "
+            "continuous contact, and the whirl then converges to the drive, as the paper says. "
+            f"But the mean whirl speed (what Fig. 6a plots) locks to Omega_0 already at {_f(X2)}"
+            " Omega_ld, not 7.5, and a region II where the mean whirl speed fluctuates around "
+            "Omega_0 does not appear: from there on only the instantaneous fluctuation of chi' "
+            "decays, smoothly; it falls below 5 % of Omega_0 at "
+            f"{_f(X3)} Omega_ld (a threshold we chose, so not evidence for the paper's 7.5).")
     return {"measured": "; ".join(parts), "verdict": verdict, "figures": ["fig6"],
             "notes": note}
 
@@ -289,7 +291,12 @@ def _c6(ds8) -> dict[str, Any]:
            + f"; strongest IL (x_r) frequencies {', '.join(f'{v:.2f}' for v in il)} Omega_ld")
     ok = abs(r + 5.0) < 0.25 and all(v[1] > 10 for v in found.values())
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
-            "figures": ["fig8", "fig10", "fig12", "fig13"]}
+            "figures": ["fig8", "fig10", "fig12", "fig13"],
+            "notes": ("Fig. 12: the drill string's cross-flow motion y_d is dominated by Omega_c "
+                      "and its in-line motion x_d by 2 Omega_c; the paper's text says the same "
+                      "of 'cross-flow' and 'in-line' but its caption labels the panels x_d, y_d "
+                      "the other way round. The backward whirl |Omega_bw| = 5 Omega_0 shows in "
+                      "both, weakly, and the torsion carries |Omega_bw| +- k Omega_c.")}
 
 
 def _lock(ds, d: str = "up") -> tuple[float, float, float, float, float]:
@@ -396,7 +403,7 @@ def measure_claims(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, 
     """The claims C1-C8 measured on the sweep datasets (store name -> Dataset, as returned by
     :func:`pipsym.figures_sweep.run_figure_sweeps` for every figure)."""
     q = "_quick" if quick else ""
-    loaded = {k: v.load() for k, v in data.items()}
+    loaded = {k: v.load() for k, v in data.items()}  # no-op for loaded datasets
     out = {
         "C1": _c1(loaded[f"fig5{q}"]),
         "C2": _c2(loaded[f"fig5{q}"]),
@@ -417,7 +424,7 @@ def _wake_table(data: Mapping[str, Any], quick: bool) -> list[str]:
     for key, lab in labels.items():
         if key not in data:
             continue
-        lo, hi, pk, amax, il = _lock(data[key].load(), "up")
+        lo, hi, pk, amax, il = _lock(data[key], "up")
         lines.append(f"| {lab} | [{lo:.3g}, {hi:.3g}] | {pk:.3g} | {amax:.2f} | {il:.2f} |")
     lines.append("| paper (C7): single riser | [4, 9] | 8 | | |")
     lines.append("| paper (C7): PIP gap 5 | [3.8, 7] | 6 | | |")
@@ -489,10 +496,9 @@ def reproduce(
     try:
         for name in FIGURES:
             t = time.perf_counter()
-            paths[name] = figure(name, out, quick, scheduler, client, executor=pool,
-                                 progress=progress)
-            data.update(run_figure_sweeps(name, out, quick, scheduler, client, executor=pool,
-                                          progress=False))
+            paths[name], d = figure_and_data(name, out, quick, scheduler, client,
+                                             executor=pool, progress=progress)
+            data.update(d)
             timings[name] = time.perf_counter() - t
     finally:
         if pool is not None:

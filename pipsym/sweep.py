@@ -81,11 +81,11 @@ Executors
 Points are pickle-safe plain data (variant name, parameter and state arrays, options): workers
 load the compiled kernel by name. ``run_sweep`` runs them in-process (``n_workers=1``), on local
 processes (default: all cores, at most one per line), on a Dask cluster (``scheduler=
-"tcp://..."`` or ``client=``), or on any ``concurrent.futures.Executor`` passed in. Locally the parent
-submits the next point of a line when the previous one returns; on Dask every point is submitted
-at once as a task that depends on the previous point of its line (:func:`run_chained`), so the
-scheduler starts it on the worker that holds the previous result without a round trip to the
-client. Either way the parent writes the results as they arrive: the store has a single writer
+"tcp://..."`` or ``client=``), or on any ``concurrent.futures.Executor`` passed in. Locally the
+parent submits the next point of a line when the previous one returns; on Dask every point is
+submitted at once as a task that depends on the previous point of its line (:func:`run_chained`),
+so the scheduler starts it on the worker that holds the previous result without a round trip to
+the client. Either way the parent writes the results as they arrive: the store has a single writer
 and the workers need no access to it. Both paths derive a point's start with the same function
 (:func:`start_task`), so every executor gives the same numbers (bitwise for RK4).
 
@@ -1170,8 +1170,8 @@ class _ZarrStore:
         return open_sweep(self.path)
 
 
-def open_sweep(path: str | Path, *, derived: bool = True):
-    """Open a sweep store as an ``xarray.Dataset`` (lazily, dask-backed).
+def open_sweep(path: str | Path, *, derived: bool = True, chunks: Any = None):
+    """Open a sweep store as an ``xarray.Dataset`` (lazily).
 
     Parameters
     ----------
@@ -1179,12 +1179,15 @@ def open_sweep(path: str | Path, *, derived: bool = True):
         The ``.zarr`` directory written by :func:`run_sweep`.
     derived : bool
         Add the named derived variables of :func:`add_derived`.
+    chunks : optional
+        Passed to ``xarray.open_zarr``: None (default) reads through Zarr without dask (fast
+        for the many small per-point chunks), ``{}`` or ``"auto"`` gives dask arrays.
     """
     import xarray as xr
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = xr.open_zarr(str(path), consolidated=True)
+        ds = xr.open_zarr(str(path), consolidated=True, chunks=chunks)
     return add_derived(ds) if derived else ds
 
 
