@@ -85,6 +85,7 @@ def bench_parallel(n_drive: int, rounds: int) -> dict:
     s = fig8_sweep(n_drive, name="bench-par")
     S.warmup(["pip_viv"])
     times: dict[str, list[float]] = {"serial": [], "local2": [], "dask2": []}
+    point_s: dict[str, list[float]] = {"serial": [], "local2": [], "dask2": []}
     results = {}
     with S.local_pool(2) as pool, distributed.LocalCluster(
             n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
@@ -97,13 +98,20 @@ def bench_parallel(n_drive: int, rounds: int) -> dict:
             for name, kw in runs.items():
                 t, ds = _timed(lambda kw=kw: S.run_sweep(s, progress=False, **kw))
                 times[name].append(t)
+                point_s[name].append(float(ds["elapsed"].mean()))
                 results[name] = ds
     ref = results["serial"]
     same = all(np.array_equal(ref[v].values, results[o][v].values, equal_nan=True)
                for o in ("local2", "dask2") for v in ref.data_vars if v != "elapsed")
     best = {k: min(v) for k, v in times.items()}
     med = {k: float(np.median(v)) for k, v in times.items()}
+    best_round = {k: int(np.argmin(v)) for k, v in times.items()}
+    per_point = {k: point_s[k][best_round[k]] for k in times}
     return {"points": int(ref["done"].sum()), "rounds": rounds, "times_s": times,
+            "worker_s_per_point": per_point,
+            # t_1 / (2 t_2) corrected for the per-point slowdown when both cores are busy
+            "overhead_free_efficiency_2": (best["serial"] / (2.0 * best["local2"]))
+            * per_point["local2"] / per_point["serial"],
             "serial_s": best["serial"], "local2_s": best["local2"], "dask2_s": best["dask2"],
             "efficiency_2": best["serial"] / (2.0 * best["local2"]),
             "dask_over_local": best["dask2"] / best["local2"],
@@ -163,6 +171,11 @@ def main(argv: list[str] | None = None) -> int:
         ("  parallel efficiency on 2 cores",
          f"{100 * par['efficiency_2']:.1f} %  (median {100 * par['efficiency_2_median']:.0f} %;"
          " target >= 90 %)"),
+        ("  worker seconds per point: 1 process / 2 processes",
+         f"{par['worker_s_per_point']['serial']:.4f} / {par['worker_s_per_point']['local2']:.4f}"
+         " s (the same points; a rise means the two cores slow each other down)"),
+        ("  efficiency with that per-point slowdown removed",
+         f"{100 * par['overhead_free_efficiency_2']:.1f} %  (the engine's own overhead)"),
         ("  Dask LocalCluster, 2 workers (warm)", f"{par['dask2_s']:.1f} s"),
         ("  Dask / local processes", f"{par['dask_over_local']:.3f}  (median "
          f"{par['dask_over_local_median']:.3f}; target <= 1.10)"),

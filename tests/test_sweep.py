@@ -377,3 +377,77 @@ def test_multistart_seeds_and_grid():
     y = a["clock"].sel(clock_field="t_start").values
     assert np.all(y == 0.0)  # every point starts afresh
     assert not np.array_equal(a["y_final"].sel(seed=0).values, a["y_final"].sel(seed=1).values)
+
+
+def test_dask_resume_from_partial_store(reference, tmp_path):
+    """The chained Dask path continues a line from a point stored by another run."""
+    distributed = pytest.importorskip("distributed")
+    import zarr
+
+    store = tmp_path / "d.zarr"
+    S.run_sweep(small_sweep(), store, n_workers=1, progress=False)
+    g = zarr.open_group(str(store), mode="r+")
+    g["done"][0, 0, 1] = 0
+    g["done"][1, 0, 3] = 0
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
+                                  host="127.0.0.1", dashboard_address=None) as cluster:
+        with distributed.Client(cluster) as client:
+            ds = S.run_sweep(small_sweep(), store, client=client, progress=False)
+    assert_same(ds.load(), reference)
+
+
+# ---------------------------------------------------------------------------------------------
+# figures and report plumbing (no long runs)
+# ---------------------------------------------------------------------------------------------
+
+
+def test_plot_functions_return_figures(reference, tmp_path):
+    from matplotlib.figure import Figure
+
+    from pipsym import figures_sweep as F
+
+    fig = F.plot_drive_sweep(reference, "test")
+    assert isinstance(fig, Figure) and len(fig.axes) == 4
+    fig = F.plot_waterfall(reference, omega_max=20.0)
+    assert isinstance(fig, Figure)
+    fig.savefig(tmp_path / "w.png")
+    dry = S.run_sweep(S.continuation("pip_dry", "drive", [1.0, 2.0], fixed={"Ur": 0.0,
+                                                                           "mu0": 0.02},
+                                     run=S.RunConfig(transient=2, window=2, first_transient=2,
+                                                     poincare="period", spectra=(),
+                                                     max_poincare=8)),
+                      n_workers=1, progress=False)
+    assert isinstance(F.plot_fig5(dry), Figure)
+    riser = S.run_sweep(S.continuation("riser_viv", "Ur", [4.0, 6.0, 8.0],
+                                       builder="single_riser", start="default",
+                                       run=S.RunConfig(transient=2, window=2, dt=0.05,
+                                                       max_poincare=0)),
+                        n_workers=1, progress=False)
+    assert isinstance(F.plot_ur_sweep(riser, riser, ref_label="a", sys_label="b", title="t"),
+                      Figure)
+    assert isinstance(F.plot_wake({"x": riser}, {"x": "single riser: x"}), Figure)
+    lo, hi, pk, amax = F.lockin_range(np.array([1, 2, 3, 4, 5.0]),
+                                      np.array([0.1, 1.0, 2.0, 0.3, 0.6]))
+    assert (lo, hi, pk, amax) == (2.0, 3.0, 3.0, 2.0)
+
+
+def test_unknown_figure_is_a_clear_error(tmp_path):
+    from pipsym import figures_sweep as F
+
+    with pytest.raises(ParameterError, match="fig99"):
+        F.figure("fig99", tmp_path)
+    with pytest.raises(ParameterError, match="fig99"):
+        F.figure_sweeps("fig99")
+    # every figure target defines its sweeps (quick and full) without running them
+    for name in F.FIGURES:
+        for quick in (True, False):
+            for s in F.figure_sweeps(name, quick).values():
+                assert isinstance(s, S.Sweep) and s.name.endswith("_quick") == quick
+
+
+def test_report_tolerates_missing_cases(monkeypatch, tmp_path):
+    from pipsym import reproduce as R
+
+    monkeypatch.setitem(sys.modules, "pipsym.cases", None)
+    single, note = R._single_runs(tmp_path, True)
+    assert single == {} and "not available" in note
