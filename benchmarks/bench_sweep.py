@@ -2,7 +2,7 @@
 
 Run from the repository root::
 
-    python benchmarks/bench_sweep.py            # full run (about 6 minutes on 2 cores)
+    python benchmarks/bench_sweep.py            # full run (about 4 minutes on 2 cores)
     python benchmarks/bench_sweep.py --quick    # smaller sweeps, a smoke test
 
 It prints a table and writes ``benchmarks/results/sweep.json``:

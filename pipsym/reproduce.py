@@ -293,10 +293,11 @@ def _c6(ds8) -> dict[str, Any]:
     return {"measured": msg, "verdict": "reproduced" if ok else "in part",
             "figures": ["fig8", "fig10", "fig12", "fig13"],
             "notes": ("Fig. 12: the drill string's cross-flow motion y_d is dominated by Omega_c "
-                      "and its in-line motion x_d by 2 Omega_c; the paper's text says the same "
-                      "of 'cross-flow' and 'in-line' but its caption labels the panels x_d, y_d "
-                      "the other way round. The backward whirl |Omega_bw| = 5 Omega_0 shows in "
-                      "both, weakly, and the torsion carries |Omega_bw| +- k Omega_c.")}
+                      "and its in-line motion x_d by 2 Omega_c, as the paper's text says of "
+                      "'cross-flow' and 'in-line'; its text calls panel (a) cross-flow although "
+                      "the caption labels (a) x_d, which is in-line (X is the flow direction). "
+                      "The backward whirl |Omega_bw| = 5 Omega_0 shows in both, weakly, and the "
+                      "torsion carries |Omega_bw| +- k Omega_c.")}
 
 
 def _lock(ds, d: str = "up") -> tuple[float, float, float, float, float]:

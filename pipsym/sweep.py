@@ -141,12 +141,15 @@ __all__ = [
     "multistart",
     "omega_unit",
     "open_sweep",
+    "parse_values",
     "random_state",
+    "register_cli",
     "riser_period",
     "run_chained",
     "run_point",
     "run_sweep",
     "start_task",
+    "sweep_from_args",
     "warmup",
     "whirl_state",
 ]
@@ -1310,7 +1313,7 @@ class _Dask:
             self.client.close()
 
 
-def _make_executor(plan: SweepPlan, n_lines: int, *, n_workers: int | None,
+def _make_executor(n_lines: int, *, n_workers: int | None,
                    executor: cf.Executor | None, scheduler: str | None, client: Any,
                    variants: Sequence[str]):
     if client is not None or scheduler is not None:
@@ -1321,7 +1324,7 @@ def _make_executor(plan: SweepPlan, n_lines: int, *, n_workers: int | None,
             own = True
         else:
             own = False
-        client.run(_worker_init, list(variants))
+        client.run(warmup, list(variants))  # compile / load the kernels on every worker
         return _Dask(client, own)
     if executor is not None:
         return _Futures(executor, own=False)
@@ -1466,7 +1469,7 @@ def run_sweep(
     variants = [sweep.variant]
     if executor is None and client is None and scheduler is None:
         warmup(variants)  # compile once here; workers then load numba's cache
-    ex = _make_executor(plan, len(active), n_workers=n_workers, executor=executor,
+    ex = _make_executor(len(active), n_workers=n_workers, executor=executor,
                         scheduler=scheduler, client=client, variants=variants)
     bar = tqdm(total=plan.n_points, initial=n_skip, desc=sweep.name, unit="pt",
                file=sys.stderr, disable=not progress, dynamic_ncols=True, smoothing=0.05)
@@ -1497,3 +1500,111 @@ def run_sweep(
                       f"status): {failures[0]}" + (" ..." if len(failures) > 1 else ""),
                       RuntimeWarning, stacklevel=2)
     return st.dataset()
+
+
+# ----------------------------------------------------------------------------------------------
+# command line: ``pipsym sweep``
+# ----------------------------------------------------------------------------------------------
+
+
+def parse_values(text: str) -> list[float]:
+    """Axis values from the command line: ``"a:b:n"`` (n values from a to b, inclusive),
+    ``"a:b:step=s"`` or a comma list ``"1,2,3.5"``."""
+    t = str(text).strip()
+    try:
+        if ":" in t:
+            a, b, c = t.split(":")
+            lo, hi = float(a), float(b)
+            if c.startswith("step="):
+                step = float(c[5:])
+                if not step > 0:
+                    raise ValueError
+                return [float(v) for v in np.round(np.arange(lo, hi + 0.5 * step, step), 10)]
+            n = int(c)
+            if n < 1:
+                raise ValueError
+            return [float(v) for v in np.round(np.linspace(lo, hi, n), 10)]
+        return [float(v) for v in t.split(",") if v.strip()]
+    except ValueError:
+        raise ParameterError(f"values {text!r}: use 'a:b:n', 'a:b:step=s' or a comma list") \
+            from None
+
+
+def _parse_assign(items: Sequence[str] | None, what: str) -> dict[str, str]:
+    out = {}
+    for item in items or ():
+        if "=" not in item:
+            raise ParameterError(f"{what} {item!r}: use NAME=VALUE")
+        k, v = item.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
+def sweep_from_args(args: Any) -> Sweep:
+    """The :class:`Sweep` of ``pipsym sweep`` arguments (a ``--spec`` JSON file, or the
+    options)."""
+    if getattr(args, "spec", None):
+        return Sweep.from_dict(json.loads(Path(args.spec).read_text()))
+    if not args.along or not args.values:
+        raise ParameterError("pipsym sweep needs --spec FILE, or --along NAME and --values")
+    fixed = {k: _finite(k, v) for k, v in _parse_assign(args.fixed, "--fixed").items()}
+    others = {k: parse_values(v) for k, v in _parse_assign(args.grid, "--grid").items()}
+    run_kw: dict[str, Any] = {"transient": args.transient, "window": args.window,
+                              "poincare": args.poincare}
+    if args.dt is not None:
+        run_kw["dt"] = args.dt
+    seeds = tuple(int(s) for s in str(args.seeds).split(","))
+    return continuation(
+        args.variant, args.along, parse_values(args.values), fixed=fixed, others=others,
+        directions=tuple(d.strip() for d in args.directions.split(",")), seeds=seeds,
+        start=args.start, builder=args.builder, run=RunConfig(**run_kw),
+        name=args.name or f"{args.variant}-{args.along}")
+
+
+def _cmd_sweep(args: Any) -> int:
+    s = sweep_from_args(args)
+    if args.print_spec:
+        print(json.dumps(s.to_dict(), indent=2))
+        return 0
+    store = Path(args.store) if args.store else Path(f"{s.name}.zarr")
+    ds = run_sweep(s, store, n_workers=args.workers, scheduler=args.scheduler,
+                   progress=not args.no_progress, overwrite=args.overwrite)
+    n = int(np.asarray(ds["done"].values).sum())
+    print(f"{store}: {n}/{ds['done'].size} points done (open with "
+          f"pipsym.sweep.open_sweep({str(store)!r}) or xarray.open_zarr)")
+    return 0
+
+
+def register_cli(sub: Any) -> None:
+    """Add ``pipsym sweep`` to the ``pipsym`` argument parser (called by pipsym.commands)."""
+    p = sub.add_parser(
+        "sweep", help="run or resume a continuation sweep into a Zarr store",
+        description="Continuation sweep (up/down) of one axis, optionally over a grid of "
+                    "others; re-running the same command resumes the store. Example: pipsym "
+                    "sweep --along drive --values 0.05:10:200 --fixed Ur=6 --fixed mu0=0.2 "
+                    "--store fig8.zarr")
+    p.add_argument("--spec", help="a JSON file with a Sweep definition (Sweep.to_dict())")
+    p.add_argument("--variant", default="pip_viv", help="kernel (default pip_viv)")
+    p.add_argument("--builder", default="paper", choices=sorted(BUILDERS))
+    p.add_argument("--along", help="the continuation axis (drive, Ur, mu0, A, ...)")
+    p.add_argument("--values", help="its values: a:b:n, a:b:step=s or a comma list")
+    p.add_argument("--grid", action="append", metavar="NAME=VALUES",
+                   help="another axis (a 2-D grid), repeatable")
+    p.add_argument("--fixed", action="append", metavar="NAME=VALUE",
+                   help="a fixed input (Ur, mu0, drive, gap_ratio, eccentricity, or a group), "
+                        "repeatable")
+    p.add_argument("--directions", default="up,down")
+    p.add_argument("--seeds", default="0", help="comma list of initial-condition seeds")
+    p.add_argument("--start", default="random", choices=("random", "default"))
+    p.add_argument("--transient", type=float, default=30.0, help="riser periods")
+    p.add_argument("--window", type=float, default=30.0, help="riser periods")
+    p.add_argument("--poincare", default="section", choices=("section", "period", "none"))
+    p.add_argument("--dt", type=float, default=None, help="RK4 step in tau")
+    p.add_argument("--name", default=None)
+    p.add_argument("--store", default=None, help="the .zarr directory (default NAME.zarr)")
+    p.add_argument("--workers", type=int, default=None, help="local processes (default: all)")
+    p.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
+    p.add_argument("--overwrite", action="store_true", help="replace an existing store")
+    p.add_argument("--no-progress", action="store_true")
+    p.add_argument("--print-spec", action="store_true", help="print the Sweep as JSON and exit")
+    p.set_defaults(func=_cmd_sweep)

@@ -451,3 +451,20 @@ def test_report_tolerates_missing_cases(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "pipsym.cases", None)
     single, note = R._single_runs(tmp_path, True)
     assert single == {} and "not available" in note
+
+
+def test_cli_sweep_runs_resumes_and_reports_bad_input(tmp_path, capsys):
+    from pipsym.cli import main
+
+    store = tmp_path / "c.zarr"
+    argv = ["sweep", "--along", "drive", "--values", "1:3:3", "--fixed", "Ur=6",
+            "--fixed", "mu0=0.2", "--transient", "2", "--window", "2", "--workers", "1",
+            "--store", str(store), "--no-progress"]
+    assert main(argv) == 0
+    assert "6/6 points done" in capsys.readouterr().out
+    assert main(argv) == 0  # resume: nothing left to do
+    assert main(["sweep", "--along", "drive", "--values", "1:3:3", "--fixed", "Ur=0",
+                 "--store", str(tmp_path / "x.zarr")]) == 2
+    assert "Ur = 0 is out of range" in capsys.readouterr().err
+    assert S.parse_values("0:1:step=0.25") == [0.0, 0.25, 0.5, 0.75, 1.0]
+    assert S.parse_values("1,2.5") == [1.0, 2.5]
