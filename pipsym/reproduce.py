@@ -14,6 +14,7 @@ where a claim does not reproduce, the model options tried::
 from __future__ import annotations
 
 import datetime as _dt
+import importlib
 import math
 import time
 import traceback
@@ -438,8 +439,8 @@ def _wake_table(data: Mapping[str, Any], quick: bool) -> list[str]:
 
 
 def _single_runs(out: Path, quick: bool) -> tuple[dict[str, dict], str]:
-    try:
-        from . import cases
+    try:  # import_module honours sys.modules (a package attribute would bypass it)
+        cases = importlib.import_module("pipsym.cases")
     except ImportError as err:
         return {}, f"pipsym.cases is not available ({err}): Figs. 7, 9, 10, 11, 13, 15, 17 " \
                    "were not written."
