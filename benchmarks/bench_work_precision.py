@@ -32,16 +32,13 @@ import pipsym
 from pipsym.integrate import integrate
 from pipsym.kernels import load
 from pipsym.params import paper_groups
+from pipsym.sweep import whirl_state
 
 HERE = Path(__file__).resolve().parent
 
 
 def _rolling_start(g) -> np.ndarray:
-    y0 = np.zeros(10)
-    y0[0] = g.R_0 * 1.0005
-    y0[6] = -g.Omega_0 * g.R_od
-    y0[7] = g.Omega_0
-    return y0
+    return whirl_state("pip_dry", g, "backward")
 
 
 def cases(quick: bool) -> dict:

@@ -130,13 +130,6 @@ def _claims_c6(res: SimulationResult) -> dict[str, Any]:
     return m
 
 
-def _save_fig(fig, path: Path) -> Path:
-    fig.savefig(path, dpi=110)
-    import matplotlib.pyplot as plt
-
-    plt.close(fig)
-    return path
-
 
 def _window_last(res: SimulationResult, n_periods: float = 3.0) -> tuple[float, float]:
     T = _riser_period(res)
@@ -151,7 +144,7 @@ def case_figures(name: str, runs: list[SimulationResult], out_dir: Path) -> list
     paths: list[Path] = []
 
     def save(fig, tag: str) -> None:
-        paths.append(_save_fig(fig, out_dir / f"{name}_{tag}.png"))
+        paths.append(plots.save_figure(fig, out_dir / f"{name}_{tag}.png"))
 
     if name in ("fig9", "fig10", "fig11"):
         save(plots.whirl_speed(res, a, b), "a_whirl_speed")

@@ -39,6 +39,7 @@ from typing import Any
 import numpy as np
 
 from .params import ParameterError, coupling_frequency, paper_groups
+from .plots import save_figure
 from .sweep import RunConfig, Sweep, continuation, run_sweep
 
 __all__ = [
@@ -512,12 +513,6 @@ def plot_wake(datasets: Mapping[str, Any], labels: Mapping[str, str]) -> Any:
 # ----------------------------------------------------------------------------------------------
 
 
-def _save(fig: Any, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    return path
-
-
 def figure(
     name: str,
     out_dir: str | Path,
@@ -579,15 +574,15 @@ def figure_and_data(
 def _plot_figure(name: str, out: Path, quick: bool, data: Mapping[str, Any]) -> list[Path]:
     q = _sfx(quick)
     if name == "fig5":
-        return [_save(plot_fig5(data[f"fig5{q}"]), out / "fig5.png")]
+        return [save_figure(plot_fig5(data[f"fig5{q}"]), out / "fig5.png")]
     if name == "fig6":
-        return [_save(plot_drive_sweep(data[f"fig6{q}"], r"Fig. 6: $U_r = 2.5$, $\mu_0 = 0.01$"),
-                      out / "fig6.png")]
+        title = r"Fig. 6: $U_r = 2.5$, $\mu_0 = 0.01$"
+        return [save_figure(plot_drive_sweep(data[f"fig6{q}"], title), out / "fig6.png")]
     if name == "fig8":
-        return [_save(plot_drive_sweep(data[f"fig8{q}"], r"Fig. 8: $U_r = 6$, $\mu_0 = 0.2$"),
-                      out / "fig8.png")]
+        title = r"Fig. 8: $U_r = 6$, $\mu_0 = 0.2$"
+        return [save_figure(plot_drive_sweep(data[f"fig8{q}"], title), out / "fig8.png")]
     if name == "fig12":
-        return [_save(plot_waterfall(data[f"fig8{q}"]), out / "fig12.png")]
+        return [save_figure(plot_waterfall(data[f"fig8{q}"]), out / "fig12.png")]
     if name == "fig14":
         paths = []
         for tag, file, note in (("A20", "fig14.png", "Table 2 wake coupling A = 20"),
@@ -597,7 +592,7 @@ def _plot_figure(name: str, out: Path, quick: bool, data: Mapping[str, Any]) -> 
                 ref_label="single riser (tuned to Omega_c)", sys_label="PIP, gap 5",
                 title=rf"Fig. 14: PIP (gap ratio 5, $\mu_0 = 0.2$, $\Omega_0 = {GAP_DRIVE}"
                       rf"\Omega_{{ld}}$) vs single riser; {note}")
-            paths.append(_save(fig, out / file))
+            paths.append(save_figure(fig, out / file))
         return paths
     if name == "fig16":
         paths = []
@@ -608,7 +603,7 @@ def _plot_figure(name: str, out: Path, quick: bool, data: Mapping[str, Any]) -> 
                 ref_label="PIP gap 5", sys_label="PIP gap 2.5",
                 title=rf"Fig. 16: PIP gap ratio 2.5 vs 5 ($\mu_0 = 0.2$, $\Omega_0 = "
                       rf"{GAP_DRIVE}\Omega_{{ld}}$); {note}")
-            paths.append(_save(fig, out / file))
+            paths.append(save_figure(fig, out / file))
         return paths
     # wake
-    return [_save(plot_wake(data, wake_labels(quick)), out / "wake_investigation.png")]
+    return [save_figure(plot_wake(data, wake_labels(quick)), out / "wake_investigation.png")]

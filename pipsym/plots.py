@@ -9,6 +9,7 @@ phase trajectory of Fig. 11b, slip velocity (Figs. 9d, 10c) and spectra (Fig. 13
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -18,12 +19,22 @@ from .result import SimulationResult
 
 __all__ = [
     "axis_trajectories",
+    "save_figure",
     "phase_trajectory",
     "slip_velocity",
     "spectra",
     "time_histories",
     "whirl_speed",
 ]
+
+
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Save a figure as PNG (creating the folder) and close it; returns the path."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
 
 
 def _window(res: SimulationResult, t_min: float | None, t_max: float | None) -> np.ndarray:

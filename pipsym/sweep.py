@@ -122,11 +122,11 @@ from .params import (
     ParameterError,
     base_variant,
     check_rk4_step,
-    max_stable_rk4_step,
     paper_groups,
     single_riser_groups,
     table1,
 )
+from .result import default_dt
 
 __all__ = [
     "BUILDERS",
@@ -928,7 +928,7 @@ class SweepPlan:
             pc = ("section", r.section_state, r.section_direction)
         dt = r.dt
         if r.method == "rk4" and dt is None:
-            dt = 0.3 * max_stable_rk4_step(g)
+            dt = default_dt(g)
         spec = {
             "variant": s.variant, "p": g.to_array(), "method": r.method, "dt": dt,
             "poincare": pc, "max_poincare": r.max_poincare, "dt_out": T / r.samples_per_period,

@@ -8,15 +8,12 @@ import pipsym
 from pipsym.cases import case_claims, run_case
 from pipsym.params import ParameterError, paper_groups, single_riser_groups
 from pipsym.result import load_result
+from pipsym.sweep import whirl_state
 
 
 def _rolling_backward_start(g):
-    """In contact on the +x side, rolling backwards at the rate of rolling without slip."""
-    y0 = np.zeros(10)
-    y0[0] = g.R_0 * 1.0005
-    y0[6] = -g.Omega_0 * g.R_od
-    y0[7] = g.Omega_0
-    return y0
+    """In contact, rolling backwards without slip (chi' = -Omega_0 R_od/R_0)."""
+    return whirl_state("pip_dry", g, "backward")
 
 
 def test_C2_forward_whirl_off_contact():
