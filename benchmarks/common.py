@@ -1,0 +1,89 @@
+"""Helpers shared by the benchmark scripts: the benchmark cases and the paper's parameters.
+
+The parameter builders are looked up through the public PIP layer (``pipsym.pip``) and, for
+older revisions (``bench_compare.py`` runs a base revision), ``pipsym.params``.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import platform
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+__all__ = ["CASES", "case_inputs", "machine_info", "median_times", "paper_groups"]
+
+#: The speed cases of issue 12: variant, paper groups, RK4 step, initial condition.
+CASES = {
+    # Fig. 9: following whirl, Ur = 6, mu0 = 0.2, Omega_0 = 1.04 Omega_ld.
+    "fig9": {"variant": "pip_viv", "groups": {"Ur": 6.0, "mu0": 0.2, "drive": 1.04},
+             "dt": 2e-3, "y0": {"x_d": 0.01, "y_r": 0.01, "q": 0.1}},
+    # Fig. 10: backward whirl, Ur = 6, mu0 = 0.2, Omega_0 = 3.64 Omega_ld.
+    "fig10": {"variant": "pip_viv", "groups": {"Ur": 6.0, "mu0": 0.2, "drive": 3.64},
+              "dt": 2e-3, "y0": {"x_d": 0.01, "y_r": 0.01, "q": 0.1}},
+    # Ur = 0 (no flow): the RK4 contact limit is 2.2e-3 there, so dt = 1e-3.
+    "dry": {"variant": "pip_dry", "groups": {"Ur": 0.0, "mu0": 0.02, "drive": 1.04},
+            "dt": 1e-3, "y0": {"x_d": 0.01}},
+}
+
+
+def paper_groups(variant: str, **groups):
+    """The paper's dimensionless groups object for ``variant`` (``.to_array()`` gives ``p``)."""
+    for name in ("pipsym.pip", "pipsym.params"):
+        try:
+            module = importlib.import_module(name)
+        except ImportError:
+            continue
+        if hasattr(module, "paper_groups"):
+            return module.paper_groups(variant, **groups)
+    raise ImportError("no paper_groups in pipsym.pip or pipsym.params")
+
+
+def case_inputs(case: str) -> tuple[str, np.ndarray, np.ndarray, float]:
+    """``(variant, p, y0, dt)`` of a benchmark case."""
+    spec = CASES[case]
+    module = importlib.import_module(f"pipsym.generated.{spec['variant']}")
+    p = np.asarray(paper_groups(spec["variant"], **spec["groups"]).to_array(), dtype=float)
+    y0 = np.zeros(module.N_STATES)
+    for name, value in spec["y0"].items():
+        y0[module.STATE_NAMES.index(name)] = value
+    return spec["variant"], p, y0, spec["dt"]
+
+
+def median_times(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str, tuple]:
+    """Round-robin timing: each job once per round; the median and minimum seconds per job.
+
+    Running the jobs in turn means a busy period of the shared machine hits all of them alike,
+    so their ratios stay meaningful even when the absolute times do not.
+    """
+    samples: dict[str, list[float]] = {k: [] for k in jobs}
+    for _ in range(repeats):
+        for key, job in jobs.items():
+            start = time.perf_counter()
+            job()
+            samples[key].append(time.perf_counter() - start)
+    return {k: (statistics.median(v), min(v)) for k, v in samples.items()}
+
+
+def machine_info() -> dict:
+    """CPU, core count, load average and library versions."""
+    import numba
+    import scipy
+
+    cpu = platform.processor() or "unknown"
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    cpu = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return {"cpu": cpu, "nproc": os.cpu_count(),
+            "loadavg_at_start": [round(x, 2) for x in os.getloadavg()],
+            "python": platform.python_version(), "numba": numba.__version__,
+            "numpy": np.__version__, "scipy": scipy.__version__}
