@@ -54,19 +54,30 @@ def case_inputs(case: str) -> tuple[str, np.ndarray, np.ndarray, float]:
     return spec["variant"], p, y0, spec["dt"]
 
 
-def median_times(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str, tuple]:
-    """Round-robin timing: each job once per round; the median and minimum seconds per job.
+def median_times(jobs: dict[str, Callable[[], object]], repeats: int) -> dict[str, dict]:
+    """Round-robin timing: each job once per round; median and minimum seconds per job.
 
-    Running the jobs in turn means a busy period of the shared machine hits all of them alike,
-    so their ratios stay meaningful even when the absolute times do not.
+    Both the wall time (``time.perf_counter``) and the CPU time of this process
+    (``time.process_time``) are recorded. The jobs are single-threaded compiled loops, so on a
+    shared machine the CPU time is the robust measure: it does not count the time other jobs
+    hold the core (it still includes their effect on caches and clock speed). Running the jobs in
+    turn means a busy period hits all of them alike.
+
+    Returns
+    -------
+    dict
+        ``{job: {"cpu": (median, min), "wall": (median, min)}}`` in seconds.
     """
-    samples: dict[str, list[float]] = {k: [] for k in jobs}
+    cpu: dict[str, list[float]] = {k: [] for k in jobs}
+    wall: dict[str, list[float]] = {k: [] for k in jobs}
     for _ in range(repeats):
         for key, job in jobs.items():
-            start = time.perf_counter()
+            w0, c0 = time.perf_counter(), time.process_time()
             job()
-            samples[key].append(time.perf_counter() - start)
-    return {k: (statistics.median(v), min(v)) for k, v in samples.items()}
+            cpu[key].append(time.process_time() - c0)
+            wall[key].append(time.perf_counter() - w0)
+    return {k: {"cpu": (statistics.median(cpu[k]), min(cpu[k])),
+                "wall": (statistics.median(wall[k]), min(wall[k]))} for k in jobs}
 
 
 def machine_info() -> dict:
