@@ -1,0 +1,128 @@
+# The pipsym documentation site: `mkdocs serve` (live) or `mkdocs build --strict` (as CI does).
+# Install the tools with `pip install -e ".[docs]"`; see README.md, "The documentation site".
+site_name: pipsym
+site_description: >-
+  Symbolic derivation to numba kernels for the pipe-in-pipe model of a drill string in a VIV riser
+repo_name: pipsym
+docs_dir: docs
+site_dir: site
+strict: true
+exclude_docs: |
+  STATUS.md
+  hooks/
+  check_browser.py
+  figures/*.nc
+
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  anchors: warn
+
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+  palette:
+    - scheme: default
+      primary: indigo
+
+hooks:
+  - docs/hooks/site.py
+
+markdown_extensions:
+  - admonition
+  - attr_list
+  - md_in_html
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.arithmatex:
+      generic: false
+  - pymdownx.details
+  - pymdownx.highlight
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [".cache/api-src"]
+          options:
+            docstring_style: numpy
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            heading_level: 2
+            merge_init_into_class: true
+            separate_signature: true
+            show_signature_annotations: true
+  - mkdocs-jupyter:
+      include: ["notebooks/*.ipynb"]
+      execute: false
+      include_source: true
+      ignore_h1_titles: false
+      custom_mathjax_url: mathjax-url-set-by-docs-hooks  # replaced per page by docs/hooks/site.py
+
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - The pipeline: pipeline.md
+  - Architecture and contracts: ARCHITECTURE.md
+  - The model: model.md
+  - Your own model: declare.md
+  - Integrators: integrators.md
+  - Sweeps: sweeps.md
+  - Stability and chaos: stability.md
+  - Reproduction:
+      - Overview: reproduction.md
+      - Report (full run): figures/report.md
+  - Benchmarks: benchmarks.md
+  - Notebooks:
+      - notebooks/index.md
+      - notebooks/01_derivation.ipynb
+      - notebooks/02_forces.ipynb
+      - notebooks/03_nondimensionalization.ipynb
+      - notebooks/04_codegen.ipynb
+      - notebooks/05_simulations.ipynb
+      - notebooks/06_sweeps.ipynb
+  # "API reference" is appended by docs/hooks/site.py from extra.api_reference below.
+  - Changelog: changelog.md
+
+extra:
+  # One line per documented module: a page api/<module>.md is generated for each.
+  api_reference:
+    Runtime:
+      - pipsym
+      - pipsym.kernels
+      - pipsym.integrate
+      - pipsym.result
+      - pipsym.params
+      - pipsym.analysis
+      - pipsym.sweep
+      - pipsym.plots
+      - pipsym.cases
+      - pipsym.figures_sweep
+      - pipsym.reproduce
+      - pipsym.cli
+      - pipsym.commands
+    Derive (build time):
+      - pipsym.derive
+      - pipsym.derive.lagrange
+      - pipsym.derive.scaling
+      - pipsym.derive.model
+      - pipsym.derive.pip
+      - pipsym.derive.emit
+      - pipsym.derive.build
+      - pipsym.derive.variants
