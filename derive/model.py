@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import hashlib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -80,7 +81,24 @@ class ModelDefinition:
     outputs, events : tuple of Quantity
         Derived quantities and switching functions to emit.
     description : str
-        One paragraph for the generated module's docstring.
+        One paragraph for the generated module's docstring (and ``METADATA["description"]``).
+    source : str
+        Where the definition lives (named in the generated header).
+    family, param_set : str or None
+        The runtime plug-in layer that knows this model and which of its parameter builders
+        applies (``None``: the generic runtime).
+    default_params : mapping of str to float
+        Numeric defaults of the kernel parameters (may be partial or empty).
+    param_ranges : mapping of str to (lo, hi)
+        Allowed closed ranges of parameters; ``None`` (or an infinite bound) means unbounded.
+    default_state : sequence of float, optional
+        A default initial state (in ``state_symbols`` order).
+    angle_states : tuple of str
+        States that are angles.
+    drive : mapping, optional
+        ``{"frequency": <param name>, "angle_states": [names]}``: the system is periodic in the
+        independent variable with period ``2 pi / p[frequency]`` once the listed angle states
+        advance by ``2 pi`` per period; ``None`` for autonomous systems.
     """
 
     name: str
@@ -97,6 +115,14 @@ class ModelDefinition:
     events: tuple[Quantity, ...] = ()
     description: str = ""
     source_files: tuple[str, ...] = field(default_factory=tuple)
+    source: str = ""
+    family: str | None = None
+    param_set: str | None = None
+    default_params: Mapping[str, float] = field(default_factory=dict)
+    param_ranges: Mapping[str, tuple[float | None, float | None]] = field(default_factory=dict)
+    default_state: tuple[float, ...] | None = None
+    angle_states: tuple[str, ...] = ()
+    drive: Mapping[str, object] | None = None
 
     def __post_init__(self) -> None:
         n = self.system.n
@@ -109,6 +135,58 @@ class ModelDefinition:
             raise ModelError(f"{self.name}: duplicate output names {names}")
         if len(set(self.scaling.groups)) != len(self.scaling.groups):
             raise ModelError(f"{self.name}: duplicate parameter groups")
+        self._check_metadata()
+
+    def _check_metadata(self) -> None:
+        """Every name the metadata mentions must be a declared parameter or state."""
+        params = {s.name for s in self.param_symbols}
+        states = [s.name for s in self.state_symbols]
+        for label, names in (("default_params", self.default_params),
+                             ("param_ranges", self.param_ranges)):
+            unknown = sorted(set(names) - params)
+            if unknown:
+                raise ModelError(f"{self.name}: {label} names unknown parameters "
+                                 f"{', '.join(unknown)}; parameters: {', '.join(sorted(params))}")
+        for name, bounds in self.param_ranges.items():
+            if len(bounds) != 2 or _bound(bounds[0], -1) > _bound(bounds[1], 1):
+                raise ModelError(f"{self.name}: param_ranges[{name!r}] must be (lo, hi) with "
+                                 f"lo <= hi, got {bounds!r}")
+            lo, hi = _bound(bounds[0], -1), _bound(bounds[1], 1)
+            value = self.default_params.get(name)
+            if value is not None and not lo <= value <= hi:
+                raise ModelError(f"{self.name}: default {name}={value} is outside its range "
+                                 f"[{lo}, {hi}]")
+        bad = sorted(set(self.angle_states) - set(states))
+        if self.drive is not None:
+            if self.drive.get("frequency") not in params:
+                raise ModelError(f"{self.name}: drive frequency {self.drive.get('frequency')!r} "
+                                 f"is not a parameter; parameters: {', '.join(sorted(params))}")
+            bad += sorted(set(self.drive.get("angle_states", ())) - set(states))
+        if bad:
+            raise ModelError(f"{self.name}: unknown angle states {', '.join(bad)}; states: "
+                             f"{', '.join(states)}")
+        if self.default_state is not None and len(self.default_state) != len(states):
+            raise ModelError(f"{self.name}: default_state has {len(self.default_state)} entries, "
+                             f"expected {len(states)} ({', '.join(states)})")
+
+    def metadata(self) -> dict:
+        """``METADATA`` of the kernel contract: plain Python literals (infinite bounds -> None)."""
+        drive = None
+        if self.drive is not None:
+            drive = {"frequency": str(self.drive["frequency"]),
+                     "angle_states": [str(a) for a in self.drive.get("angle_states", ())]}
+        return {
+            "family": self.family,
+            "param_set": self.param_set,
+            "description": self.description,
+            "default_params": {str(k): float(v) for k, v in self.default_params.items()},
+            "param_ranges": {str(k): [_literal_bound(lo), _literal_bound(hi)]
+                             for k, (lo, hi) in self.param_ranges.items()},
+            "default_state": (None if self.default_state is None
+                              else [float(v) for v in self.default_state]),
+            "angle_states": [str(a) for a in self.angle_states],
+            "drive": drive,
+        }
 
     @property
     def state_symbols(self) -> tuple[sp.Symbol, ...]:
@@ -145,8 +223,19 @@ class ModelDefinition:
             repr([s.name for s in self.param_symbols]),
             repr([(q.name, sp.srepr(q.expr), sp.srepr(q.scale)) for q in self.outputs]),
             repr([(q.name, sp.srepr(q.expr), sp.srepr(q.scale)) for q in self.events]),
+            repr(sorted(self.metadata().items())),
         ]
         return hashlib.sha256("\n".join(parts).encode()).hexdigest()
+
+
+def _bound(value: float | None, side: int) -> float:
+    """A range bound as a float (``None`` is unbounded on that side)."""
+    return side * float("inf") if value is None else float(value)
+
+
+def _literal_bound(value: float | None) -> float | None:
+    """A range bound as a Python literal: infinite bounds become ``None``."""
+    return None if value is None or abs(float(value)) == float("inf") else float(value)
 
 
 @dataclass(frozen=True)
@@ -173,21 +262,42 @@ class FirstOrderSystem:
     events: tuple[sp.Expr, ...]
 
     def jacobian(self) -> sp.Matrix:
-        """d f / d y, branch by branch.
+        """d f / d y, branch by branch (see :func:`branchwise_jacobian`)."""
+        return branchwise_jacobian(self.f, self.states)
 
-        Piecewise branches are differentiated separately; ``sign`` is locally constant and
-        ``d|x|/dx = sign(x)`` (both hold away from the switching surfaces, where the Jacobian
-        is defined).
+    def event_jacobian(self) -> sp.Matrix:
+        """d g_i / d y_j of the switching functions, shape (N_EVENTS, N_STATES).
+
+        With ``events_dt`` this is the gradient in the saltation matrix
+        ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)`` at a located switch.
         """
-        f = sp.Matrix(self.f)
-        f = f.xreplace({a: _LocalSign(*a.args) for e in f for a in e.atoms(sp.sign)})
-        f = f.xreplace({a: _RealAbs(*a.args) for e in f for a in e.atoms(sp.Abs)})
-        J = f.jacobian(self.states)
-        back = {}
-        for e in J:
-            back.update({a: sp.sign(*a.args) for a in e.atoms(_LocalSign)})
-            back.update({a: sp.Abs(*a.args) for a in e.atoms(_RealAbs)})
-        return J.xreplace(back)
+        if not self.events:
+            return sp.zeros(0, len(self.states))
+        return branchwise_jacobian(self.events, self.states)
+
+    def event_dt(self) -> sp.Matrix:
+        """d g_i / d tau of the switching functions (explicit time dependence), (N_EVENTS, 1)."""
+        if not self.events:
+            return sp.zeros(0, 1)
+        return branchwise_jacobian(self.events, (self.tau,))
+
+
+def branchwise_jacobian(exprs, variables) -> sp.Matrix:
+    """d exprs / d variables, branch by branch.
+
+    Piecewise branches are differentiated separately; ``sign`` is locally constant and
+    ``d|x|/dx = sign(x)`` (both hold away from the switching surfaces, where the derivative is
+    defined).
+    """
+    f = sp.Matrix(list(exprs))
+    f = f.xreplace({a: _LocalSign(*a.args) for e in f for a in e.atoms(sp.sign)})
+    f = f.xreplace({a: _RealAbs(*a.args) for e in f for a in e.atoms(sp.Abs)})
+    J = f.jacobian(list(variables))
+    back = {}
+    for e in J:
+        back.update({a: sp.sign(*a.args) for a in e.atoms(_LocalSign)})
+        back.update({a: sp.Abs(*a.args) for a in e.atoms(_RealAbs)})
+    return J.xreplace(back)
 
 
 class _LocalSign(sp.Function):

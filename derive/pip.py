@@ -281,7 +281,14 @@ def build_pip_model(
     parts += ["riser (X_r, Y_r)"]
     if flow:
         parts += ["hydrodynamic forces and the van der Pol wake oscillator q"]
-    description = "PIP model variant: " + "; ".join(parts) + "."
+    description = ("PIP model variant (Hou et al. 2024, the dimensionless equations (30)-(32)): "
+                   + "; ".join(parts) + ". Dimensionless time tau = omega_s t.")
+    if drill_string:
+        param_set = "pip_viv" if flow else "pip_dry"
+        angles: tuple[str, ...] = ("psi",)
+        drive = {"frequency": "Omega_0", "angle_states": ["psi"]}
+    else:
+        param_set, angles, drive = "riser_viv", (), None
     return ModelDefinition(
         name=name,
         options=opt.as_dict(),
@@ -296,4 +303,9 @@ def build_pip_model(
         outputs=tuple(outputs),
         events=tuple(events),
         description=description,
+        source="derive/pip.py / derive/variants.py",
+        family="pip",
+        param_set=param_set,
+        angle_states=angles,
+        drive=drive,
     )

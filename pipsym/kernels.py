@@ -1,7 +1,8 @@
 """Load a kernel module (generated, or emitted by a user) and describe its interface.
 
 The runtime knows a model only through this contract (docs/ARCHITECTURE.md): ``rhs``, ``jac``,
-``events``, ``outputs`` and the name tuples. Nothing here imports SymPy.
+``events``, ``events_jac``, ``events_dt``, ``outputs``, the name tuples and ``METADATA`` (kernel
+contract v2). Nothing here imports SymPy.
 """
 
 from __future__ import annotations
@@ -20,6 +21,19 @@ __all__ = ["Kernel", "KernelError", "available_variants", "load"]
 
 _REQUIRED = ("rhs", "jac", "events", "outputs", "STATE_NAMES", "PARAM_NAMES", "OUTPUT_NAMES",
              "EVENT_NAMES", "ANGLE_OUTPUTS", "VARIANT", "OPTIONS", "MODEL_HASH", "GENERATOR_HASH")
+
+
+# METADATA of a module that does not declare it (hand-written kernels): the generic runtime.
+_GENERIC_METADATA = {
+    "family": None,
+    "param_set": None,
+    "description": "",
+    "default_params": {},
+    "param_ranges": {},
+    "default_state": None,
+    "angle_states": [],
+    "drive": None,
+}
 
 
 class KernelError(ValueError):
@@ -62,6 +76,79 @@ class Kernel:
         return self.module.outputs
 
     @property
+    def events_jac(self):
+        """``events_jac(t, y, p, out)``: d g_i / d y_j into ``out`` of shape (N_EVENTS, N_STATES).
+
+        The switching-function gradients of the saltation matrix
+        ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)`` (issue 10).
+        """
+        return self._contract_v2("events_jac")
+
+    @property
+    def events_dt(self):
+        """``events_dt(t, y, p, out)``: d g_i / dt into ``out`` of shape (N_EVENTS,)."""
+        return self._contract_v2("events_dt")
+
+    def _contract_v2(self, attr: str):
+        try:
+            return getattr(self.module, attr)
+        except AttributeError:
+            raise KernelError(
+                f"kernel {self.name} has no {attr} (it predates kernel contract v2): "
+                f"regenerate it with `pipsym derive`"
+            ) from None
+
+    @property
+    def metadata(self) -> dict:
+        """``METADATA`` of the module (generic defaults for modules that do not declare it)."""
+        declared = getattr(self.module, "METADATA", {})
+        return {**_GENERIC_METADATA, **declared}
+
+    @property
+    def family(self) -> str | None:
+        """The runtime plug-in layer that knows this model (``None``: generic)."""
+        return self.metadata["family"]
+
+    @property
+    def param_set(self) -> str | None:
+        """Which parameter builder of the family applies."""
+        return self.metadata["param_set"]
+
+    @property
+    def description(self) -> str:
+        """The model's own description."""
+        return self.metadata["description"]
+
+    @property
+    def default_params(self) -> dict[str, float]:
+        """Numeric defaults the model declares (possibly empty)."""
+        return dict(self.metadata["default_params"])
+
+    @property
+    def param_ranges(self) -> dict[str, tuple[float, float]]:
+        """Declared closed ranges ``(lo, hi)``; unbounded sides are +-inf."""
+        inf = float("inf")
+        return {k: (-inf if lo is None else float(lo), inf if hi is None else float(hi))
+                for k, (lo, hi) in self.metadata["param_ranges"].items()}
+
+    @property
+    def default_state(self) -> np.ndarray | None:
+        """The declared default initial state, or ``None``."""
+        y0 = self.metadata["default_state"]
+        return None if y0 is None else np.array(y0, dtype=np.float64)
+
+    @property
+    def angle_states(self) -> tuple[str, ...]:
+        """Names of the states that are angles."""
+        return tuple(self.metadata["angle_states"])
+
+    @property
+    def drive(self) -> dict | None:
+        """``{"frequency": param, "angle_states": [...]}`` of a periodically driven model."""
+        drive = self.metadata["drive"]
+        return None if drive is None else dict(drive)
+
+    @property
     def state_names(self) -> tuple[str, ...]:
         return tuple(self.module.STATE_NAMES)
 
@@ -84,6 +171,14 @@ class Kernel:
     @property
     def n_states(self) -> int:
         return len(self.module.STATE_NAMES)
+
+    @property
+    def n_events(self) -> int:
+        return len(self.module.EVENT_NAMES)
+
+    @property
+    def n_outputs(self) -> int:
+        return len(self.module.OUTPUT_NAMES)
 
     @property
     def options(self) -> dict:
@@ -123,6 +218,24 @@ class Kernel:
         out = np.zeros((self.n_states, self.n_states))
         self.jac(float(t), self.check_state(y), self.check_params(p), out)
         return out
+
+    def eval_events(self, t: float, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """The switching functions at one point (checked arguments; allocates)."""
+        out = np.empty(max(self.n_events, 1))
+        self.events(float(t), self.check_state(y), self.check_params(p), out)
+        return out[: self.n_events]
+
+    def eval_events_jac(self, t: float, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """d g_i / d y_j at one point, shape (n_events, n_states) (allocates)."""
+        out = np.zeros((max(self.n_events, 1), self.n_states))
+        self.events_jac(float(t), self.check_state(y), self.check_params(p), out)
+        return out[: self.n_events]
+
+    def eval_events_dt(self, t: float, y: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """d g_i / dt at one point, shape (n_events,) (allocates)."""
+        out = np.zeros(max(self.n_events, 1))
+        self.events_dt(float(t), self.check_state(y), self.check_params(p), out)
+        return out[: self.n_events]
 
     def eval_outputs(self, t: float, y: np.ndarray, p: np.ndarray) -> dict[str, float]:
         """The derived quantities at one point, by name."""

@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -102,3 +103,39 @@ def test_user_variant_from_python(tmp_path):
     assert k.state_names == ("x_r", "y_r", "q", "dx_r", "dy_r", "dq")
     dy = k.eval_rhs(0.0, np.array([0.0, 0.0, 2.0, 0.0, 0.0, 0.0]), np.ones(11) * 0.5)
     assert np.all(np.isfinite(dy)) and dy[5] != 0
+
+
+@pytest.mark.parametrize("variant", available_variants())
+def test_event_gradients_match_finite_differences(variant):
+    """events_jac and events_dt (kernel contract v2, for saltation matrices) equal central
+    finite differences of events at random states, parameters and times."""
+    k = load(variant)
+    rng = np.random.default_rng(7)
+    h = 1e-6
+    for _ in range(5):
+        y = rng.uniform(-1.0, 1.0, k.n_states)
+        p = rng.uniform(0.2, 1.5, len(k.param_names))
+        t = float(rng.uniform(0.0, 10.0))
+        grad, dt = k.eval_events_jac(t, y, p), k.eval_events_dt(t, y, p)
+        assert grad.shape == (k.n_events, k.n_states) and dt.shape == (k.n_events,)
+        fd = np.empty_like(grad)
+        for j in range(k.n_states):
+            e = np.zeros(k.n_states)
+            e[j] = h
+            fd[:, j] = (k.eval_events(t, y + e, p) - k.eval_events(t, y - e, p)) / (2 * h)
+        fd_t = (k.eval_events(t + h, y, p) - k.eval_events(t - h, y, p)) / (2 * h)
+        np.testing.assert_allclose(grad, fd, rtol=1e-6, atol=1e-7)
+        np.testing.assert_allclose(dt, fd_t, rtol=1e-6, atol=1e-7)
+
+
+def test_metadata_of_the_shipped_variants():
+    """METADATA is emitted, not inferred from names: family, parameter builder and drive."""
+    k = load("pip_viv_e9")
+    assert k.family == "pip" and k.param_set == "pip_viv"
+    assert k.drive == {"frequency": "Omega_0", "angle_states": ["psi"]}
+    assert k.angle_states == ("psi",) and "Hou et al." in k.description
+    r = load("riser_viv_e9")
+    assert r.param_set == "riser_viv" and r.drive is None and r.n_events == 0
+    assert load("pip_dry").param_set == "pip_dry"
+    src = (Path(k.module.__file__)).read_text()
+    assert "Kernel ``pip_viv_e9``" in src and "PIP variant" not in src.split("\n", 1)[0]
