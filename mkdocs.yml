@@ -88,7 +88,10 @@ nav:
   - Reproduction:
       - Overview: reproduction.md
       - Report (full run): figures/report.md
-  - Benchmarks: benchmarks.md
+  - Benchmarks:
+      - Overview: benchmarks.md
+      - Work-precision table: benchmarks/results/work_precision.md
+      - Long-run statistics: benchmarks/results/work_precision_statistics.md
   - Notebooks:
       - notebooks/index.md
       - notebooks/01_derivation.ipynb

@@ -10,8 +10,8 @@ Loaded by ``mkdocs.yml`` (``hooks: [docs/hooks/site.py]``); nothing here is part
   the navigation (before the changelog). A new module is one line in ``mkdocs.yml``.
 - **Files from outside ``docs/``.** The executed notebooks (``notebooks/NN_*.ipynb``, rendered
   from their stored outputs by mkdocs-jupyter: nothing is executed at build time), the notebooks'
-  README (as ``notebooks/index.md``) and the figures of ``benchmarks/results/`` are added to the
-  site under the same paths, so they are never copied into ``docs/`` by hand.
+  README (as ``notebooks/index.md``) and the figures and tables of ``benchmarks/results/`` are
+  added to the site under the same paths, so they are never copied into ``docs/`` by hand.
 - **MathJax.** Markdown pages write math with ``pymdownx.arithmatex`` (MathJax script tags);
   notebook pages carry nbconvert's MathJax 2 loader. Every page loads the same MathJax 2.7:
   a local copy when one is installed (Debian's ``libjs-mathjax`` in
@@ -115,15 +115,16 @@ def on_files(files: Files, config) -> Files:
         raise ValueError("docs/api/index.md is missing (the API reference overview)")
 
     notebooks = ROOT / "notebooks"
-    for nb in sorted(notebooks.glob(NOTEBOOK_GLOB)):
+    outside = sorted(notebooks.glob(NOTEBOOK_GLOB))
+    outside += sorted((ROOT / "benchmarks" / "results").glob("*.png"))
+    outside += sorted((ROOT / "benchmarks" / "results").glob("*.md"))
+    for path in outside:
         # A real File rooted at the repository (mkdocs-jupyter wraps it and needs its src_dir).
-        files.append(File(f"notebooks/{nb.name}", src_dir=str(ROOT), dest_dir=config["site_dir"],
+        files.append(File(path.relative_to(ROOT).as_posix(), src_dir=str(ROOT),
+                          dest_dir=config["site_dir"],
                           use_directory_urls=config["use_directory_urls"]))
     readme = (notebooks / "README.md").read_text(encoding="utf-8")
     files.append(File.generated(config, "notebooks/index.md", content=readme))
-    for png in sorted((ROOT / "benchmarks" / "results").glob("*.png")):
-        files.append(File.generated(config, f"benchmarks/results/{png.name}",
-                                    abs_src_path=str(png)))
     return files
 
 
