@@ -41,7 +41,7 @@ markdown_extensions:
   - toc:
       permalink: true
   - pymdownx.arithmatex:
-      generic: false
+      generic: true
   - pymdownx.details
   - pymdownx.highlight
   - pymdownx.superfences

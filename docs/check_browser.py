@@ -7,7 +7,8 @@ offline site also ``libjs-mathjax``, which the build copies into the site). For 
 - waits until MathJax has typeset the page (its startup "End" hook, then its queue), and
   counts the TeX sources (``<script type="math/tex...">``: arithmatex's on Markdown pages,
   those MathJax's tex2jax made from ``$...$`` on notebook pages) against the typeset
-  CommonHTML elements (``.MathJax_CHTML``), MathJax errors, and ``$$`` left in the visible text;
+  CommonHTML elements (``.MathJax_CHTML``), MathJax errors, TeX sources that still hold HTML
+  entities (``&amp;`` typesets as "amp;"), and ``$$`` left in the visible text;
 - checks that every figure of the page's content has loaded (``complete`` and
   ``naturalWidth > 0``);
 - saves a screenshot to ``--out`` (default ``out/browser-check/``).
@@ -38,7 +39,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PAGES = ("model/", "notebooks/01_derivation/", "notebooks/05_simulations/",
-                 "figures/report/")
+                 "reproduction/")
 MARKER = "pipsym-browser-check"
 BROWSERS = ("chromium", "chromium-browser", "google-chrome")
 
@@ -56,6 +57,9 @@ PROBE = """<script>
       math_sources: content.querySelectorAll('script[type^="math/tex"]').length,
       math_rendered: content.querySelectorAll('.MathJax_CHTML').length,
       math_errors: content.querySelectorAll('.mjx-merror, .MathJax_Error').length,
+      escaped_sources: Array.prototype.filter.call(
+        content.querySelectorAll('script[type^="math/tex"]'),
+        function (s) { return /&(amp|lt|gt);/.test(s.textContent); }).length,
       raw_display_delimiters: (text.match(/\\$\\$/g) || []).length,
       images: imgs.length,
       images_loaded: imgs.length - broken.length,
@@ -141,6 +145,8 @@ def verdict(res: dict) -> list[str]:
         problems.append(f"only {res['math_rendered']} of {res['math_sources']} equations typeset")
     if res["math_errors"]:
         problems.append(f"{res['math_errors']} MathJax errors")
+    if res.get("escaped_sources"):
+        problems.append(f"{res['escaped_sources']} equations with HTML entities (&amp;) in the TeX")
     if res["raw_display_delimiters"]:
         problems.append(f"{res['raw_display_delimiters']} raw $$ left in the text")
     if res["broken_images"]:

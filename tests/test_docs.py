@@ -96,7 +96,7 @@ def test_math_pages_get_mathjax_and_notebook_loaders_are_redirected(monkeypatch)
     out = hooks.on_post_page(html, page, {})
     assert f'src="../../{hooks.MATHJAX_SITE_DIR}/MathJax.js?config=' in out
     md_page = SimpleNamespace(url="model/", file=None)
-    out = hooks.on_post_page('<head></head><script type="math/tex">x</script>', md_page, {})
+    out = hooks.on_post_page('<head></head><span class="arithmatex">\\(x\\)</span>', md_page, {})
     assert out.count("MathJax.js") == 1 and out.index("MathJax.js") < out.index("</head>")
     plain = "<head></head><p>no math</p>"
     assert hooks.on_post_page(plain, md_page, {}) == plain
@@ -108,8 +108,9 @@ def test_browser_verdict():
     good = {"mathjax": True, "math_sources": 3, "math_rendered": 3, "math_errors": 0,
             "raw_display_delimiters": 0, "images": 2, "images_loaded": 2, "broken_images": []}
     assert check_browser.verdict(good) == []
-    bad = dict(good, math_rendered=1, broken_images=["x.png"], raw_display_delimiters=2)
+    bad = dict(good, math_rendered=1, broken_images=["x.png"], raw_display_delimiters=2,
+               escaped_sources=1)
     problems = check_browser.verdict(bad)
-    assert len(problems) == 3 and "1 of 3" in problems[0]
+    assert len(problems) == 4 and "1 of 3" in problems[0] and "&amp;" in problems[1]
     assert check_browser.verdict(dict(good, mathjax=False)) == ["MathJax did not load"]
     assert check_browser.verdict({"error": "no measurements"}) == ["no measurements"]

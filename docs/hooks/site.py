@@ -12,9 +12,10 @@ Loaded by ``mkdocs.yml`` (``hooks: [docs/hooks/site.py]``); nothing here is part
   from their stored outputs by mkdocs-jupyter: nothing is executed at build time), the notebooks'
   README (as ``notebooks/index.md``) and the figures and tables of ``benchmarks/results/`` are
   added to the site under the same paths, so they are never copied into ``docs/`` by hand.
-- **MathJax.** Markdown pages write math with ``pymdownx.arithmatex`` (MathJax script tags);
-  notebook pages carry nbconvert's MathJax 2 loader. Every page loads the same MathJax 2.7:
-  a local copy when one is installed (Debian's ``libjs-mathjax`` in
+- **MathJax.** Markdown pages write math with ``pymdownx.arithmatex`` in its generic mode
+  (``\\(...\\)`` in HTML-escaped text: its script-tag mode would leave ``&amp;`` inside
+  the TeX of aligned equations); notebook pages carry nbconvert's MathJax 2 loader. Every
+  page loads the same MathJax 2.7: a local copy when one is installed (Debian's ``libjs-mathjax`` in
   ``/usr/share/javascript/mathjax``, copied to ``assets/mathjax/`` of the site, so the site
   works offline), otherwise the public CDN.
 """
@@ -48,10 +49,14 @@ MATHJAX_LOCAL_SOURCES = (Path("/usr/share/javascript/mathjax"),)
 MATHJAX_PARTS = ("MathJax.js", f"config/{MATHJAX_CONFIG.split(',')[0]}.js", "config/local",
                  "extensions", "jax/input/TeX", "jax/output/CommonHTML", "jax/element",
                  "localization/en", "fonts/HTML-CSS/TeX/woff")
-# Typeset arithmatex's <script type="math/tex"> tags and any $...$ left in notebook outputs.
-MATHJAX_INLINE_CONFIG = """<script type="text/x-mathjax-config">
-MathJax.Hub.Config({tex2jax: {inlineMath: [['$', '$'], ['\\\\(', '\\\\)']], processEscapes: true},
-                   messageStyle: "none"});
+# arithmatex's generic output: \\(...\\) and \\[...\\] inside elements of class "arithmatex";
+# MathJax typesets only those (a "$" elsewhere in the text stays a dollar sign).
+MATHJAX_INLINE_CONFIG = r"""<script type="text/x-mathjax-config">
+MathJax.Hub.Config({
+  tex2jax: {inlineMath: [["\\(", "\\)"]], displayMath: [["\\[", "\\]"]],
+            processEscapes: false, ignoreClass: ".*|", processClass: "arithmatex"},
+  messageStyle: "none"
+});
 </script>"""
 
 
@@ -161,7 +166,7 @@ def on_post_page(output: str, page, config) -> str:
     url = _mathjax_url(page)
     if MATHJAX_PLACEHOLDER in output:  # a notebook page: nbconvert's loader, pointed at ours
         return output.replace(MATHJAX_PLACEHOLDER, url)
-    if 'type="math/tex' not in output:
+    if 'class="arithmatex"' not in output:
         return output
     tags = f'{MATHJAX_INLINE_CONFIG}\n<script src="{url}"></script>\n'
     return output.replace("</head>", tags + "</head>", 1)
