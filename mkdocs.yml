@@ -64,7 +64,7 @@ plugins:
             members_order: source
             filters: ["!^_"]
             show_if_no_docstring: false
-            heading_level: 2
+            heading_level: 1
             merge_init_into_class: true
             separate_signature: true
             show_signature_annotations: true

@@ -91,7 +91,7 @@ def api_page_path(module: str) -> str:
 
 
 def _api_page_text(module: str) -> str:
-    return f"# `{module}`\n\n::: {module}\n"
+    return f"::: {module}\n"  # the root heading (level 1) is the page title
 
 
 @event_priority(100)  # before mkdocstrings reads its paths
