@@ -120,9 +120,6 @@ extra:
       - pipsym.reproduce
       - pipsym.cli
       - pipsym.commands
-    Stability and chaos:
-      - pipsym.dynamics.statistics
-      - pipsym.dynamics.zero_one
     Derive (build time):
       - pipsym.derive
       - pipsym.derive.lagrange
