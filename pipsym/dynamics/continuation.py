@@ -1,0 +1,514 @@
+"""Pseudo-arclength continuation of periodic orbits in any parameter, with bifurcation detection.
+
+The branch is a curve Z(s) = (X(s), lambda(s)) of zeros of the shooting residual R(X, lambda)
+(:mod:`pipsym.dynamics.shooting`; lambda is the parameter named by ``param``). From a point Z_a
+with unit tangent t_a (||.||_W, see below) the predictor is Z_a + ds t_a and the corrector
+solves
+
+    R(Z) = 0,   <t_a, Z - (Z_a + ds t_a)>_W = 0
+
+by a chord method: the matrix [dR/dZ; (W t_a)^T] of the previous point (or of the predictor,
+on the first step off a branch point) is factored once, so a corrector iteration costs only m
+flows (no transition matrices); when it stalls the matrix is refreshed at the current iterate
+(Newton). At the converged point the flows are evaluated once with their transition matrices:
+they give the Floquet multipliers *at the point itself* (not at an iterate), dR/dX for the next
+step, and the new tangent t_b from [dR/dZ; (W t_a)^T] t_b = (0, 1), normalised and oriented
+along t_a. dR/dlambda is a central difference of the residual in lambda (2 m flows).
+
+*Weights.* <u, v>_W = sum_k u_k v_k w_k with w = 1/m on the m segment states (so the geometry
+does not depend on the number of segments), 1 on the period and on lambda.
+
+*Step control.* ds grows by 1.5 after a corrector that needed <= 4 iterations, shrinks by 0.6
+after one that needed >= 7, and halves after a failure (corrector divergence, a failed flow);
+the run ends when ds would fall below ``ds_min``, lambda leaves ``bounds``, or ``max_points``
+are reached.
+
+*Detection and location.* Between consecutive points a, b the sign changes of these functions
+bracket a special point:
+
+- ``fold``: d lambda / ds (the tangent's lambda component): the branch turns;
+- ``PD``: mu + 1 for the real multiplier nearest -1 (period doubling);
+- ``BP``: mu - 1 for the nontrivial real multiplier nearest +1 without a fold (branch point);
+- ``NS``: |mu| - 1 for the complex pair nearest the unit circle, when the number of complex
+  pairs outside it changes (Neimark-Sacker);
+- ``grazing``: the minimum or the maximum of a switching function along the orbit (the
+  orbit touches the switching surface; Newton on the period map is singular there, see
+  Ghosh & Simpson, so the located point is where the branch's smoothness ends).
+
+Each is located by the Illinois method on the arclength sigma in (0, ds_ab) from a (each
+evaluation a full corrected point), to |psi| < ``locate_tol`` or a bracket below 1e-6 ds; the
+located point is inserted into the branch with its label and *its own* multipliers.
+
+*Branch switching at a period doubling* (:func:`switch_period_doubling`): at the PD point the
+doubled-period branch crosses the original one (doubled to 2T) in a pitchfork whose new
+direction is the Floquet vector w of mu = -1, carried along the segments (w, Phi_0 w, ...) and
+with the opposite sign over the second period; lambda does not change to first order. The new
+branch starts from that predictor with Newton corrections (the chord matrix at the bifurcation
+point itself is singular).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+
+from pipsym.dynamics.shooting import PeriodicOrbit, Shooter, ShootingError, monodromy
+from pipsym.kernels import KernelError
+
+__all__ = ["Branch", "BranchPoint", "SpecialPoint", "continue_orbit", "switch_period_doubling"]
+
+KINDS = ("fold", "PD", "BP", "NS", "grazing")
+
+
+@dataclass
+class BranchPoint:
+    """One orbit of a branch: the orbit, the parameter value, arclength and tangent."""
+
+    orbit: PeriodicOrbit
+    value: float
+    s: float
+    tangent: np.ndarray
+    label: str = ""
+    extrema: dict = field(default_factory=dict)
+
+    @property
+    def stable(self) -> bool:
+        return self.orbit.stable
+
+
+@dataclass
+class SpecialPoint:
+    """A located special point: its kind, index into ``Branch.points``, value and detail."""
+
+    kind: str
+    index: int
+    value: float
+    detail: str = ""
+
+
+@dataclass
+class Branch:
+    """A continued branch of periodic orbits (see :mod:`pipsym.dynamics.branches` for I/O)."""
+
+    param: str
+    points: list[BranchPoint]
+    special: list[SpecialPoint]
+    message: str = ""
+    periods: int = 1
+    segments: int = 1
+    autonomous: bool = False
+
+    @property
+    def kernel(self):
+        return self.points[0].orbit.kernel
+
+    @property
+    def values(self) -> np.ndarray:
+        return np.array([pt.value for pt in self.points])
+
+    @property
+    def stable(self) -> np.ndarray:
+        return np.array([pt.stable for pt in self.points])
+
+    def to_xarray(self):
+        """The branch as an xarray Dataset (:func:`pipsym.dynamics.branches.branch_dataset`)."""
+        from pipsym.dynamics.branches import branch_dataset
+
+        return branch_dataset(self)
+
+    def to_zarr(self, path: str) -> None:
+        """Write :meth:`to_xarray` to a Zarr store."""
+        self.to_xarray().to_zarr(str(path), mode="w")
+
+
+# --------------------------------------------------------------------------------------------
+# test functions
+# --------------------------------------------------------------------------------------------
+
+def _nearest_real(mu: np.ndarray, target: float) -> float:
+    real = mu[np.abs(np.imag(mu)) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)]
+    if real.size == 0:
+        return math.nan
+    return float(np.real(real[np.argmin(np.abs(real - target))]) - target)
+
+
+def _psi(pt: BranchPoint, kind: str, which: tuple[int, int] | None = None) -> float:
+    """The continuous test function of ``kind`` at one point (module notes)."""
+    if kind == "fold":
+        return float(pt.tangent[-1])
+    if kind == "grazing":
+        i, side = which  # type: ignore[misc]
+        return float((pt.orbit.event_min if side == 0 else pt.orbit.event_max)[i])
+    return pt.orbit.floquet.test_functions()[{"PD": "pd", "BP": "bp", "NS": "ns"}[kind]]
+
+
+def _changes(a: BranchPoint, b: BranchPoint) -> list[tuple[str, Any]]:
+    """The special points bracketed by a and b: (kind, which) pairs."""
+    found: list[tuple[str, Any]] = []
+    fold = np.sign(a.tangent[-1]) != np.sign(b.tangent[-1])
+    if fold:
+        found.append(("fold", None))
+    ta, tb = a.orbit.floquet.test_functions(), b.orbit.floquet.test_functions()
+    if np.sign(ta["pd"]) != np.sign(tb["pd"]):
+        found.append(("PD", None))
+    if np.sign(ta["bp"]) != np.sign(tb["bp"]) and not fold:
+        found.append(("BP", None))
+    if np.sign(ta["ns"]) != np.sign(tb["ns"]) and ta["n_ns"] != tb["n_ns"]:
+        found.append(("NS", None))
+    for i in range(len(a.orbit.event_min)):
+        for side, arr in ((0, "event_min"), (1, "event_max")):
+            ga, gb = getattr(a.orbit, arr)[i], getattr(b.orbit, arr)[i]
+            if np.isfinite(ga) and np.isfinite(gb) and np.sign(ga) != np.sign(gb):
+                found.append(("grazing", (i, side)))
+    return found
+
+
+# --------------------------------------------------------------------------------------------
+# the continuation engine
+# --------------------------------------------------------------------------------------------
+
+class _Continuer:
+    """Predictor-corrector steps of one branch (internal; see the module notes)."""
+
+    def __init__(self, sh: Shooter, p: np.ndarray, ip: int, tol: float, max_iter: int,
+                 measure: bool) -> None:
+        self.sh, self.p0, self.ip = sh, p.copy(), ip
+        self.tol, self.max_iter, self.measure = tol, max_iter, measure
+        self.locate_tol = 1e-7
+        m = sh.segments
+        n = sh.kernel.n_states
+        w = np.full(sh.size + 1, 1.0)
+        w[:m * n] = 1.0 / m
+        self.w = w
+
+    def params(self, lam: float) -> np.ndarray:
+        p = self.p0.copy()
+        p[self.ip] = lam
+        return p
+
+    def residual(self, Z: np.ndarray) -> np.ndarray:
+        return self.sh.residual(Z[:-1], self.params(Z[-1]))
+
+    def dR_dlam(self, Z: np.ndarray) -> np.ndarray:
+        lam = Z[-1]
+        d = 1e-6 * (1.0 + abs(lam))
+        Rp = self.sh.residual(Z[:-1], self.params(lam + d))
+        Rm = self.sh.residual(Z[:-1], self.params(lam - d))
+        return (Rp - Rm) / (2 * d)
+
+    def full(self, Z: np.ndarray):
+        """Flows with transition matrices at Z: (residual, dR/dZ, flows)."""
+        p = self.params(Z[-1])
+        flows = self.sh.flows(Z[:-1], p)
+        R = self.sh.residual(Z[:-1], p, flows)
+        DG = np.hstack([self.sh.jacobian(Z[:-1], p, flows), self.dR_dlam(Z)[:, None]])
+        return R, DG, flows
+
+    def tangent(self, DG: np.ndarray, t_ref: np.ndarray) -> np.ndarray:
+        A = np.vstack([DG, (self.w * t_ref)[None, :]])
+        rhs = np.zeros(A.shape[0])
+        rhs[-1] = 1.0
+        t = np.linalg.solve(A, rhs)
+        t /= math.sqrt(float(np.sum(self.w * t * t)))
+        return t if float(np.sum(self.w * t * t_ref)) >= 0 else -t
+
+    def correct(self, Z_pred: np.ndarray, t: np.ndarray, DG: np.ndarray | None):
+        """Chord/Newton corrector in the hyperplane through Z_pred normal to t."""
+        Z = Z_pred.copy()
+        wt = self.w * t
+        lu = None if DG is None else sla.lu_factor(np.vstack([DG, wt[None, :]]))
+        scale = 1.0 + float(np.max(np.abs(Z)))
+        prev = math.inf
+        for it in range(1, self.max_iter + 1):
+            if lu is None:
+                _, DGz, _ = self.full(Z)
+                lu = sla.lu_factor(np.vstack([DGz, wt[None, :]]))
+            G = np.append(self.residual(Z), float(wt @ (Z - Z_pred)))
+            dZ = sla.lu_solve(lu, -G)
+            Z = Z + dZ
+            size = float(np.max(np.abs(dZ)))
+            if not np.all(np.isfinite(Z)):
+                raise ShootingError("corrector diverged (non-finite iterate)")
+            rate = size / prev if prev < math.inf else 1.0
+            # converged: the update, or the a-posteriori error of a contracting iteration
+            if size <= self.tol * scale or (rate < 0.5 and
+                                            size * rate / (1 - rate) <= self.tol * scale):
+                return Z, it
+            if rate > 0.5:  # slow chord: refresh the matrix here (Newton)
+                lu = None
+            prev = size
+        raise ShootingError(f"corrector did not converge in {self.max_iter} iterations")
+
+    def point(self, Z: np.ndarray, t_ref: np.ndarray, s: float, it: int
+              ) -> tuple[BranchPoint, np.ndarray]:
+        """The branch point at a corrected Z (multipliers, tangent, extrema) and dR/dZ."""
+        R, DG, flows = self.full(Z)
+        res = float(np.max(np.abs(R)))
+        if res > 1e3 * self.tol * (1.0 + float(np.max(np.abs(Z)))):
+            raise ShootingError(f"corrected point has residual {res:.3g}")
+        t = self.tangent(DG, t_ref)
+        orbit = self.sh.orbit(Z[:-1], self.params(Z[-1]), flows, it, res)
+        pt = BranchPoint(orbit=orbit, value=float(Z[-1]), s=s, tangent=t)
+        if self.measure:
+            pt.extrema = orbit_extrema(orbit)
+        return pt, DG
+
+    def step(self, a: BranchPoint, Za: np.ndarray, ds: float, DG: np.ndarray | None):
+        if self.sh.autonomous:
+            self.sh.set_phase_reference(Za[:-1], self.params(Za[-1]))
+        Zb, it = self.correct(Za + ds * a.tangent, a.tangent, DG)
+        b, DGb = self.point(Zb, a.tangent, a.s + ds, it)
+        return b, Zb, DGb, it
+
+
+def orbit_extrema(orbit: PeriodicOrbit) -> dict[str, np.ndarray]:
+    """State and output extrema and means over one period (one DOPRI5 run, rtol 1e-9)."""
+    r = orbit.trajectory(n_points=200, rtol=1e-9, atol=1e-11)
+    return {"y_min": r.y_min, "y_max": r.y_max, "out_min": r.out_min, "out_max": r.out_max,
+            "out_mean": r.out_mean}
+
+
+def _zvec(orbit: PeriodicOrbit, sh: Shooter, ip: int) -> np.ndarray:
+    return np.append(sh.pack(orbit.segments, orbit.period), orbit.p[ip])
+
+
+def _shooter_for(orbit: PeriodicOrbit, tangent: str | None, periods: int | None = None,
+                 segments: int | None = None) -> Shooter:
+    return Shooter(orbit.kernel, segments or orbit.segments.shape[0], orbit.autonomous,
+                   periods=periods or orbit.periods, t0=orbit.t0,
+                   tangent=tangent or orbit.tangent, dt=orbit.info.get("dt"))
+
+
+def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, float] = (
+        -math.inf, math.inf), ds: float = 0.02, ds_min: float = 1e-5, ds_max: float = 0.2,
+        max_points: int = 200, direction: int = 1, tol: float = 1e-9, max_iter: int = 10,
+        locate: bool = True, locate_tol: float = 1e-7, measure: bool = True,
+        tangent: str | None = None, refreeze_every: int = 10,
+        _start: tuple[np.ndarray, np.ndarray, Shooter] | None = None) -> Branch:
+    """Continue a periodic orbit in the parameter ``param`` by pseudo-arclength.
+
+    Parameters
+    ----------
+    orbit : PeriodicOrbit
+        The starting orbit (from :func:`pipsym.dynamics.shooting.shoot`).
+    param : str
+        The continuation parameter (a PARAM_NAMES entry), e.g. "Omega_0".
+    bounds : (float, float)
+        Stop when the parameter leaves [lo, hi].
+    ds, ds_min, ds_max : float
+        Initial, smallest and largest arclength step (weighted norm, module notes).
+    max_points : int
+        Largest number of regular points.
+    direction : {+1, -1}
+        Start towards increasing (+1) or decreasing parameter.
+    tol : float
+        Corrector tolerance (max-norm update relative to 1 + |Z|).
+    locate : bool
+        Locate the detected special points (else they are only reported at the bracketing
+        point).
+    locate_tol : float
+        Tolerance on the located test function.
+    measure : bool
+        Store state/output extrema over each orbit (one extra run per point).
+    tangent : str, optional
+        "variational" or "fd" (default: the orbit's).
+    refreeze_every : int
+        Finite-difference flows: re-choose the frozen fixed step every this many points (the
+        adaptive step changes along the branch, e.g. when contact appears).
+
+    Returns
+    -------
+    Branch
+    """
+    k = orbit.kernel
+    if param not in k.param_names:
+        raise KernelError(f"{k.name}: unknown continuation parameter {param!r}; known: "
+                          f"{', '.join(k.param_names)}")
+    if direction not in (1, -1):
+        raise ValueError(f"direction = {direction!r}: allowed +1, -1")
+    if not (0 < ds_min <= ds <= ds_max):
+        raise ValueError(f"need 0 < ds_min <= ds <= ds_max, got {ds_min}, {ds}, {ds_max}")
+    lo, hi = (float(b) for b in bounds)
+    ip = k.param_names.index(param)
+    sh = _shooter_for(orbit, tangent) if _start is None else _start[2]
+    eng = _Continuer(sh, orbit.p, ip, tol, max_iter, measure)
+    eng.locate_tol = locate_tol
+    if _start is None:
+        Z = _zvec(orbit, sh, ip)
+        if sh.autonomous:
+            sh.set_phase_reference(Z[:-1], orbit.p)
+        t0 = np.zeros(sh.size + 1)
+        t0[-1] = direction
+        a, DG = eng.point(Z, t0, 0.0, orbit.iterations)
+        DG_next: np.ndarray | None = DG
+    else:
+        Z, t_start, _ = _start
+        a, DG = eng.point(Z, t_start, 0.0, 0)
+        DG_next = DG
+    branch = Branch(param=param, points=[a], special=[], periods=sh.periods,
+                    segments=sh.segments, autonomous=sh.autonomous)
+    message = f"reached max_points = {max_points}"
+    n_regular = 1
+    while n_regular < max_points:
+        try:
+            b, Zb, DGb, it = eng.step(a, Z, ds, DG_next)
+        except ShootingError as err:
+            ds *= 0.5
+            DG_next = None
+            if ds < ds_min:
+                message = f"step size below ds_min = {ds_min:g} at {param} = {a.value:.6g} " \
+                          f"({err})"
+                break
+            continue
+        if locate:
+            for pt, kind, detail in _locate_all(eng, a, Z, b, ds):
+                if pt is not None:
+                    branch.points.append(pt)
+                idx = len(branch.points) - (1 if pt is not None else 0)
+                branch.special.append(SpecialPoint(kind, idx, (pt or b).value, detail))
+        branch.points.append(b)
+        n_regular += 1
+        a, Z, DG_next = b, Zb, DGb
+        if not lo <= b.value <= hi:
+            message = f"{param} left the bounds [{lo:g}, {hi:g}] at {b.value:.6g}"
+            break
+        ds = min(ds * 1.5, ds_max) if it <= 4 else (max(ds * 0.6, ds_min) if it >= 7 else ds)
+        if sh.dt is not None and n_regular % refreeze_every == 0:
+            sh.freeze_step(Z[:-1], eng.params(Z[-1]))
+    branch.message = message
+    return branch
+
+
+def _locate_all(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds: float):
+    """Locate every special point between a and b; returns (point, kind, detail) sorted by s.
+
+    A located point whose test function did not come close to zero marks a *nonsmooth*
+    transition (the test function jumps, typically at a grazing where the multipliers change
+    discontinuously); it is kept with ``detail`` starting "nonsmooth". A detection whose
+    location failed (no corrected point inside the bracket) is reported at b.
+    """
+    found = []
+    for kind, which in _changes(a, b):
+        pt, psi, ok = _locate(eng, a, Za, b, ds, kind, which)
+        mu = pt.orbit.floquet.nontrivial
+        if kind == "grazing":
+            name = eng.sh.kernel.event_names[which[0]]
+            detail = f"{'min' if which[1] == 0 else 'max'} of {name} = {psi:.3g}"
+        elif kind == "fold":
+            detail = f"mu nearest 1: {_nearest_real(mu, 1.0) + 1:.8g}"
+        elif kind == "PD":
+            detail = f"mu nearest -1: {_nearest_real(mu, -1.0) - 1:.8g}"
+        else:
+            detail = "multipliers: " + ", ".join(f"{m:.6g}" for m in mu[:4])
+        if not ok:
+            detail = f"nonsmooth (test function {kind} jumps, |psi| = {abs(psi):.2g}); " + detail
+        if pt is b:
+            found.append((None, kind, "not located; detected before this point. " + detail))
+            continue
+        pt.label = kind
+        found.append((pt, kind, detail))
+    return sorted(found, key=lambda f: math.inf if f[0] is None else f[0].s)
+
+
+def _locate(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds: float,
+            kind: str, which: Any) -> tuple[BranchPoint, float, bool]:
+    """Illinois iteration on the arclength from a for the zero of the test function.
+
+    Returns (point, its test function, converged): converged means |psi| below the tolerance
+    (a smooth crossing); a bracket shrunk below 1e-6 ds without that is a jump.
+    """
+    fa, fb = _psi(a, kind, which), _psi(b, kind, which)
+    sa, sb = 0.0, ds
+    best, fbest = b, fb
+    tol = eng.locate_tol * (10.0 if kind == "fold" else 1.0)
+    side = 0
+    failures = 0
+    for _ in range(16):
+        sm = sb - fb * (sb - sa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
+        if not (min(sa, sb) < sm < max(sa, sb)) or not np.isfinite(sm):
+            sm = 0.5 * (sa + sb)
+        try:
+            pt, _, _, _ = eng.step(a, Za, sm, None)
+        except ShootingError:  # no corrected orbit there (near a grazing): shrink towards a
+            failures += 1
+            if failures > 3:
+                break
+            sb, side = sm, 0
+            continue
+        fm = _psi(pt, kind, which)
+        best, fbest = pt, fm
+        if abs(fm) <= tol:
+            return pt, fm, True
+        if abs(sb - sa) < 1e-6 * ds:
+            break
+        if np.sign(fm) == np.sign(fb):
+            sb, fb = sm, fm
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            sa, fa = sm, fm
+            if side == -1:
+                fb *= 0.5
+            side = -1
+    return best, fbest, False
+
+
+def switch_period_doubling(branch: Branch, special: int | SpecialPoint, *,
+                           ds: float = 0.02, **kw: Any) -> Branch:
+    """Continue the period-doubled branch born at a located period doubling of ``branch``.
+
+    Parameters
+    ----------
+    branch : Branch
+    special : int or SpecialPoint
+        The PD point (an index into ``branch.special`` or the record itself).
+    ds : float
+        First arclength step along the new branch (its sign picks the side).
+    **kw
+        Passed to :func:`continue_orbit` (bounds, max_points, ...).
+
+    Returns
+    -------
+    Branch
+        A branch of orbits with ``periods`` doubled (twice the segments).
+    """
+    sp = branch.special[special] if isinstance(special, int) else special
+    if sp.kind != "PD" or sp.detail.startswith(("nonsmooth", "not located")):
+        raise ValueError(f"special point {sp.kind!r} at {sp.value:g} is not a located smooth "
+                         f"period doubling ({sp.detail})")
+    pt = branch.points[sp.index]
+    orb = pt.orbit
+    mu, vec = np.linalg.eig(monodromy(orb.phis))
+    j = int(np.argmin(np.abs(mu + 1.0)))
+    w = np.real(vec[:, j])
+    m, n = orb.segments.shape
+    ws = np.empty((m, n))
+    ws[0] = w
+    for q in range(1, m):
+        ws[q] = orb.phis[q - 1] @ ws[q - 1]
+    Y2 = np.vstack([orb.segments, orb.segments + orb.shift])
+    W2 = np.vstack([ws, -ws])
+    sh = _shooter_for(orb, kw.pop("tangent", None), periods=2 * orb.periods, segments=2 * m)
+    ip = orb.kernel.param_names.index(branch.param)
+    Z = np.append(sh.pack(Y2, 2 * orb.period), orb.p[ip])
+    t = np.append(sh.pack(W2, 0.0), 0.0)
+    eng = _Continuer(sh, orb.p, ip, 1e-9, 10, False)
+    t /= math.sqrt(float(np.sum(eng.w * t * t)))
+    Z1 = Z + ds * t  # off the singular point; continue from the corrected orbit
+    if sh.autonomous:
+        sh.set_phase_reference(Z1[:-1], orb.p)
+    Zc, _ = eng.correct(Z1, t, None)
+    p = eng.params(Zc[-1])
+    flows = sh.flows(Zc[:-1], p)
+    first = sh.orbit(Zc[:-1], p, flows, 0, 0.0)
+    direction = kw.pop("direction", 1)
+    # continue from the corrected point along the tangent of the new branch
+    _, DG, _ = eng.full(Zc)
+    t_new = eng.tangent(DG, t)
+    t_new = t_new if direction > 0 else -t_new
+    return continue_orbit(first, branch.param, ds=abs(ds), _start=(Zc, t_new, sh), **kw)
