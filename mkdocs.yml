@@ -57,13 +57,15 @@ plugins:
         python:
           paths: [".cache/api-src"]
           options:
+            extensions:
+              - docs/hooks/sphinx_roles.py:SphinxRoles
             docstring_style: numpy
             show_source: false
             show_root_heading: true
             show_root_full_path: true
             members_order: source
             filters: ["!^_"]
-            show_if_no_docstring: false
+            show_if_no_docstring: true
             heading_level: 1
             merge_init_into_class: true
             separate_signature: true

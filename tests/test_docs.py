@@ -8,7 +8,6 @@ fast checks that a module added to the code also reaches the API reference.
 from __future__ import annotations
 
 import importlib.util
-import pkgutil
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -30,6 +29,7 @@ def _load(path: Path, name: str):
 
 
 hooks = _load(ROOT / "docs" / "hooks" / "site.py", "_docs_site_hooks")
+roles = _load(ROOT / "docs" / "hooks" / "sphinx_roles.py", "_docs_sphinx_roles")
 check_browser = _load(ROOT / "docs" / "check_browser.py", "_docs_check_browser")
 
 
@@ -39,10 +39,15 @@ def _listed_modules() -> list[str]:
 
 
 def _public_modules(package: str, folder: Path) -> set[str]:
-    found = {package}
-    for info in pkgutil.walk_packages([str(folder)], prefix=package + "."):
-        if not any(part.startswith("_") for part in info.name.split(".")):
-            found.add(info.name)
+    """Modules and packages under ``folder`` (read from the file system: nothing is imported)."""
+    found = set()
+    for path in folder.rglob("*.py"):
+        rel = path.relative_to(folder).with_suffix("")
+        if not (folder / rel.parent / "__init__.py").is_file():
+            continue  # not inside a package
+        parts = [p for p in rel.parts if p != "__init__"]
+        if not any(p.startswith("_") for p in parts):
+            found.add(".".join([package, *parts]))
     return found
 
 
@@ -114,3 +119,22 @@ def test_browser_verdict():
     assert len(problems) == 4 and "1 of 3" in problems[0] and "&amp;" in problems[1]
     assert check_browser.verdict(dict(good, mathjax=False)) == ["MathJax did not load"]
     assert check_browser.verdict({"error": "no measurements"}) == ["no measurements"]
+
+
+def test_sphinx_roles_become_cross_references(tmp_path):
+    griffe = pytest.importorskip("griffe")
+    pkg = tmp_path / "rolepkg"
+    pkg.mkdir()
+    (pkg / "__init__.py").write_text('"""See :mod:`~rolepkg.sub` and :func:`rolepkg.sub.f`."""\n')
+    (pkg / "sub.py").write_text(
+        '"""Sub."""\n\n\ndef f():\n    """Calls :func:`g`, :func:`_h`, :class:`C`, '
+        ':func:`numpy.fft.rfft` and :func:`missing`."""\n\n\ndef g():\n    """G."""\n\n\n'
+        'def _h():\n    """H."""\n\n\nclass C:\n    """C; :meth:`m`."""\n\n'
+        '    def m(self):\n        """M."""\n')
+    mod = griffe.load("rolepkg", search_paths=[str(tmp_path)],
+                      extensions=griffe.load_extensions(roles.SphinxRoles))
+    assert mod.docstring.value == "See [`sub`][rolepkg.sub] and [`rolepkg.sub.f`][rolepkg.sub.f]."
+    assert mod["sub.f"].docstring.value == (
+        "Calls [`g`][rolepkg.sub.g], `_h`, [`C`][rolepkg.sub.C], `numpy.fft.rfft` and "
+        "[`missing`][missing].")
+    assert mod["sub.C"].docstring.value == "C; [`m`][rolepkg.sub.C.m]."
