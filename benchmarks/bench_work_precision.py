@@ -31,10 +31,21 @@ from scipy.integrate import solve_ivp
 import pipsym
 from pipsym.integrate import integrate
 from pipsym.kernels import load
-from pipsym.params import paper_groups
-from pipsym.sweep import whirl_state
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from common import paper_groups, pip_function  # noqa: E402
+from peers import (  # noqa: E402
+    JITCODE_METHODS,
+    NUMBALSODA_METHODS,
+    jitcode_run,
+    numbalsoda_run,
+    peers_available,
+)
+
+whirl_state = pip_function("whirl_state")
+max_stable_rk4_step = pip_function("max_stable_rk4_step")
 
 
 def _rolling_start(g) -> np.ndarray:
@@ -90,13 +101,38 @@ def _scipy(kernel, y0, p, t0, T, ck, method, rtol):
     return sol.y.T, wall, sol.nfev
 
 
+def _peer(run_fn, variant, y0, p, t0, T, ck, method, rtol):
+    """A compiled peer (benchmarks/peers.py): best wall time of REPEATS runs; no rhs count."""
+    wall = float("inf")
+    for _ in range(REPEATS if rtol > 1e-11 else 1):
+        ys, w = run_fn(variant, y0, p, t0, T, ck, method, rtol)
+        wall = min(wall, w)
+    return ys, wall, -1
+
+
+def _peer_rows(add, variant, y0, p, t0, T, ck, quick):
+    """JiTCODE and numbalsoda at the tolerances of DOPRI5 (no event location: they have none)."""
+    avail = peers_available()
+    rtols = (1e-4, 1e-6, 1e-8) if quick else (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+    for peer, methods, run_fn in (("JiTCODE", JITCODE_METHODS, jitcode_run),
+                                  ("numbalsoda", NUMBALSODA_METHODS, numbalsoda_run)):
+        if avail[peer.lower()]:
+            print(f"  {peer} not available: {avail[peer.lower()]}")
+            continue
+        run_fn(variant, y0, p, t0, 0.1, 2, methods[0], 1e-6)  # compile / load, not timed
+        for method in methods:
+            for rtol in rtols:
+                add(f"{peer} {method}", f"rtol={rtol:.0e}",
+                    _peer(run_fn, variant, y0, p, t0, T, ck, method, rtol))
+
+
 def run(quick: bool) -> dict:
     ck = 50
     results: dict = {}
     for name, (variant, g, y0, t0, T) in cases(quick).items():
         kernel = load(variant)
         p = g.to_array()
-        dt_max = pipsym.params.max_stable_rk4_step(g)
+        dt_max = max_stable_rk4_step(g)
         _ours(kernel, y0, p, t0, 0.1, 5, method="dopri5")  # compile
         ref, _, _ = _ours(kernel, y0, p, t0, T, ck, method="dopri5", rtol=1e-13, atol=1e-15,
                           max_steps=50_000_000)
@@ -124,6 +160,7 @@ def run(quick: bool) -> dict:
             for rtol in ((1e-4, 1e-6) if quick else (1e-4, 1e-6, 1e-8)):
                 add(f"solve_ivp {method}", f"rtol={rtol:.0e}",
                     _scipy(kernel, y0, p, t0, T, ck, method, rtol))
+        _peer_rows(add, variant, y0, p, t0, T, ck, quick)
         results[name] = {"window": [t0, t0 + T], "reference_gap": ref_gap, "rows": rows}
     return results
 
@@ -135,6 +172,15 @@ def _time_at(rows, method_prefix, target):
     ok = [r["wall_s"] for r in fam if r["error"] <= target]
     best = min(fam, key=lambda r: r["error"]) if fam else None
     return (min(ok) if ok else float("nan")), best
+
+
+def _peer_families(rows) -> list[str]:
+    """The compiled peers' method families present in ``rows`` (e.g. "JiTCODE dopri5")."""
+    seen = []
+    for r in rows:
+        if r["method"].startswith(("JiTCODE", "numbalsoda")) and r["method"] not in seen:
+            seen.append(r["method"])
+    return seen
 
 
 def _fmt_at(t, best) -> str:
@@ -159,8 +205,20 @@ def report(results: dict, target: float = 1e-6) -> str:
         t_ad, b_ad = _time_at(rows, "DOPRI5 events=on", target)
         t_rk, b_rk = _time_at(rows, "RK4", target)
         t_sp, b_sp = _time_at(rows, "solve_ivp", target)
-        line = (f"At error <= {target:g}: DOPRI5+events {_fmt_at(t_ad, b_ad)}, RK4 "
+        t_off, b_off = _time_at(rows, "DOPRI5 events=off", target)
+        peers = {m: _time_at(rows, m, target) for m in _peer_families(rows)}
+        line = (f"At error <= {target:g}: DOPRI5+events {_fmt_at(t_ad, b_ad)}, DOPRI5 without "
+                f"event location {_fmt_at(t_off, b_off)}, RK4 "
                 f"{_fmt_at(t_rk, b_rk)}, fastest solve_ivp {_fmt_at(t_sp, b_sp)}.")
+        line += "".join(f" {m}: {_fmt_at(*tb)}." for m, tb in peers.items())
+        reached = {m: tb[0] for m, tb in peers.items() if np.isfinite(tb[0])}
+        if np.isfinite(t_ad) and reached:
+            fastest = min(reached, key=reached.get)
+            ratio = reached[fastest] / t_ad
+            line += (f" Fastest compiled peer: {fastest}, {reached[fastest]:.4f} s; DOPRI5+events "
+                     f"is {ratio:.1f}x faster (target >= 3x: {'PASS' if ratio >= 3 else 'FAIL'}).")
+        elif np.isfinite(t_ad) and peers:
+            line += " No compiled peer reaches this error: DOPRI5+events wins outright (PASS)."
         if np.isfinite(t_ad):
             ref_sp = t_sp if np.isfinite(t_sp) else (b_sp["wall_s"] if b_sp else np.nan)
             ref_rk = t_rk if np.isfinite(t_rk) else (b_rk["wall_s"] if b_rk else np.nan)
@@ -182,7 +240,9 @@ def plot(results: dict, path: Path) -> None:
     fig, axs = plt.subplots(1, len(results), figsize=(5 * len(results), 4.2),
                             constrained_layout=True)
     styles = {"RK4": "o-", "DOPRI5 events=on": "s-", "DOPRI5 events=off": "s--",
-              "solve_ivp RK45": "^:", "solve_ivp DOP853": "v:", "solve_ivp LSODA": "d:"}
+              "solve_ivp RK45": "^:", "solve_ivp DOP853": "v:", "solve_ivp LSODA": "d:",
+              "JiTCODE dopri5": "x-.", "JiTCODE dop853": "+-.", "JiTCODE lsoda": "1-.",
+              "numbalsoda lsoda": "*--", "numbalsoda dop853": "p--"}
     for ax, (name, r) in zip(np.atleast_1d(axs), results.items(), strict=True):
         for m, st in styles.items():
             rows = [x for x in r["rows"] if x["method"] == m and np.isfinite(x["error"])]
@@ -218,7 +278,7 @@ def statistics(quick: bool) -> dict:
             st = dict(st)
             f = st.pop("f", None)
             if f is not None:
-                st["dt"] = f * pipsym.params.max_stable_rk4_step(g)
+                st["dt"] = f * max_stable_rk4_step(g)
             pipsym.simulate(variant, g, t_end=1.0, y0=y0, **st)  # compile
             t0 = time.perf_counter()
             r = pipsym.simulate(variant, g, t_end=t_end, t_transient=t_end / 2, y0=y0,

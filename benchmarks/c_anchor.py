@@ -51,7 +51,8 @@ BUILD_DIR = Path(os.environ.get("PIPSYM_C_ANCHOR_DIR", HERE / "build" / "c_ancho
 CFLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-std=gnu11",
           "-shared", "-fPIC")
 
-__all__ = ["BUILD_DIR", "CFLAGS", "CAnchor", "c_source", "gcc_available", "load_anchor"]
+__all__ = ["BUILD_DIR", "CFLAGS", "CAnchor", "c_source", "gcc_available", "kernel_key",
+           "load_anchor"]
 
 
 def gcc_available() -> bool:
@@ -178,7 +179,7 @@ def _derive_c_source(variant: str, model_hash: str) -> str:
                             body=_c_statements(body))
 
 
-def _kernel_key(variant: str) -> tuple[str, object]:
+def kernel_key(variant: str) -> tuple[str, object]:
     """A key identifying the SymPy expressions behind a generated kernel, and the module."""
     import sympy as sp
     from pipsym.derive.emit import read_stamp
@@ -193,7 +194,7 @@ def _kernel_key(variant: str) -> tuple[str, object]:
 
 def c_source(variant: str) -> str:
     """The C translation unit of the anchor for a shipped variant (cached under BUILD_DIR)."""
-    key, module = _kernel_key(variant)
+    key, module = kernel_key(variant)
     path = BUILD_DIR / f"{variant}-{key}.c"
     if not path.is_file():
         BUILD_DIR.mkdir(parents=True, exist_ok=True)

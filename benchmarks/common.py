@@ -15,7 +15,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["CASES", "case_inputs", "machine_info", "median_times", "paper_groups"]
+__all__ = ["CASES", "case_inputs", "machine_info", "median_times", "paper_groups",
+           "pip_function"]
 
 #: The speed cases of issue 12: variant, paper groups, RK4 step, initial condition.
 CASES = {
@@ -31,16 +32,22 @@ CASES = {
 }
 
 
-def paper_groups(variant: str, **groups):
-    """The paper's dimensionless groups object for ``variant`` (``.to_array()`` gives ``p``)."""
-    for name in ("pipsym.pip", "pipsym.params"):
+def pip_function(name: str) -> Callable:
+    """A function of the PIP layer by name: ``pipsym.pip`` (this round's layout), else where an
+    older revision kept it (``pipsym.params``, ``pipsym.sweep``)."""
+    for where in ("pipsym.pip", "pipsym.params", "pipsym.sweep"):
         try:
-            module = importlib.import_module(name)
+            module = importlib.import_module(where)
         except ImportError:
             continue
-        if hasattr(module, "paper_groups"):
-            return module.paper_groups(variant, **groups)
-    raise ImportError("no paper_groups in pipsym.pip or pipsym.params")
+        if hasattr(module, name):
+            return getattr(module, name)
+    raise ImportError(f"no {name} in pipsym.pip, pipsym.params or pipsym.sweep")
+
+
+def paper_groups(variant: str, **groups):
+    """The paper's dimensionless groups object for ``variant`` (``.to_array()`` gives ``p``)."""
+    return pip_function("paper_groups")(variant, **groups)
 
 
 def case_inputs(case: str) -> tuple[str, np.ndarray, np.ndarray, float]:
