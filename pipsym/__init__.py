@@ -1,7 +1,8 @@
-"""pipsym: the pipe-in-pipe (drill string in a VIV riser) model, derived symbolically and run fast.
+"""pipsym: symbolic derivation to compiled kernels, and a runtime that simulates and sweeps any
+kernel; the flagship is the pipe-in-pipe (drill string in a VIV riser) model (``pipsym.pip``).
 
 The runtime needs no SymPy: kernels come precompiled from ``pipsym.generated`` (emitted by
-``pipsym.derive``). Heavy submodules load on first use.
+``pipsym.derive``) or from a user's kernel module. Heavy submodules load on first use.
 """
 
 from __future__ import annotations
@@ -16,14 +17,21 @@ _LAZY = {
     "available_variants": ("pipsym.kernels", "available_variants"),
     "simulate": ("pipsym.result", "simulate"),
     "SimulationResult": ("pipsym.result", "SimulationResult"),
-    "paper_groups": ("pipsym.params", "paper_groups"),
-    "ParameterError": ("pipsym.params", "ParameterError"),
+    "paper_groups": ("pipsym.pip", "paper_groups"),
+    "ParameterError": ("pipsym.validation", "ParameterError"),
+    "PlausibilityWarning": ("pipsym.validation", "PlausibilityWarning"),
+    "run_sweep": ("pipsym.sweep", "run_sweep"),
+    "open_sweep": ("pipsym.sweep", "open_sweep"),
 }
+_SUBMODULES = ("analysis", "integrate", "kernels", "pip", "plots", "plugins", "result", "sweep",
+               "validation")
 
 __all__ = ["__version__", *_LAZY]
 
 
 def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        return importlib.import_module(f"pipsym.{name}")
     try:
         module, attr = _LAZY[name]
     except KeyError:

@@ -1,4 +1,4 @@
-"""Signal analysis of runs: spectra, dominant frequencies, amplitudes, whirl classification.
+"""Signal analysis of runs: spectra, dominant frequencies, amplitudes (model-neutral).
 
 Frequencies are angular (rad per unit dimensionless time), like the paper's Omega's, so a peak
 at ``Omega_c`` is read directly; divide by ``Omega_ld`` to get the paper's axes.
@@ -13,7 +13,6 @@ import numpy as np
 __all__ = [
     "Spectrum",
     "amplitude",
-    "classify_whirl",
     "dominant_frequencies",
     "resample_uniform",
     "spectrum",
@@ -105,25 +104,3 @@ def amplitude(x: np.ndarray) -> float:
     """Half the peak-to-peak excursion (the CF/IL amplitude about the mean position)."""
     x = np.asarray(x, dtype=float)
     return 0.5 * float(x.max() - x.min()) if x.size else float("nan")
-
-
-def classify_whirl(mean_whirl_speed: float, drive: float, gap_ratio: float,
-                   contact_fraction: float, tol: float = 0.15) -> str:
-    """Name the whirl regime from the mean whirl speed chi' (normalized by the drive).
-
-    ``"forward"`` (chi' ~ Omega_0), ``"backward"`` (chi' ~ -Omega_0 R_od/R_0, E7),
-    ``"following"`` (continuous contact with mean chi' ~ 0, Fig. 9), ``"free"`` (no contact)
-    or ``"mixed"``.
-    """
-    if drive <= 0:
-        return "free" if contact_fraction < 0.01 else "mixed"
-    r = mean_whirl_speed / drive
-    if contact_fraction < 0.01:
-        return "free"
-    if abs(r - 1.0) < tol:
-        return "forward"
-    if abs(r + gap_ratio) < tol * gap_ratio:
-        return "backward"
-    if contact_fraction > 0.95 and abs(r) < tol:
-        return "following"
-    return "mixed"

@@ -8,41 +8,44 @@ from pathlib import Path
 __all__ = ["register"]
 
 
-def _cmd_simulate(args: argparse.Namespace) -> int:
-    from .cases import CASES, single_run_figures
+def _print_output(name: str, paths: list, claims: dict) -> None:
+    for p in paths:
+        print(f"  wrote {p}")
+    for claim, m in claims.items():
+        print(f"  {claim}: {m.get('verdict')} "
+              + ", ".join(f"{k}={v:.4g}" for k, v in m.items() if isinstance(v, float)))
 
-    names = list(CASES) if args.case == "all" else [args.case]
-    summary = single_run_figures(args.out, quick=args.quick, names=names)
-    for name, info in summary.items():
-        print(f"{name}: {CASES[name].description}")
-        for p in info["paths"]:
-            print(f"  wrote {p}")
-        for claim, m in info["claims"].items():
-            print(f"  {claim}: {m.get('verdict')} "
-                  + ", ".join(f"{k}={v:.4g}" for k, v in m.items() if isinstance(v, float)))
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .pip.paper.figures import FIGURES, get, make
+
+    cases = [n for n, e in FIGURES.items() if e.case is not None]
+    names = cases if args.case == "all" else [args.case]
+    for name in names:
+        if get(name).case is None:
+            raise ValueError(f"--case {name!r} is a sweep figure: use `pipsym figure {name}`; "
+                             f"single-run cases: {', '.join(cases)}, all")
+    for name in names:
+        out = make(name, args.out, quick=args.quick)
+        print(f"{name}: {FIGURES[name].description}")
+        _print_output(name, out.paths, out.claims)
     return 0
 
 
 def _cmd_figure(args: argparse.Namespace) -> int:
-    from .cases import CASES, single_run_figures
+    from .pip.paper.figures import make
 
-    if args.name in CASES:
-        summary = single_run_figures(args.out, quick=args.quick, names=[args.name])
-        paths = summary[args.name]["paths"]
-    else:
-        from .figures_sweep import figure
-
-        paths = figure(args.name, Path(args.out), quick=args.quick,
-                       scheduler=args.scheduler)
-    for p in paths:
-        print(f"wrote {p}")
+    out = make(args.name, Path(args.out), quick=args.quick, scheduler=args.scheduler,
+               progress=not args.no_progress)
+    _print_output(args.name, out.paths, out.claims)
     return 0
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
-    from .reproduce import reproduce
+    from .pip.paper.reproduce import reproduce
 
-    report = reproduce(Path(args.out), quick=args.quick, scheduler=args.scheduler)
+    report = reproduce(Path(args.out), quick=args.quick, scheduler=args.scheduler,
+                       progress=not args.no_progress)
     print(f"wrote {report}")
     return 0
 
@@ -82,17 +85,19 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--quick", action="store_true", help="shorter runs")
     s.set_defaults(func=_cmd_simulate)
 
-    f = sub.add_parser("figure", help="make one of the paper's figures (fig5 ... fig17)")
+    f = sub.add_parser("figure", help="make one of the paper's figures (fig5 ... fig17, wake)")
     f.add_argument("name")
     f.add_argument("--out", default="out")
     f.add_argument("--quick", action="store_true", help="coarse grids, shorter runs")
     f.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
+    f.add_argument("--no-progress", action="store_true", help="no progress bars")
     f.set_defaults(func=_cmd_figure)
 
     r = sub.add_parser("reproduce", help="every figure 5-17 and a claims report (markdown)")
     r.add_argument("--out", default="out/reproduce")
     r.add_argument("--quick", action="store_true", help="coarse grids, shorter runs (CI)")
     r.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
+    r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.set_defaults(func=_cmd_reproduce)
     try:
         from .sweep import register_cli

@@ -1,13 +1,16 @@
-"""Single-run figures: one function per figure type, each returning a matplotlib Figure.
+"""Plots of any kernel's runs and sweeps: one function per plot type, each returning a
+matplotlib Figure.
 
-The functions take a :class:`pipsym.result.SimulationResult` (and optional axes) and draw in
-the paper's conventions: whirl speed normalized by Omega_0 with forward/backward shading
-(Fig. 9a), absolute and relative axis trajectories (Figs. 7, 9e-g, 10d-f, 11a, 15, 17), the
-phase trajectory of Fig. 11b, slip velocity (Figs. 9d, 10c) and spectra (Fig. 13).
+Single runs (a :class:`pipsym.result.SimulationResult`): :func:`time_histories`,
+:func:`phase_portrait`, :func:`spectra`. Sweeps (a dataset of :func:`pipsym.sweep.run_sweep`):
+:func:`sweep_lines` (a per-point number over the swept axis, one line per direction and seed)
+and :func:`bifurcation` (Poincare samples over the swept axis). Model layers add their own
+(:mod:`pipsym.pip.plots`: whirl speed, axis trajectories, ...).
 """
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -18,13 +21,12 @@ from matplotlib.figure import Figure
 from .result import SimulationResult
 
 __all__ = [
-    "axis_trajectories",
+    "bifurcation",
+    "phase_portrait",
     "save_figure",
-    "phase_trajectory",
-    "slip_velocity",
     "spectra",
+    "sweep_lines",
     "time_histories",
-    "whirl_speed",
 ]
 
 
@@ -60,92 +62,13 @@ def time_histories(res: SimulationResult, names: Sequence[str] = ("y_d", "y_r"),
     return fig
 
 
-def whirl_speed(res: SimulationResult, t_min: float | None = None,
-                t_max: float | None = None) -> Figure:
-    """chi'/Omega_0 with forward (chi' > 0, green) and backward (blue) shading and the mean
-    whirl speed in red (Fig. 9a)."""
-    sel = _window(res, t_min, t_max)
-    t = res.t[sel]
-    w0 = res.params["Omega_0"]
-    r = res.whirl_speed[sel] / w0
-    fig, ax = plt.subplots(figsize=(7, 3.2), constrained_layout=True)
-    ax.fill_between(t, -1e9, 1e9, where=r > 0, color="#c8f0c8", lw=0, label="FW")
-    ax.fill_between(t, -1e9, 1e9, where=r < 0, color="#c8dcf5", lw=0, label="BW")
-    ax.plot(t, r, color="k", lw=0.8)
-    ax.axhline(res.mean_whirl_speed / w0, color="r", lw=1.2, label="mean")
-    lim = np.nanpercentile(np.abs(r), 99.5) * 1.1 if r.size else 1
-    ax.set_ylim(-lim, lim)
-    ax.set_xlabel(r"$\tau$")
-    ax.set_ylabel(r"$\chi'/\Omega_0$")
-    ax.legend(loc="upper right", ncol=3)
-    return fig
-
-
-def slip_velocity(res: SimulationResult, t_min: float | None = None,
-                  t_max: float | None = None) -> Figure:
-    """Tangential slip velocity v_r at the contact, with the stick band |v_r| <= v_st (Figs.
-    9d, 10c)."""
-    sel = _window(res, t_min, t_max)
-    fig, ax = plt.subplots(figsize=(7, 3.2), constrained_layout=True)
-    v = res.slip_velocity[sel]
-    in_contact = res.contact[sel] > 0.5
-    ax.plot(res.t[sel], np.where(in_contact, v, np.nan), lw=0.8, color="k")
-    vst = res.params["v_st"]
-    ax.axhspan(-vst, vst, color="orange", alpha=0.4, label=r"stick $|v_r|\leq v_{st}$")
-    ax.set_xlabel(r"$\tau$")
-    ax.set_ylabel(r"$v_r$ (in contact)")
-    ax.legend(loc="upper right")
-    return fig
-
-
-def axis_trajectories(res: SimulationResult, t_min: float | None = None,
-                      t_max: float | None = None, title: str | None = None) -> Figure:
-    """Absolute axis trajectories of riser and drill string and the relative trajectory of the
-    drill string inside the clearance circle (Figs. 7, 9e-g, 10d-f, 15, 17)."""
-    sel = _window(res, t_min, t_max)
-    fig, axs = plt.subplots(1, 3, figsize=(11, 3.8), constrained_layout=True)
-    axs[0].plot(res["x_r"][sel], res["y_r"][sel], color="k", lw=0.6)
-    axs[0].set_title("riser")
-    axs[1].plot(res["x_d"][sel], res["y_d"][sel], color="g", lw=0.6)
-    axs[1].set_title("drill string")
-    dx = res["x_d"][sel] - res["x_r"][sel]
-    dy = res["y_d"][sel] - res["y_r"][sel]
-    R0 = res.params["R_0"]
-    th = np.linspace(0, 2 * np.pi, 200)
-    axs[2].plot(R0 * np.cos(th), R0 * np.sin(th), color="0.6", ls="--", lw=1, label="$R_0$")
-    axs[2].plot(dx, dy, color="g", lw=0.6)
-    axs[2].set_title("drill string relative to riser")
-    axs[2].legend(loc="upper right")
-    for ax, (xl, yl) in zip(axs, [("$x_r$", "$y_r$"), ("$x_d$", "$y_d$"),
-                                  ("$x_d-x_r$", "$y_d-y_r$")], strict=True):
-        ax.set_xlabel(xl)
-        ax.set_ylabel(yl)
-        ax.set_aspect("equal", adjustable="datalim")
-    if title:
-        fig.suptitle(title)
-    return fig
-
-
-def phase_trajectory(res: SimulationResult, t_min: float | None = None,
-                     t_max: float | None = None) -> Figure:
-    """The drill string's relative position against its torsional rate Theta' = psi' -
-    Omega_0 (Fig. 11b)."""
-    sel = _window(res, t_min, t_max)
-    fig = plt.figure(figsize=(6, 5), constrained_layout=True)
-    ax = fig.add_subplot(projection="3d")
-    ax.plot(res["x_d"][sel] - res["x_r"][sel], res["y_d"][sel] - res["y_r"][sel],
-            res["dpsi"][sel] - res.params["Omega_0"], lw=0.5, color="g")
-    ax.set_xlabel("$x_d-x_r$")
-    ax.set_ylabel("$y_d-y_r$")
-    ax.set_zlabel(r"$\Theta'_d$")
-    return fig
-
-
 def spectra(res: SimulationResult, names: Sequence[str] = ("psi",), t_min: float | None = None,
-            marks: dict[str, float] | None = None, omega_max: float | None = None) -> Figure:
-    """Amplitude spectra (frequency axis in units of Omega_ld, as the paper's figures), with
-    vertical marks at named frequencies (e.g. Omega_c, Omega_bw +- Omega_c; Fig. 13)."""
-    wl = res.params.get("Omega_ld", 1.0)
+            marks: dict[str, float] | None = None, omega_max: float | None = None,
+            unit: str | float = 1.0) -> Figure:
+    """Amplitude spectra with vertical marks at named frequencies (e.g. Omega_c,
+    Omega_bw +- Omega_c; Fig. 13). The frequency axis is in units of ``unit`` (a parameter
+    name, e.g. ``"Omega_ld"`` as in the paper's figures, or a number; default 1)."""
+    wl = res.params[unit] if isinstance(unit, str) else float(unit)
     fig, axs = plt.subplots(len(names), 1, figsize=(7, 2.6 * len(names)), squeeze=False,
                             constrained_layout=True)
     for ax, n in zip(axs[:, 0], names, strict=True):
@@ -156,5 +79,67 @@ def spectra(res: SimulationResult, names: Sequence[str] = ("psi",), t_min: float
             ax.axvline(abs(w) / wl, color="r", lw=0.7, ls=":")
             ax.text(abs(w) / wl, ax.get_ylim()[1], label, rotation=90, va="top", fontsize=7)
         ax.set_ylabel(f"|{n}|")
-    axs[-1, 0].set_xlabel(r"$\Omega/\Omega_{ld}$")
+    axs[-1, 0].set_xlabel(r"$\omega$" + (f" / {unit}" if isinstance(unit, str) else ""))
+    return fig
+
+
+def phase_portrait(res: SimulationResult, x: str, y: str, t_min: float | None = None,
+                   t_max: float | None = None, title: str | None = None) -> Figure:
+    """One state or output against another (a phase portrait or an orbit)."""
+    sel = _window(res, t_min, t_max)
+    fig, ax = plt.subplots(figsize=(4.5, 4.2), constrained_layout=True)
+    ax.plot(res[x][sel], res[y][sel], lw=0.6, color="k")
+    ax.set_xlabel(x)
+    ax.set_ylabel(y)
+    ax.set_title(title or f"{y} over {x}")
+    return fig
+
+
+def _lines(ds, axis: str):
+    """(label, selection) of every line of a sweep dataset: each combination of the point
+    dimensions (direction, seed, other axes) other than ``axis``."""
+    lead = [d for d in ds["done"].dims if d != axis]
+    for combo in itertools.product(*(ds[d].values for d in lead)):
+        sel = dict(zip(lead, combo, strict=True))
+        yield ", ".join(f"{k}={v}" for k, v in sel.items()), sel
+
+
+def sweep_lines(ds, var: str, *, axis: str | None = None, state: str | None = None,
+                stat: str = "max", title: str | None = None) -> Figure:
+    """A per-point number over the swept axis, one line per direction, seed and other axis.
+
+    ``var`` is a variable of the dataset: a scalar per point (``rr_max``, ``cf_amplitude``),
+    or ``y_stats`` / ``out_stats`` with ``state`` (a state or output name) and ``stat``
+    (``"min"``, ``"max"``, ``"mean"``). ``axis`` defaults to the last dimension (the
+    continuation axis).
+    """
+    axis = axis or ds["done"].dims[-1]
+    da = ds[var]
+    if var in ("y_stats", "out_stats"):
+        key = "state" if var == "y_stats" else "output"
+        da = da.sel(stat=stat, **{key: state})
+    fig, ax = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
+    for label, sel in _lines(ds, axis):
+        ax.plot(ds[axis].values, np.asarray(da.sel(sel).values, dtype=float), marker=".",
+                lw=1.0, label=label)
+    ax.set_xlabel(axis)
+    ax.set_ylabel(var if state is None else f"{stat} {state}")
+    ax.legend(fontsize=7)
+    ax.set_title(title or ds.attrs.get("title", ""))
+    return fig
+
+
+def bifurcation(ds, state: str, *, axis: str | None = None, title: str | None = None
+                ) -> Figure:
+    """Poincare samples of ``state`` over the swept axis (a bifurcation diagram)."""
+    axis = axis or ds["done"].dims[-1]
+    fig, ax = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
+    for label, sel in _lines(ds, axis):
+        pc = np.asarray(ds["poincare"].sel(state=state).sel(sel).values, dtype=float)
+        xs = np.repeat(ds[axis].values[:, None], pc.shape[-1], axis=1)
+        ax.scatter(xs.ravel(), pc.ravel(), s=2, linewidths=0, label=label)
+    ax.set_xlabel(axis)
+    ax.set_ylabel(f"{state} (Poincare)")
+    ax.legend(fontsize=7, markerscale=4)
+    ax.set_title(title or ds.attrs.get("title", ""))
     return fig

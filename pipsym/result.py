@@ -1,15 +1,16 @@
 """``simulate()`` and its result object, in the style of ``scipy.integrate.solve_ivp``.
 
 A :class:`SimulationResult` carries ``t``, ``y`` (states by row, like ``solve_ivp``),
-``status``/``message``/``success``, the kernel's derived outputs by name (Gamma, chi', V_r,
-f_n, H(Delta), ...), the in-loop observers (extrema, means, Poincare samples, switches), and
-turns into an ``xarray.Dataset`` that saves and loads as NetCDF.
+``status``/``message``/``success``, the kernel's derived outputs by name, the in-loop observers
+(extrema, means, mean rates of angle outputs, Poincare samples, switches), and turns into an
+``xarray.Dataset`` that saves and loads as NetCDF. It knows no model: ``simulate`` asks the
+kernel's family (:mod:`pipsym.plugins`) for the parameters, the initial state and the step, and
+model layers add their own quantities (e.g. :mod:`pipsym.pip.measures`).
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,45 +20,10 @@ import numpy as np
 from . import analysis
 from .integrate import RawResult, integrate
 from .kernels import Kernel, load
-from .params import Groups, ParameterError, base_variant, check_rk4_step, max_stable_rk4_step
-from .params import paper_groups as _paper_groups
+from .plugins import family_of, kernel_metadata
+from .validation import ParameterError, check_real
 
-__all__ = ["SimulationResult", "default_state", "load_result", "simulate"]
-
-
-def _as_groups(kernel: Kernel, groups: Groups | Mapping | np.ndarray | None) -> Groups:
-    try:
-        base = base_variant(kernel.name)
-    except ParameterError:
-        raise ParameterError(
-            f"kernel {kernel.name!r} is not one of the paper's variants: pass Groups of the "
-            f"variant it is built from, or run it with pipsym.integrate.integrate") from None
-    if groups is None:
-        return _paper_groups(base)
-    if isinstance(groups, Groups):
-        if groups.variant != base:
-            raise ParameterError(
-                f"the parameters are for variant {groups.variant!r} but the kernel is "
-                f"{kernel.name!r} (needs {base!r} groups; use Groups.to_variant)")
-        return groups
-    if isinstance(groups, Mapping):
-        return Groups(base, dict(groups))
-    return Groups.from_array(base, np.asarray(groups, dtype=float))
-
-
-def default_state(kernel: Kernel | str, groups: Groups) -> np.ndarray:
-    """A reproducible start: drill string off-centre by half the gap, spinning at the drive
-    speed, the wake variable at its limit-cycle amplitude 2, everything else at rest."""
-    k = load(kernel)
-    y = np.zeros(k.n_states)
-    names = k.state_names
-    d = groups.as_dict()
-    if "x_d" in names:
-        y[names.index("x_d")] = 0.5 * d["R_0"]
-        y[names.index("dpsi")] = d["Omega_0"]
-    if "q" in names:
-        y[names.index("q")] = 2.0
-    return y
+__all__ = ["SimulationResult", "load_result", "simulate"]
 
 
 @dataclass
@@ -79,9 +45,11 @@ class SimulationResult:
     variant : str
         The kernel.
     params : dict
-        The dimensionless groups of the run.
+        The parameters of the run, by name.
     raw : RawResult
         Everything the compiled loop returned (observers, counters).
+    metadata : dict
+        The kernel's ``METADATA`` (family, drive, angle states, ...).
     """
 
     t: np.ndarray
@@ -96,6 +64,7 @@ class SimulationResult:
     params: dict[str, float]
     raw: RawResult
     attrs: dict[str, Any] = field(default_factory=dict)
+    metadata: dict[str, Any] = field(default_factory=dict)
 
     # -- solve_ivp-like -------------------------------------------------------------------------
     @property
@@ -128,75 +97,47 @@ class SimulationResult:
                 f"n_points={self.t.size}, t=[{self.t[0] if self.t.size else np.nan:g}, "
                 f"{self.t[-1] if self.t.size else np.nan:g}], message={self.message!r})")
 
-    # -- derived quantities ---------------------------------------------------------------------
-    @property
-    def gamma_ratio(self) -> np.ndarray:
-        """Gamma / R_0: 1 at contact (Fig. 5a)."""
-        return self["Gamma"] / self.params["R_0"]
-
-    @property
-    def whirl_speed(self) -> np.ndarray:
-        """Instantaneous whirl speed chi' (Fig. 9a)."""
-        return self["dchi"]
-
-    @property
-    def slip_velocity(self) -> np.ndarray:
-        """Tangential slip velocity v_r at the contact point (Figs. 9d, 10c)."""
-        return self["v_r"]
-
-    @property
-    def contact(self) -> np.ndarray:
-        """H(Delta): 1 in contact, 0 in free flight."""
-        return self["contact"]
-
-    @property
-    def mean_whirl_speed(self) -> float:
-        """(chi_end - chi_start) / window of the unwrapped whirl angle (Figs. 5b, 6a, 8a)."""
-        idx = self.output_names.index("chi") if "chi" in self.output_names else None
-        if idx is None or idx not in self.raw.angle_index:
-            return float("nan")
-        return float(self.raw.angle_rate[self.raw.angle_index.index(idx)])
-
-    @property
-    def contact_fraction(self) -> float:
-        """Time fraction in contact over the observed window."""
-        if "contact" not in self.output_names:
-            return float("nan")
-        return float(self.raw.out_mean[self.output_names.index("contact")])
-
-    def amplitude(self, name: str) -> float:
-        """Half the peak-to-peak excursion of a state over the observed window (from the
-        in-loop extrema, so exact even when samples are decimated)."""
+    # -- observers ------------------------------------------------------------------------------
+    def _observed(self, name: str) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
         if name in self.state_names:
             i = self.state_names.index(name)
-            return 0.5 * float(self.raw.y_max[i] - self.raw.y_min[i])
-        i = self.output_names.index(name)
-        return 0.5 * float(self.raw.out_max[i] - self.raw.out_min[i])
+            return self.raw.y_min, self.raw.y_max, self.raw.y_mean, i
+        if name in self.output_names:
+            i = self.output_names.index(name)
+            return self.raw.out_min, self.raw.out_max, self.raw.out_mean, i
+        raise KeyError(f"{name!r} is neither a state ({', '.join(self.state_names)}) nor an "
+                       f"output ({', '.join(self.output_names)})")
 
-    @property
-    def cf_amplitude(self) -> float:
-        """Cross-flow riser amplitude (y_r)."""
-        return self.amplitude("y_r")
+    def mean(self, name: str) -> float:
+        """Time mean of a state or output over the observed window (in-loop, exact even when
+        samples are decimated)."""
+        _, _, mean, i = self._observed(name)
+        return float(mean[i])
 
-    @property
-    def il_amplitude(self) -> float:
-        """In-line riser amplitude (x_r, about its mean drag offset)."""
-        return self.amplitude("x_r")
+    def angle_rate(self, name: str) -> float:
+        """Mean rate (end - start) / window of an unwrapped angle output (``ANGLE_OUTPUTS``)."""
+        if name not in self.output_names:
+            raise KeyError(f"{name!r} is not an output ({', '.join(self.output_names)})")
+        idx = self.output_names.index(name)
+        if idx not in self.raw.angle_index:
+            raise KeyError(f"{name!r} is not an angle output of the kernel")
+        return float(self.raw.angle_rate[self.raw.angle_index.index(idx)])
+
+    def amplitude(self, name: str) -> float:
+        """Half the peak-to-peak excursion of a state or output over the observed window (from
+        the in-loop extrema, so exact even when samples are decimated)."""
+        lo, hi, _, i = self._observed(name)
+        return 0.5 * float(hi[i] - lo[i])
 
     def spectrum(self, name: str, t_min: float | None = None) -> analysis.Spectrum:
-        """Amplitude spectrum of a state or output (angles: of its deviation from the drive,
-        i.e. ``psi - Omega_0 tau`` for ``psi``)."""
+        """Amplitude spectrum of a state or output; an angle state that advances with the drive
+        (``METADATA["drive"]``) is taken as its deviation from it (``psi - Omega_0 tau``)."""
         x = self[name]
-        if name == "psi" and "Omega_0" in self.params:
-            x = x - self.params["Omega_0"] * self.t
+        drive = self.metadata.get("drive") or {}
+        if name in drive.get("angle_states", ()) and drive.get("frequency") in self.params:
+            x = x - self.params[drive["frequency"]] * self.t
         sel = slice(None) if t_min is None else self.t >= t_min
         return analysis.spectrum(self.t[sel], x[sel])
-
-    def regime(self) -> str:
-        """Whirl regime from the mean whirl speed (see :func:`analysis.classify_whirl`)."""
-        p = self.params
-        return analysis.classify_whirl(self.mean_whirl_speed, p.get("Omega_0", 0.0),
-                                       p["R_od"] / p["R_0"], self.contact_fraction)
 
     # -- data -----------------------------------------------------------------------------------
     def to_xarray(self):
@@ -229,6 +170,7 @@ class SimulationResult:
             "counters": json.dumps({k: int(getattr(self.raw, k)) for k in (
                 "n_steps", "n_rejected", "n_rhs", "n_events", "n_located")}),
             "method": self.raw.method, "attrs": json.dumps(self.attrs, default=str),
+            "metadata": json.dumps(self.metadata, default=str),
         }
         return xr.Dataset(data, coords=coords, attrs=attrs)
 
@@ -281,17 +223,13 @@ def load_result(path: str | Path) -> SimulationResult:
         message=raw.message, variant=str(a["variant"]), state_names=states,
         output_names=outputs, event_names=tuple(json.loads(a["event_names"])),
         params=json.loads(a["params"]), raw=raw, attrs=json.loads(a["attrs"]),
+        metadata=json.loads(a.get("metadata", "{}")),
     )
-
-
-def default_dt(groups: Groups) -> float:
-    """RK4 step: 30 % of the stability limit of the stiffest (contact) mode."""
-    return 0.3 * max_stable_rk4_step(groups)
 
 
 def simulate(
     variant: str | Kernel = "pip_viv",
-    groups: Groups | Mapping | np.ndarray | None = None,
+    params: Any = None,
     *,
     t_end: float = 500.0,
     t_start: float = 0.0,
@@ -306,19 +244,22 @@ def simulate(
 
     Parameters
     ----------
-    variant : str or Kernel
-        ``"pip_viv"`` (default), ``"pip_dry"``, ``"riser_viv"``, an option variant, or a kernel
-        loaded with :func:`pipsym.kernels.load` (e.g. a user-emitted module).
-    groups : Groups, mapping or array, optional
-        Dimensionless groups (default: :func:`pipsym.params.paper_groups` of the variant).
+    variant : str, Path or Kernel
+        A shipped kernel (``"pip_viv"``, ``"pip_dry"``, ``"riser_viv"``, an option variant), the
+        path of a kernel module, or a kernel loaded with :func:`pipsym.kernels.load`.
+    params : optional
+        Whatever the kernel's family builds parameters from (:mod:`pipsym.plugins`): for any
+        kernel a mapping by name over ``METADATA["default_params"]`` or a full vector; for the
+        PIP kernels also :class:`pipsym.pip.Groups` (default: ``paper_groups``).
     t_end, t_start : float
-        Time span (dimensionless tau).
+        Time span (kernel time; tau for the PIP kernels).
     y0 : array, optional
-        Initial state (default :func:`default_state`).
+        Initial state (default: the family's ``default_state``).
     method : {"rk4", "dopri5"}
-        Fixed-step RK4 (the paper's) or adaptive Dormand-Prince 5(4) with event location.
+        Fixed-step RK4 or adaptive Dormand-Prince 5(4) with event location.
     dt : float, optional
-        RK4 step (default :func:`default_dt`); checked against the contact stability limit.
+        RK4 step (default: the family's ``default_dt``, e.g. 30 % of the PIP contact stability
+        limit); checked by the family's ``check_step``.
     t_transient : float, optional
         Observers (extrema, means, samples) start here.
     dt_out : float or None
@@ -334,28 +275,32 @@ def simulate(
     Raises
     ------
     ParameterError
-        For invalid groups, a step too large for the contact stiffness, or a bad state.
+        For invalid parameters (named, with the allowed range), a step too large for the
+        kernel's stiffness, a bad state or time span.
     """
     kernel = load(variant)
-    g = _as_groups(kernel, groups)
-    p = g.to_array()
+    family = family_of(kernel)
+    p = family.build_params(kernel, params)
     kernel.check_params(p)
-    if method == "rk4":
-        if dt is None:
-            dt = default_dt(g)
-        check_rk4_step(g, dt)
-    y_init = default_state(kernel, g) if y0 is None else np.asarray(y0, dtype=float)
+    t_start = check_real("t_start", t_start)
+    t_end = check_real("t_end", t_end)
+    if not t_end > t_start:
+        raise ParameterError(f"t_end = {t_end} must be greater than t_start = {t_start}")
+    y_init = family.default_state(kernel, p) if y0 is None else np.asarray(y0, dtype=float)
     try:
         y_init = kernel.check_state(y_init)
     except ValueError as err:
         raise ParameterError(str(err)) from None
-    if not t_end > t_start:
-        raise ParameterError(f"t_end = {t_end} must be greater than t_start = {t_start}")
+    if method == "rk4":
+        if dt is None:
+            dt = family.default_dt(kernel, p)
+        family.check_step(kernel, p, dt)
     raw = integrate(kernel, y_init, p, (t_start, t_end), method=method, dt=dt,
                     t_transient=t_transient, dt_out=dt_out, **options)
     return SimulationResult(
         t=raw.t, y=raw.y.T, outputs=raw.out.T, status=raw.status, message=raw.message,
         variant=kernel.name, state_names=kernel.state_names, output_names=kernel.output_names,
-        event_names=kernel.event_names, params=g.as_dict(), raw=raw,
+        event_names=kernel.event_names, params=family.params_dict(kernel, p), raw=raw,
         attrs={"method": method, "dt": dt, "t_transient": t_transient, "dt_out": dt_out},
+        metadata=kernel_metadata(kernel),
     )

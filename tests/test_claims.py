@@ -11,10 +11,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from pipsym import pip
 from pipsym import sweep as S
-from pipsym.figures_sweep import OMEGA_C, lockin_range
 from pipsym.kernels import load
 from pipsym.params import coupling_frequency, paper_groups
+from pipsym.pip.paper.sweeps import OMEGA_C, lockin_range
 
 SHORT = S.RunConfig(transient=8, window=8, first_transient=16, max_poincare=0, spectra=())
 
@@ -42,7 +43,7 @@ def test_c1_riser_resonance_near_omega_c_in_backward_whirl():
     g = paper_groups("pip_dry", Ur=0.0, mu0=0.02, drive=2.6)
     s = S.continuation("pip_dry", "drive", drives, fixed={"Ur": 0.0, "mu0": 0.02},
                        directions=("down",), start="state",
-                       y0=tuple(S.whirl_state("pip_dry", g, "backward")),
+                       y0=tuple(pip.whirl_state("pip_dry", g, "backward")),
                        run=S.RunConfig(transient=8, window=8, first_transient=40,
                                        poincare="none", spectra=()))
     x = _line(S.run_sweep(s, n_workers=1, progress=False), "down")
@@ -64,7 +65,7 @@ def test_c3_forward_whirl_settles_and_suppresses_cf():
     g = paper_groups("pip_viv", Ur=2.5, mu0=0.01, drive=9.5)
     s = S.continuation("pip_viv", "drive", [7.5, 8.5, 9.5], fixed={"Ur": 2.5, "mu0": 0.01},
                        directions=("down",), start="state",
-                       y0=tuple(S.whirl_state("pip_viv", g, "forward")), run=SHORT)
+                       y0=tuple(pip.whirl_state("pip_viv", g, "forward")), run=SHORT)
     hi = _line(S.run_sweep(s, n_workers=1, progress=False), "down")
     assert np.all(np.abs(hi["whirl_ratio"].values - 1.0) < 0.01)  # region III: chi' = Omega_0
     assert np.all(hi["contact_fraction"].values > 0.99)

@@ -5,10 +5,16 @@ import numpy as np
 import pytest
 
 import pipsym
-from pipsym.cases import case_claims, run_case
+from pipsym import pip
 from pipsym.params import ParameterError, paper_groups, single_riser_groups
+from pipsym.pip import whirl_state
+from pipsym.pip.paper.cases import run_case
+from pipsym.pip.paper.figures import FIGURES
 from pipsym.result import load_result
-from pipsym.sweep import whirl_state
+
+
+def case_claims(name, runs):
+    return FIGURES[name].claims(runs, True)
 
 
 def _rolling_backward_start(g):
@@ -21,9 +27,9 @@ def test_C2_forward_whirl_off_contact():
     g = paper_groups("pip_dry", Ur=0, mu0=0.02, drive=1.5)
     r = pipsym.simulate("pip_dry", g, t_end=500, t_transient=300)
     assert r.success
-    assert r.contact_fraction == 0.0
-    assert r.mean_whirl_speed / g.Omega_0 == pytest.approx(1.0, abs=2e-3)
-    assert r.regime() == "free"
+    assert pip.contact_fraction(r) == 0.0
+    assert pip.mean_whirl_speed(r) / g.Omega_0 == pytest.approx(1.0, abs=2e-3)
+    assert pip.regime(r) == "free"
 
 
 @pytest.mark.parametrize("drive", [1.5, 3.0])
@@ -32,9 +38,9 @@ def test_C2_continuous_contact_backward_whirl(drive):
     rolling-without-slip rate, not the printed R_or)."""
     g = paper_groups("pip_dry", Ur=0, mu0=0.02, drive=drive)
     r = pipsym.simulate("pip_dry", g, t_end=500, t_transient=300, y0=_rolling_backward_start(g))
-    assert r.contact_fraction == 1.0
-    assert r.mean_whirl_speed / g.Omega_0 == pytest.approx(-g.R_od / g.R_0, rel=5e-3)
-    assert r.regime() == "backward"
+    assert pip.contact_fraction(r) == 1.0
+    assert pip.mean_whirl_speed(r) / g.Omega_0 == pytest.approx(-g.R_od / g.R_0, rel=5e-3)
+    assert pip.regime(r) == "backward"
 
 
 def test_C5_following_whirling_fig9():
@@ -48,7 +54,7 @@ def test_C5_following_whirling_fig9():
     assert 3.0 < c5["peak_whirl_over_drive"] < 10.0
     assert c5["switches_per_cf_cycle"] >= 2
     assert c5["corr_y_d_y_r"] > 0.95
-    assert runs[0].regime() == "following"
+    assert pip.regime(runs[0]) == "following"
 
 
 def test_C6_backward_whirl_fig10():
@@ -98,8 +104,8 @@ def test_result_round_trips_through_netcdf(tmp_path):
     np.testing.assert_array_equal(back.y, r.y)
     np.testing.assert_array_equal(back["v_r"], r["v_r"])
     assert back.params == r.params
-    assert back.mean_whirl_speed == r.mean_whirl_speed
-    assert back.cf_amplitude == r.cf_amplitude
+    assert pip.mean_whirl_speed(back) == pip.mean_whirl_speed(r)
+    assert pip.cf_amplitude(back) == pip.cf_amplitude(r)
     assert back.status == r.status and back.message == r.message
     ds = r.to_xarray()
     assert set(r.state_names) <= set(ds.data_vars)
@@ -110,7 +116,7 @@ def test_named_access_and_derived_quantities():
     r = pipsym.simulate("pip_viv", g, t_end=10, dt_out=0.1)
     assert r.y.shape == (12, r.t.size)
     np.testing.assert_array_equal(r["y_r"], r.y[4])
-    np.testing.assert_allclose(r.gamma_ratio, r["Gamma"] / g.R_0)
+    np.testing.assert_allclose(pip.gamma_ratio(r), r["Gamma"] / g.R_0)
     with pytest.raises(KeyError, match="neither a state"):
         r["nope"]
 

@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from pipsym import pip
 from pipsym import sweep as S
 from pipsym.integrate import integrate
 from pipsym.kernels import load
 from pipsym.params import ParameterError, paper_groups
-from pipsym.result import default_dt
+from pipsym.pip import default_dt
 
 QUICK = S.RunConfig(transient=3, window=3, first_transient=3, max_poincare=16, n_omega=101,
                     omega_max=20.0)
@@ -140,9 +141,9 @@ def test_plan_dims_lines_and_order():
 def test_random_state_reproducible_and_inside_the_gap():
     g = paper_groups("pip_viv", Ur=6, mu0=0.2, drive=2.0)
     names = load("pip_viv").state_names
-    a = S.random_state("pip_viv", g, np.random.default_rng(7))
-    b = S.random_state("pip_viv", g, np.random.default_rng(7))
-    c = S.random_state("pip_viv", g, np.random.default_rng(8))
+    a = pip.random_state("pip_viv", g, np.random.default_rng(7))
+    b = pip.random_state("pip_viv", g, np.random.default_rng(7))
+    c = pip.random_state("pip_viv", g, np.random.default_rng(8))
     assert np.array_equal(a, b) and not np.array_equal(a, c)
     for y in (a, c):
         rel = math.hypot(y[names.index("x_d")] - y[names.index("x_r")],
@@ -160,7 +161,7 @@ def test_carry_state_keeps_deformation_orientation_and_physical_rates():
         y = rng.normal(size=len(names))
         t = 123.456
         y[ip] = om_old * t + 0.3
-        y0, t0 = S.carry_state("pip_viv", y, t, om_old, om_new, ratio)
+        y0, t0 = pip.carry("pip_viv", y, t, om_old, om_new, ratio)
         assert 0.0 <= t0 < 2 * math.pi / om_new
         theta_old, theta_new = y[ip] - om_old * t, y0[ip] - om_new * t0
         assert math.isclose(theta_new, theta_old, abs_tol=1e-12)
@@ -170,10 +171,10 @@ def test_carry_state_keeps_deformation_orientation_and_physical_rates():
         vel = [i for i in range(len(names) // 2, len(names)) if i != idp]
         assert np.allclose(y0[vel], y[vel] * ratio)
         assert np.array_equal(y0[: len(names) // 2][[0, 1, 3, 4, 5]], y[[0, 1, 3, 4, 5]])
-    y0, t0 = S.carry_state("pip_viv", y, 50.0, 0.8, 0.0)
+    y0, t0 = pip.carry("pip_viv", y, 50.0, 0.8, 0.0)
     assert t0 == 0.0 and math.isclose(y0[ip], y[ip] - 0.8 * 50.0)
     y6 = rng.normal(size=6)
-    r0, tr = S.carry_state("riser_viv", y6, 10.0, 0.0, 0.0, 0.5)
+    r0, tr = pip.carry("riser_viv", y6, 10.0, 0.0, 0.0, 0.5)
     assert tr == 0.0 and np.allclose(r0[3:], 0.5 * y6[3:]) and np.array_equal(r0[:3], y6[:3])
 
 
@@ -183,10 +184,10 @@ def test_continuation_at_an_unchanged_drive_continues_the_same_trajectory():
     k = load("pip_viv")
     g = paper_groups("pip_viv", Ur=2.5, mu0=0.01, drive=8.0)
     p, dt = g.to_array(), default_dt(g)
-    y0 = S.whirl_state("pip_viv", g, "forward")
+    y0 = pip.whirl_state("pip_viv", g, "forward")
     t1, t2 = 5000 * dt, 5000 * dt  # whole steps: the same step grid up to rounding
     a = integrate(k, y0, p, (0.0, t1), dt=dt, max_samples=0)
-    yc, tc = S.carry_state("pip_viv", a.y_final, a.t_final, g.Omega_0, g.Omega_0)
+    yc, tc = pip.carry("pip_viv", a.y_final, a.t_final, g.Omega_0, g.Omega_0)
     b = integrate(k, yc, p, (tc, tc + t2), dt=dt, max_samples=0)
     c = integrate(k, y0, p, (0.0, t1 + t2), dt=dt, max_samples=0)
     ip = k.state_names.index("psi")
@@ -208,7 +209,7 @@ def test_bin_spectrum_keeps_peaks():
     from pipsym.analysis import dominant_frequencies, spectrum
 
     s = spectrum(t, x)
-    grid = S._bin_spectrum(s.omega, s.amplitude, 10.0, 201)
+    grid = S.bin_spectrum(s.omega, s.amplitude, 10.0, 201)
     om = np.linspace(0, 10, 201)
     assert abs(om[np.argmax(grid)] - 1.3) <= 0.05
     assert 0.6 < grid.max() <= 0.71
@@ -404,7 +405,8 @@ def test_dask_resume_from_partial_store(reference, tmp_path):
 def test_plot_functions_return_figures(reference, tmp_path):
     from matplotlib.figure import Figure
 
-    from pipsym import figures_sweep as F
+    from pipsym.pip.paper import sweep_plots as F
+    from pipsym.pip.paper.sweeps import lockin_range
 
     fig = F.plot_drive_sweep(reference, "test")
     assert isinstance(fig, Figure) and len(fig.axes) == 4
@@ -426,31 +428,43 @@ def test_plot_functions_return_figures(reference, tmp_path):
     assert isinstance(F.plot_ur_sweep(riser, riser, ref_label="a", sys_label="b", title="t"),
                       Figure)
     assert isinstance(F.plot_wake({"x": riser}, {"x": "single riser: x"}), Figure)
-    lo, hi, pk, amax = F.lockin_range(np.array([1, 2, 3, 4, 5.0]),
+    lo, hi, pk, amax = lockin_range(np.array([1, 2, 3, 4, 5.0]),
                                       np.array([0.1, 1.0, 2.0, 0.3, 0.6]))
     assert (lo, hi, pk, amax) == (2.0, 3.0, 3.0, 2.0)
 
 
 def test_unknown_figure_is_a_clear_error(tmp_path):
-    from pipsym import figures_sweep as F
+    from pipsym.pip.paper import figures as F
 
     with pytest.raises(ParameterError, match="fig99"):
         F.figure("fig99", tmp_path)
     with pytest.raises(ParameterError, match="fig99"):
-        F.figure_sweeps("fig99")
-    # every figure target defines its sweeps (quick and full) without running them
-    for name in F.FIGURES:
+        F.run_figure_sweeps("fig99", tmp_path)
+    # every figure is one registry entry: sweeps (quick and full, defined without running them)
+    # or a single-run case, a plot and claims
+    kinds = {"sweeps": 0, "case": 0}
+    for name, entry in F.FIGURES.items():
+        assert entry.name == name and callable(entry.plot) and callable(entry.claims)
+        assert (entry.sweeps is None) != (entry.case is None)
+        if entry.case is not None:
+            kinds["case"] += 1
+            continue
+        kinds["sweeps"] += 1
         for quick in (True, False):
-            for s in F.figure_sweeps(name, quick).values():
+            for s in entry.sweeps(quick).values():
                 assert isinstance(s, S.Sweep) and s.name.endswith("_quick") == quick
+    assert kinds == {"sweeps": 7, "case": 7}
 
 
-def test_report_tolerates_missing_cases(monkeypatch, tmp_path):
-    from pipsym import reproduce as R
+def test_report_tolerates_failing_cases(monkeypatch, tmp_path):
+    from pipsym.pip.paper import reproduce as R
 
-    monkeypatch.setitem(sys.modules, "pipsym.cases", None)
+    def broken(name, *args, **kwargs):
+        raise RuntimeError(f"no runs for {name}")
+
+    monkeypatch.setattr(R, "make", broken)
     single, note = R._single_runs(tmp_path, True)
-    assert single == {} and "not available" in note
+    assert single == {} and "fig9 failed" in note and "no runs for fig9" in note
 
 
 def test_cli_sweep_runs_resumes_and_reports_bad_input(tmp_path, capsys):

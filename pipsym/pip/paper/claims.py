@@ -1,44 +1,23 @@
-"""``reproduce``: every figure 5-17 and a markdown report on the paper's claims C1-C8.
+"""The paper's claims C1-C8 (MODEL.md section 7), measured on the sweep datasets of the paper's
+figures: the numbers, a verdict ("reproduced", "in part", "not") and notes.
 
-The sweep figures (5, 6, 8, 12, 14, 16 and the wake investigation) come from
-:mod:`pipsym.figures_sweep`; the single-run figures (7, 9, 10, 11, 13, 15, 17) from
-``pipsym.cases.single_run_figures(out_dir, quick)`` when that module provides it (imported
-lazily; its absence is noted in the report). The report ``out_dir/report.md`` lists each claim of
-MODEL.md section 7 with the numbers measured, a verdict ("reproduced", "in part", "not") and,
-where a claim does not reproduce, the model options tried::
-
-    from pipsym.reproduce import reproduce
-    report = reproduce("out", quick=True)
+Each sweep figure of the registry (:mod:`pipsym.pip.paper.figures`) measures its claims with the
+functions here: Fig. 5 C1 and C2, Fig. 6 C3, Fig. 8 C4-C6, Fig. 14 C7, Fig. 16 C8.
 """
 
 from __future__ import annotations
 
-import datetime as _dt
-import importlib
 import math
-import time
-import traceback
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from . import __version__
-from .figures_sweep import (
-    A_FIT,
-    FIGURES,
-    GAP_DRIVE,
-    OMEGA_C,
-    figure_and_data,
-    lockin_range,
-    wake_labels,
-    whirl_class,
-)
-from .params import coupling_frequency, paper_groups
-from .sweep import local_pool, warmup
+from ..tables import coupling_frequency, paper_groups
+from .sweeps import A_FIT, OMEGA_C, lockin_range, wake_labels, whirl_class
 
-__all__ = ["VERDICTS", "measure_claims", "reproduce"]
+__all__ = ["CLAIMS", "VERDICTS", "claims_fig5", "claims_fig6", "claims_fig8", "claims_fig14",
+           "claims_fig16", "fmt_any", "wake_table", "worst"]
 
 VERDICTS = ("reproduced", "in part", "not")
 
@@ -62,7 +41,7 @@ CLAIMS: dict[str, str] = {
 }
 
 
-def _worst(*verdicts: str) -> str:
+def worst(*verdicts: str) -> str:
     vs = [v for v in verdicts if v in VERDICTS]
     return max(vs, key=VERDICTS.index) if vs else "not"
 
@@ -71,13 +50,13 @@ def _f(x: float, nd: int = 3) -> str:
     return "nan" if x is None or not np.isfinite(x) else f"{x:.{nd}g}"
 
 
-def _fmt_any(v: Any) -> str:
+def fmt_any(v: Any) -> str:
     if isinstance(v, float):
         return f"{v:.4g}"
     if isinstance(v, Mapping):
-        return "{" + ", ".join(f"{k}: {_fmt_any(x)}" for k, x in v.items()) + "}"
+        return "{" + ", ".join(f"{k}: {fmt_any(x)}" for k, x in v.items()) + "}"
     if isinstance(v, list | tuple):
-        return "[" + ", ".join(_fmt_any(x) for x in v) + "]"
+        return "[" + ", ".join(fmt_any(x) for x in v) + "]"
     return str(v)
 
 
@@ -396,30 +375,43 @@ def _c8(data: Mapping[str, Any], q: str) -> dict[str, Any]:
              f"minimum in [9.5, 11]): {', '.join(grows) or 'none'}. With Table 2's A = 20 the "
              "lock-in is as wide as in C7 and the peak lies near Ur = 9.5-11.5, so the peak "
              "position is not reproduced there. Trajectories (Figs. 15, 17) are single runs "
-             "(pipsym.cases).")
+             "(pipsym.pip.paper.cases).")
     return {"measured": "; ".join(parts), "verdict": verdict,
             "figures": ["fig16", "fig16_A10", "fig15", "fig17"], "notes": notes}
 
 
-def measure_claims(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
-    """The claims C1-C8 measured on the sweep datasets (store name -> Dataset, as returned by
-    :func:`pipsym.figures_sweep.run_figure_sweeps` for every figure)."""
-    q = "_quick" if quick else ""
-    loaded = {k: v.load() for k, v in data.items()}  # no-op for loaded datasets
-    out = {
-        "C1": _c1(loaded[f"fig5{q}"]),
-        "C2": _c2(loaded[f"fig5{q}"]),
-        "C3": _c3(loaded[f"fig6{q}"]),
-        "C4": _c4(loaded[f"fig8{q}"]),
-        "C5": _c5(loaded[f"fig8{q}"]),
-        "C6": _c6(loaded[f"fig8{q}"]),
-        "C7": _c7(loaded, q),
-        "C8": _c8(loaded, q),
-    }
-    return out
+def _q(quick: bool) -> str:
+    return "_quick" if quick else ""
 
 
-def _wake_table(data: Mapping[str, Any], quick: bool) -> list[str]:
+def claims_fig5(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
+    """C1 and C2 from the Fig. 5 sweeps."""
+    ds5 = data[f"fig5{_q(quick)}"]
+    return {"C1": _c1(ds5), "C2": _c2(ds5)}
+
+
+def claims_fig6(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
+    """C3 from the Fig. 6 sweeps."""
+    return {"C3": _c3(data[f"fig6{_q(quick)}"])}
+
+
+def claims_fig8(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
+    """C4, C5 and C6 from the Fig. 8 sweeps."""
+    ds8 = data[f"fig8{_q(quick)}"]
+    return {"C4": _c4(ds8), "C5": _c5(ds8), "C6": _c6(ds8)}
+
+
+def claims_fig14(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
+    """C7 from the Fig. 14 sweeps."""
+    return {"C7": _c7(data, _q(quick))}
+
+
+def claims_fig16(data: Mapping[str, Any], quick: bool) -> dict[str, dict[str, Any]]:
+    """C8 from the Fig. 16 sweeps."""
+    return {"C8": _c8(data, _q(quick))}
+
+
+def wake_table(data: Mapping[str, Any], quick: bool) -> list[str]:
     labels = wake_labels(quick)
     lines = ["| model | lock-in (up) | peak Ur | peak CF (d_or) | IL max (d_or) |",
              "|---|---|---|---|---|"]
@@ -431,177 +423,3 @@ def _wake_table(data: Mapping[str, Any], quick: bool) -> list[str]:
     lines.append("| paper (C7): single riser | [4, 9] | 8 | | |")
     lines.append("| paper (C7): PIP gap 5 | [3.8, 7] | 6 | | |")
     return lines
-
-
-# ----------------------------------------------------------------------------------------------
-# the report
-# ----------------------------------------------------------------------------------------------
-
-
-def _single_runs(out: Path, quick: bool) -> tuple[dict[str, dict], str]:
-    try:  # import_module honours sys.modules (a package attribute would bypass it)
-        cases = importlib.import_module("pipsym.cases")
-    except ImportError as err:
-        return {}, f"pipsym.cases is not available ({err}): Figs. 7, 9, 10, 11, 13, 15, 17 " \
-                   "were not written."
-    fn = getattr(cases, "single_run_figures", None)
-    if fn is None:
-        return {}, ("pipsym.cases has no single_run_figures(): Figs. 7, 9, 10, 11, 13, 15, 17 "
-                    "were not written.")
-    try:
-        res = fn(out, quick)
-    except Exception:  # noqa: BLE001 - a failure there must not lose the sweep report
-        return {}, ("pipsym.cases.single_run_figures failed:\n\n```\n"
-                    + traceback.format_exc(limit=6) + "```")
-    return dict(res or {}), ""
-
-
-def reproduce(
-    out_dir: str | Path,
-    quick: bool = False,
-    *,
-    scheduler: str | None = None,
-    client: Any = None,
-    n_workers: int | None = None,
-    progress: bool = True,
-) -> Path:
-    """Write every figure 5-17 and ``report.md`` into ``out_dir``; return the report's path.
-
-    Parameters
-    ----------
-    out_dir : str or Path
-        Output folder (figures, ``data/*.zarr`` sweep stores, ``report.md``). Re-running resumes
-        the stores, so an interrupted reproduction continues where it stopped.
-    quick : bool
-        Coarse grids and short runs (CI, a few minutes on 2 cores including numba compilation);
-        the full run gives the README's figures.
-    scheduler, client
-        Run the sweeps on a Dask cluster; default: local processes.
-    n_workers : int, optional
-        Local worker processes (default: all cores).
-    progress : bool
-        Progress bars on stderr.
-    """
-    t0 = time.perf_counter()
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    variants = ["pip_viv", "pip_dry", "riser_viv", "riser_viv_e9"]
-    if not quick:
-        variants += ["pip_viv_e9", "pip_viv_e10"]
-    warmup(variants)  # compile here once; the workers load numba's cache
-    timings: dict[str, float] = {}
-    paths: dict[str, list[Path]] = {}
-    data: dict[str, Any] = {}
-    pool = None
-    if client is None and scheduler is None:
-        pool = local_pool(n_workers, variants)
-    try:
-        for name in FIGURES:
-            t = time.perf_counter()
-            paths[name], d = figure_and_data(name, out, quick, scheduler, client,
-                                             executor=pool, progress=progress)
-            data.update(d)
-            timings[name] = time.perf_counter() - t
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
-    t = time.perf_counter()
-    single, single_note = _single_runs(out, quick)
-    timings["single-run figures (pipsym.cases)"] = time.perf_counter() - t
-    claims = measure_claims(data, quick)
-    for fig, entry in single.items():
-        for label, c in dict(entry.get("claims", {})).items():
-            c = dict(c)
-            cid = str(label).split()[0]
-            if "measured" not in c:
-                c["measured"] = ", ".join(f"{k} = {_fmt_any(v)}" for k, v in c.items()
-                                          if k != "verdict")
-            c["label"] = str(label)
-            if cid in claims:
-                claims[cid].setdefault("single_run", []).append((fig, c))
-                claims[cid]["verdict"] = _worst(claims[cid]["verdict"], c.get("verdict", ""))
-            else:
-                claims[cid] = {"measured": "", "verdict": c.get("verdict", "not"),
-                               "figures": [], "single_run": [(fig, c)]}
-        paths.setdefault(fig, [Path(p) for p in entry.get("paths", [])])
-    text = _report(out, quick, claims, paths, data, timings, single_note,
-                   time.perf_counter() - t0)
-    report = out / "report.md"
-    report.write_text(text)
-    return report
-
-
-def _figure_files(out: Path, claim: Mapping[str, Any]) -> list[Path]:
-    """The PNGs of a claim's figure stems (``fig9`` -> fig9.png, fig9_*.png)."""
-    files: list[Path] = []
-    for stem in claim.get("figures", []):
-        for p in [out / f"{stem}.png", *sorted(out.glob(f"{stem}_*.png"))]:
-            if p.exists() and p not in files:
-                if stem in ("fig14", "fig16") and p.name.endswith("_A10.png"):
-                    continue  # listed under their own stem
-                files.append(p)
-    return files
-
-
-def _report(out: Path, quick: bool, claims: Mapping[str, dict], paths: Mapping[str, list[Path]],
-            data: Mapping[str, Any], timings: Mapping[str, float], single_note: str,
-            total: float) -> str:
-    L: list[str] = []
-    mode = "quick (coarse grids, short runs)" if quick else "full"
-    L += [f"# Reproduction report: Hou et al. (2024), pipe-in-pipe VIV -- {mode}", "",
-          f"pipsym {__version__}, {_dt.datetime.now().isoformat(timespec='seconds')}, "
-          f"total {total:.0f} s.", ""]
-    L += ["## Summary", "", "| claim | paper | verdict | figures |", "|---|---|---|---|"]
-    for cid in sorted(claims):
-        c = claims[cid]
-        figs = ", ".join(f"[{p.name}]({p.name})" for p in _figure_files(out, c))
-        L.append(f"| {cid} | {CLAIMS.get(cid, '')} | **{c['verdict']}** | {figs} |")
-    L += ["", "## Claims, with the numbers measured", ""]
-    for cid in sorted(claims):
-        c = claims[cid]
-        L += [f"### {cid}: {c['verdict']}", "", f"*Paper:* {CLAIMS.get(cid, '')}.", ""]
-        if c.get("measured"):
-            L += [f"*Sweeps:* {c['measured']}.", ""]
-        for fig, s in c.get("single_run", []):
-            L += [f"*Single run ({fig}, {s.get('label', cid)}):* {s.get('measured', '')} -- "
-                  f"**{s.get('verdict', '')}**.", ""]
-        if c.get("notes"):
-            L += [c["notes"], ""]
-    L += ["## Wake-model investigation (C7, C8)", "",
-          "Single riser tuned to Omega_c (``single_riser_groups``) and the PIP (gap ratio 5, "
-          f"mu0 = 0.2, Omega_0 = {GAP_DRIVE} Omega_ld), continuation up in Ur from the default "
-          "state; lock-in = the contiguous Ur range around the CF peak where the CF amplitude "
-          "is at least 25 % of the peak. E9: ``riser_viv_e9`` / ``pip_viv_e9`` (x_r'^2 in the "
-          "kappa term, as (32) prints); E10: the literal added mass (for the riser run as "
-          "C_a -> C_a/pi, identical to the generated E10 kernel, see tests/test_claims.py).", ""]
-    L += _wake_table(data, quick)
-    L += ["", "## Figures", ""]
-    for name, ps in paths.items():
-        for p in ps:
-            p = Path(p)
-            rel = p.relative_to(out) if p.is_absolute() and out.resolve() in p.resolve().parents \
-                else p
-            L.append(f"- {name}: [{rel}]({rel})")
-    if single_note:
-        L += ["", single_note]
-    L += ["", "## Choices and assumptions", "",
-          "- Eccentricity e = 0.1 R_0 (the paper never states e; MODEL.md section 5).",
-          f"- Figs. 14 and 16 at Omega_0 = {GAP_DRIVE} Omega_ld (not stated in the paper; the "
-          "backward whirl of Fig. 10; its drive frequency crosses the Strouhal frequency at "
-          "Ur = 9.1, where the paper sees Omega_0 - Omega_s).",
-          "- Run lengths in riser periods 2 pi / w_lr: "
-          + ("drive sweeps 10 + 10 (first point 20), Ur sweeps 15 + 15 (first 30)" if quick else
-             "drive sweeps 30 transient + 30 observed (first point 60 + 30), Ur sweeps 40 + 40 "
-             "(first 80 + 40)")
-          + "; fixed-step RK4 at 30 % of the contact stability limit.",
-          "- Continuation: each point starts from the previous point's final state with the "
-          "physical state kept continuous (torsional deformation psi - Omega_0 tau, psi mod "
-          "2 pi, physical velocities; pipsym.sweep.carry_state).",
-          "- Poincare samples: stroboscopic at the drive period without flow (Fig. 5d), the "
-          "section dy_r = 0 upward with flow (Figs. 6b, 8b).",
-          "- Amplitudes are half the peak-to-peak excursion over the observation window; "
-          "frequencies are in units of Omega_ld (spectra) or Omega_c (Figs. 14, 16).", ""]
-    L += ["## Timings", "", "| step | seconds |", "|---|---|"]
-    L += [f"| {k} | {v:.1f} |" for k, v in timings.items()]
-    L.append("")
-    return "\n".join(L)
