@@ -30,8 +30,10 @@ import numpy as np
 from IPython import get_ipython
 
 import pipsym
-from pipsym import cases, plots
-from pipsym.params import coupling_frequency, paper_groups, rk4_step_limits
+from pipsym import pip, plots
+from pipsym.pip import plots as pip_plots
+from pipsym.pip.paper.figures import FIGURES
+from pipsym.pip.params import coupling_frequency, paper_groups, rk4_step_limits
 
 # pipsym.plots selects the non-interactive Agg backend on import (it is meant for scripts);
 # switch this notebook back to inline figures.
@@ -51,8 +53,9 @@ def last_periods(res, n=3.0):
 # reproducible initial state (`default_state`: the drill string off-centre by half the gap and
 # spinning at the drive speed, the wake at $q = 2$) and returns a `SimulationResult` in the style
 # of `scipy.integrate.solve_ivp`: `t`, `y`, `status`, `message`, and the kernel's outputs by name
-# (`res["f_n"]`, `res.whirl_speed`, ...). Observers (extrema, means, the unwrapped whirl angle)
-# run inside the compiled loop after `t_transient`.
+# (`res["f_n"]`, `res["dchi"]`, ...); the PIP layer reads its quantities from them
+# (`pip.whirl_speed(res)`, `pip.contact_fraction(res)`, ...). Observers (extrema, means, the
+# unwrapped whirl angle) run inside the compiled loop after `t_transient`.
 #
 # The default method is the paper's fixed-step RK4. Its default step is 30 % of the stability
 # limit of the stiffest linear mode, which is the contact spring
@@ -75,22 +78,23 @@ start = time.perf_counter()
 fw = pipsym.simulate("pip_viv", g9, t_end=1500.0, t_transient=1000.0, dt_out=0.02)
 print(fw, f"\n{fw.nfev} rhs evaluations in {time.perf_counter() - start:.1f} s")
 a, b = last_periods(fw)
-plots.whirl_speed(fw, a, b)
+pip_plots.whirl_speed(fw, a, b)
 plots.time_histories(fw, ("y_d", "y_r"), a, b, title="cross-flow displacements (Fig. 9b)")
-plots.slip_velocity(fw, a, b)
-plots.axis_trajectories(fw, fw.t[0], b, title="Fig. 9e-g: axis trajectories")
+pip_plots.slip_velocity(fw, a, b)
+pip_plots.axis_trajectories(fw, fw.t[0], b, title="Fig. 9e-g: axis trajectories")
 plt.show()
 
 # %% [markdown]
 # The drill string never leaves the wall and is carried around by the riser: the whirl speed
 # $\chi'$ swings between forward (green) and backward (blue) several times per riser cycle, with
 # instantaneous values of several $\Omega_0$, while its mean (red) stays near zero; $y_d$ and
-# $y_r$ move nearly in step. `pipsym.cases.case_claims` measures the numbers behind claim C5
+# $y_r$ move nearly in step. The figure registry's entry `FIGURES["fig9"]`
+# (`pipsym.pip.paper.figures`) measures the numbers behind claim C5
 # (`MODEL.md`: continuous contact, mean $\chi'$ near 0 while the instantaneous $\chi'$ reaches
 # about $5\Omega_0$, several FW/BW switches per cycle, $y_d$ and $y_r$ nearly in step):
 
 # %%
-c5 = cases.case_claims("fig9", [fw])["C5"]
+c5 = FIGURES["fig9"].claims([fw], False)["C5"]
 for k, v in c5.items():
     print(f"  {k:24s} {v if isinstance(v, str) else round(float(v), 4)}")
 
@@ -106,7 +110,7 @@ for ecc in (0.0, 0.3, 0.6):
     r = pipsym.simulate("pip_viv", paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=1.04,
                                                 eccentricity=ecc),
                         t_end=1500.0, t_transient=1000.0, dt_out=0.02)
-    c = cases.case_claims("fig9", [r])["C5"]
+    c = FIGURES["fig9"].claims([r], False)["C5"]
     print(f"e = {ecc:.1f} R_0:  peak chi'/Omega_0 = {c['peak_whirl_over_drive']:.3f}   "
           f"mean = {c['mean_whirl_over_drive']:+.4f}")
 
@@ -118,7 +122,7 @@ for ecc in (0.0, 0.3, 0.6):
 start = time.perf_counter()
 fw5 = pipsym.simulate("pip_viv", g9, t_end=1500.0, t_transient=1000.0, dt_out=0.02,
                       method="dopri5", rtol=1e-7)
-c5b = cases.case_claims("fig9", [fw5])["C5"]
+c5b = FIGURES["fig9"].claims([fw5], False)["C5"]
 print(f"DOPRI5 in {time.perf_counter() - start:.1f} s, {fw5.raw.n_located} switches located")
 for k in ("contact_fraction", "mean_whirl_over_drive", "peak_whirl_over_drive",
           "switches_per_cf_cycle"):
@@ -135,9 +139,9 @@ g10 = paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64)
 bw = pipsym.simulate("pip_viv", g10, t_end=1500.0, t_transient=1000.0, dt_out=0.02)
 print(bw)
 a, b = last_periods(bw, 2)
-plots.whirl_speed(bw, a, b)
+pip_plots.whirl_speed(bw, a, b)
 plots.time_histories(bw, ("x_d", "x_r"), a, b, title="in-line displacements (Fig. 10a)")
-plots.axis_trajectories(bw, a, b, title="Fig. 10d-f: axis trajectories")
+pip_plots.axis_trajectories(bw, a, b, title="Fig. 10d-f: axis trajectories")
 plt.show()
 
 # %% [markdown]
@@ -150,11 +154,11 @@ plt.show()
 
 # %%
 w0 = g10.Omega_0
-print(f"mean whirl speed / Omega_0:   {bw.mean_whirl_speed / w0:7.3f}")
+print(f"mean whirl speed / Omega_0:   {pip.mean_whirl_speed(bw) / w0:7.3f}")
 print(f"rolling, -R_od/R_0 (E7):      {-g10.R_od / g10.R_0:7.3f}")
 print(f"as printed, -R_or/R_0:        {-0.5 / g10.R_0:7.3f}")
-print("regime:", bw.regime())
-c6 = cases.case_claims("fig10", [bw])["C6"]
+print("regime:", pip.regime(bw))
+c6 = FIGURES["fig10"].claims([bw], False)["C6"]
 for k, v in c6.items():
     print(f"  {k:34s} {v if isinstance(v, str) else round(float(v), 4)}")
 
@@ -165,10 +169,10 @@ for k, v in c6.items():
 
 # %%
 wc = coupling_frequency(g10)
-wbw = abs(bw.mean_whirl_speed)
+wbw = abs(pip.mean_whirl_speed(bw))
 plots.spectra(bw, ("psi", "x_r"), marks={"Ωc": wc, "|Ωbw|": wbw, "|Ωbw|-Ωc": wbw - wc,
                                         "|Ωbw|+Ωc": wbw + wc},
-              omega_max=30 * g10.Omega_ld)
+              omega_max=30 * g10.Omega_ld, unit="Omega_ld")
 plt.show()
 
 # %% [markdown]
@@ -181,7 +185,7 @@ plt.show()
 # percentile in contact) the friction limit is well below the default step:
 
 # %%
-fn_typical = float(np.percentile(bw["f_n"][bw.contact > 0.5], 90))
+fn_typical = float(np.percentile(bw["f_n"][pip.contact(bw) > 0.5], 90))
 lim = rk4_step_limits(g10, normal_force=fn_typical)
 dt_default = bw.attrs["dt"]
 print(f"default RK4 step {dt_default:.2e};  friction limit at f_n = {fn_typical:.1f}: "
@@ -195,8 +199,8 @@ print(f"default RK4 step {dt_default:.2e};  friction limit at f_n = {fn_typical:
 
 # %%
 def stick_fraction(res):
-    in_contact = res.contact > 0.5
-    stick = np.abs(res.slip_velocity) <= res.params["v_st"]
+    in_contact = pip.contact(res) > 0.5
+    stick = np.abs(pip.slip_velocity(res)) <= res.params["v_st"]
     return np.count_nonzero(stick & in_contact) / max(1, np.count_nonzero(in_contact))
 
 
@@ -210,15 +214,15 @@ for label, kw in runs.items():
     start = time.perf_counter()
     short[label] = r = pipsym.simulate("pip_viv", g10, t_end=420.0, t_transient=300.0,
                                        dt_out=0.02, **kw)
-    print(f"{label:18s} mean chi'/Omega_0 = {r.mean_whirl_speed / w0:7.3f}   stick fraction "
+    print(f"{label:18s} mean chi'/Omega_0 = {pip.mean_whirl_speed(r) / w0:7.3f}   stick fraction "
           f"in contact = {stick_fraction(r):5.3f}   ({time.perf_counter() - start:.1f} s)")
 
 fig, ax = plt.subplots(figsize=(8, 3.2))
 a, b = 414.0, 418.0
 for label, r in short.items():
     sel = (r.t >= a) & (r.t <= b)
-    ax.plot(r.t[sel], np.where(r.contact[sel] > 0.5, r.slip_velocity[sel], np.nan), lw=0.8,
-            label=label)
+    v = np.where(pip.contact(r)[sel] > 0.5, pip.slip_velocity(r)[sel], np.nan)
+    ax.plot(r.t[sel], v, lw=0.8, label=label)
 ax.axhspan(-g10.v_st, g10.v_st, color="orange", alpha=0.3, label="stick band")
 ax.set(xlabel="$\\tau$", ylabel="$v_r$", ylim=(-0.006, 0.012),
        title="slip velocity near the stick band (Fig. 10c, zoomed)")
@@ -248,9 +252,10 @@ for drive, g in ((1.04, g9), (3.64, g10)):
     for v in variants:
         r = pipsym.simulate(v, g, t_end=800.0, t_transient=500.0, dt_out=0.05)
         table[v, drive] = r
-        print(f"{v:12s} {drive:6.2f} {r.mean_whirl_speed / g.Omega_0:11.3f} "
-              f"{r.contact_fraction:8.3f} {r.cf_amplitude:6.3f} {r.il_amplitude:6.3f}  "
-              f"{r.regime()}")
+        print(f"{v:12s} {drive:6.2f} {pip.mean_whirl_speed(r) / g.Omega_0:11.3f} "
+              f"{pip.contact_fraction(r):8.3f} {pip.cf_amplitude(r):6.3f} "
+              f"{pip.il_amplitude(r):6.3f}  "
+              f"{pip.regime(r)}")
 
 # %% [markdown]
 # E6 (literal normal) and E14 (clipped normal force) change nothing visible: the penetrations

@@ -31,7 +31,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from pipsym import sweep as sw
-from pipsym.params import coupling_frequency, paper_groups
+from pipsym.pip.params import coupling_frequency, paper_groups
 
 # run_sweep imports tqdm.auto even with progress=False; without ipywidgets it warns.
 warnings.filterwarnings("ignore", message="IProgress not found")
