@@ -23,7 +23,7 @@ from pathlib import Path
 
 import pipsym
 import pipsym.integrate as integ
-from pipsym.params import paper_groups
+from pipsym.pip import paper_groups
 
 HERE = Path(__file__).resolve().parent
 
@@ -60,7 +60,7 @@ def _overhead(**kw) -> dict:
 
 
 _FIRST = ("import time; t0 = time.perf_counter(); import pipsym;"
-          "from pipsym.params import paper_groups;"
+          "from pipsym.pip import paper_groups;"
           "r = pipsym.simulate('pip_viv', paper_groups('pip_viv'), t_end=1.0);"
           "print(time.perf_counter() - t0)")
 

@@ -43,7 +43,9 @@ from pathlib import Path
 
 import numpy as np
 
+from pipsym import pip
 from pipsym import sweep as S
+from pipsym.kernels import load
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results" / "sweep.json"
@@ -72,7 +74,8 @@ def bench_full(n_drive: int, tmp: Path) -> dict:
     steps = float(ds["clock"].sel(clock_field="n_steps").sum())
     return {"points": n, "drive_speeds": n_drive, "wall_s": wall, "points_per_s": n / wall,
             "steps_per_point": steps / n, "run_length_riser_periods": 60.0,
-            "run_length_tau": float(S.riser_period({"Ur": 6.0}) * 60.0),
+            "run_length_tau": float(pip.PIP.time_unit(load("pip_viv"), {"Ur": 6.0}, None)
+                                     * 60.0),
             "cpu_s_per_point_in_workers": float(ds["elapsed"].sum()) / n}
 
 
@@ -121,14 +124,12 @@ def bench_parallel(n_drive: int, rounds: int) -> dict:
 
 
 def bench_memory() -> dict:
-    from pipsym.params import paper_groups
-
-    g = paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64)
+    g = pip.paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64)
     out = {}
     for periods in (20.0, 100.0, 400.0):
         s = S.continuation("pip_viv", "drive", [3.64], fixed={"Ur": 6.0, "mu0": 0.2},
                            directions=("up",), start="state",
-                           y0=tuple(S.whirl_state("pip_viv", g)),
+                           y0=tuple(pip.whirl_state("pip_viv", g)),
                            run=S.RunConfig(transient=1.0, window=periods, first_transient=1.0))
         plan = S.SweepPlan(s)
         _, spec = plan.spec(plan.lines[0], 0)

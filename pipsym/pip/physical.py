@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -159,6 +159,22 @@ c_lr, c_lf, c_rb, e, V, w0, V_st : float
         )
     if x["V"] == 0.0 and variant in FLOW_VARIANTS:
         raise _flow_required("V", 0.0, variant, "V = 0, the paper's no-flow convention w_s = 1,")
+    coefficients = {"mu0": mu0, "C_L0": C_L0, "C_D0": C_D0, "alpha": alpha, "eps": eps,
+                    "kappa": kappa, "A": A}
+    g, R_or = _si_groups(x, coefficients, added_mass)
+    values = {n: (float(v) if isinstance(v, np.floating) else v) for n, v in g.items()}
+    names = PARAM_NAMES[variant]
+    return Groups(
+        variant,
+        {n: values[n] for n in names},
+        R_or=None if variant == "riser_viv" else R_or,
+    )
+
+
+def _si_groups(x: Mapping[str, float], coefficients: Mapping[str, float], added_mass: str
+               ) -> tuple[dict[str, Any], float]:
+    """The groups of eqs. (11)-(12), (27)-(29) from checked SI values ``x`` (see
+    :func:`from_physical`), and R_or."""
     f = {n: np.float64(v) for n, v in x.items()}
     with np.errstate(all="ignore"):
         pi_factor = np.pi if added_mass == "potential" else 1.0
@@ -187,7 +203,7 @@ c_lr, c_lf, c_rb, e, V, w0, V_st : float
             "zeta_lf1": f["c_lf"] / (2.0 * f["m_d"] * w_ld),
             "zeta_lf2": f["c_lf"] / (2.0 * m_rs * w_lr),
             "zeta_rb": f["c_rb"] / (2.0 * f["m_d"] * w_rb),
-            "mu0": mu0,
+            "mu0": coefficients["mu0"],
             "v_st": f["V_st"] / (s * w_s),
             "e_star": f["e"] / s,
             "R_id": f["r_id"] / s,
@@ -195,23 +211,17 @@ c_lr, c_lf, c_rb, e, V, w0, V_st : float
             "R_0": (f["r_ir"] - f["r_od"]) / s,
             "eta_m": f["m_d"] / m_rs,
             "St": f["St"],
-            "C_L0": C_L0,
-            "C_D0": C_D0,
-            "alpha": alpha,
-            "eps": eps,
-            "kappa": kappa,
-            "A": A,
+            "C_L0": coefficients["C_L0"],
+            "C_D0": coefficients["C_D0"],
+            "alpha": coefficients["alpha"],
+            "eps": coefficients["eps"],
+            "kappa": coefficients["kappa"],
+            "A": coefficients["A"],
             "m_star": f["m_r"] / m_ar,
             "C_a": f["C_a"],
         }
         R_or = float(f["r_or"] / s)
-    values = {n: (float(v) if isinstance(v, np.floating) else v) for n, v in g.items()}
-    names = PARAM_NAMES[variant]
-    return Groups(
-        variant,
-        {n: values[n] for n in names},
-        R_or=None if variant == "riser_viv" else R_or,
-    )
+    return g, R_or
 
 
 def paper_physical(

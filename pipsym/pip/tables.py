@@ -233,15 +233,22 @@ def paper_groups(
     St = check_bound("St", as_float("St", St), BUILDER_BOUNDS)
     R_ir = check_bound("R_ir", as_float("R_ir", R_ir), BUILDER_BOUNDS)
     check_explored(strict=strict, Ur=Ur, mu0=mu0, drive=drive, gap_ratio=g)
+    if Ur == 0.0 and variant in FLOW_VARIANTS:
+        raise _flow_required("Ur", Ur, variant, "Ur = 0, the paper's no-flow convention w_s = 1,")
+    values = _table_groups(Ur, mu0, drive, g, St, R_ir)
+    values["e_star"] = float(np.float64(ecc) * values["R_0"])
+    names = PARAM_NAMES[variant]
+    chosen = {n: values[n] for n in names}
+    reject_unknown(overrides, names, f"variant {variant!r}")
+    chosen.update(overrides)
+    return Groups(variant, chosen, R_or=None if variant == "riser_viv" else table2().R_or)
+
+
+def _table_groups(Ur: float, mu0: float, drive: float, g: float, St: float, R_ir: float
+                  ) -> dict[str, float]:
+    """Every group of Tables 1-2 at these (checked) inputs but e_star (see paper_groups)."""
     t1, t2 = table1(), table2()
-    if Ur == 0.0:
-        if variant in FLOW_VARIANTS:
-            raise _flow_required(
-                "Ur", Ur, variant, "Ur = 0, the paper's no-flow convention w_s = 1,"
-            )
-        w_s = 1.0
-    else:
-        w_s = St * t1.w_lr * Ur
+    w_s = 1.0 if Ur == 0.0 else St * t1.w_lr * Ur
     with np.errstate(all="ignore"):
         Omega_ld = float(np.float64(t1.w_ld) / w_s)
         values: dict[str, float] = {
@@ -276,12 +283,7 @@ def paper_groups(
             "m_star": t2.m_star,
             "C_a": t2.C_a,
         }
-    values["e_star"] = float(np.float64(ecc) * values["R_0"])
-    names = PARAM_NAMES[variant]
-    chosen = {n: values[n] for n in names}
-    reject_unknown(overrides, names, f"variant {variant!r}")
-    chosen.update(overrides)
-    return Groups(variant, chosen, R_or=None if variant == "riser_viv" else t2.R_or)
+    return values
 
 
 def coupling_frequency(
