@@ -2,14 +2,15 @@
 al. (2024), plugged in through the hooks of :mod:`pipsym.plugins`.
 
 - parameters: Tables 1-2, :func:`paper_groups`, :func:`single_riser_groups`,
-  :func:`from_physical`, the validation table and the RK4 step limits (:mod:`pipsym.pip.params`);
+  :func:`~pipsym.pip.physical.from_physical`, the validation table and the RK4 step limits
+  (:mod:`pipsym.pip.params`);
 - states: :func:`default_state`, :func:`random_state`, :func:`whirl_state` and the continuation
   rule :func:`carry` (:mod:`pipsym.pip.states`);
 - the family hooks (:data:`PIP`, :mod:`pipsym.pip.family`), registered on import;
 - result conveniences: :func:`whirl_speed`, :func:`mean_whirl_speed`, :func:`contact_fraction`,
   :func:`regime`, ... (:mod:`pipsym.pip.measures`);
-- the paper's cases, figures and claims (:mod:`pipsym.pip.figures`, :mod:`pipsym.pip.cases`,
-  :mod:`pipsym.pip.reproduce`), imported on use.
+- the paper's figures, cases, claims and reproduction report (:mod:`pipsym.pip.paper`), imported
+  on use.
 """
 
 from __future__ import annotations

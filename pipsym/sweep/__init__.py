@@ -30,8 +30,8 @@ for the PIP: the same physical duration at every Ur; kernel time otherwise). Eac
 integrates a transient (not observed) and then an observation window; the first point of a
 line gets a longer transient (``first_transient``).
 
-Modules
--------
+The package
+-----------
 :mod:`~pipsym.sweep.spec` (definitions), :mod:`~pipsym.sweep.plan` (lines and points),
 :mod:`~pipsym.sweep.point` (one point in a worker), :mod:`~pipsym.sweep.store` (memory and Zarr
 stores, :func:`open_sweep`), :mod:`~pipsym.sweep.executors`, :mod:`~pipsym.sweep.run`
