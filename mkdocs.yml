@@ -113,15 +113,41 @@ extra:
       - pipsym.kernels
       - pipsym.integrate
       - pipsym.result
+      - pipsym.plugins
+      - pipsym.validation
       - pipsym.params
       - pipsym.analysis
       - pipsym.sweep
+      - pipsym.sweep.spec
+      - pipsym.sweep.plan
+      - pipsym.sweep.point
+      - pipsym.sweep.store
+      - pipsym.sweep.executors
+      - pipsym.sweep.run
+      - pipsym.sweep.cli
+      - pipsym.sweep.kernel_ref
       - pipsym.plots
-      - pipsym.cases
-      - pipsym.figures_sweep
-      - pipsym.reproduce
       - pipsym.cli
       - pipsym.commands
+    PIP layer:
+      - pipsym.pip
+      - pipsym.pip.family
+      - pipsym.pip.params
+      - pipsym.pip.names
+      - pipsym.pip.groups
+      - pipsym.pip.tables
+      - pipsym.pip.physical
+      - pipsym.pip.steps
+      - pipsym.pip.states
+      - pipsym.pip.measures
+      - pipsym.pip.plots
+      - pipsym.pip.paper
+      - pipsym.pip.paper.figures
+      - pipsym.pip.paper.sweeps
+      - pipsym.pip.paper.sweep_plots
+      - pipsym.pip.paper.cases
+      - pipsym.pip.paper.claims
+      - pipsym.pip.paper.reproduce
     Derive (build time):
       - pipsym.derive
       - pipsym.derive.lagrange
