@@ -13,7 +13,7 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 from .emit import generator_hash, kernel_source, read_stamp
-from .variants import build_variant, variant_names
+from .models.variants import build_variant, variant_names
 
 __all__ = ["GENERATED_DIR", "check_all", "derive_all", "render_all"]
 

@@ -114,7 +114,7 @@ def _function_body(
     for e in reduced:
         used |= sp.sympify(e).free_symbols
     lines = []
-    if tau in used:
+    if tau in used and tau.name != "t":
         lines.append(f"{tau.name} = t")
     for i, s in enumerate(states):
         if s in used:

@@ -20,6 +20,7 @@ from .scaling import Scaling, ScalingError, scale_system, strip_positive_factors
 
 __all__ = [
     "AuxiliaryODE",
+    "FirstOrderODE",
     "FirstOrderSystem",
     "ModelDefinition",
     "ModelError",
@@ -59,6 +60,21 @@ class AuxiliaryODE:
 
 
 @dataclass(frozen=True)
+class FirstOrderODE:
+    """A first-order equation ``d state / dt = rate`` (e.g. a Lorenz state, a Kane speed).
+
+    ``rate`` is dimensional and may contain the mechanical accelerations; ``scale`` (the state's
+    scale times the time-scale rate) divides it to make it dimensionless, and ``dimensionless``
+    is the kernel's state symbol.
+    """
+
+    state: sp.Symbol
+    rate: sp.Expr
+    scale: sp.Expr
+    dimensionless: sp.Symbol
+
+
+@dataclass(frozen=True)
 class ModelDefinition:
     """Everything a model file declares.
 
@@ -76,6 +92,8 @@ class ModelDefinition:
         Dimensionless mechanical coordinates, rates and accelerations.
     aux : tuple of AuxiliaryODE
         Auxiliary oscillators, appended after the mechanical coordinates.
+    odes : tuple of FirstOrderODE
+        First-order equations; their states come last.
     scaling : Scaling
         State/time/parameter replacements.
     outputs, events : tuple of Quantity
@@ -123,6 +141,7 @@ class ModelDefinition:
     default_state: tuple[float, ...] | None = None
     angle_states: tuple[str, ...] = ()
     drive: Mapping[str, object] | None = None
+    odes: tuple[FirstOrderODE, ...] = ()
 
     def __post_init__(self) -> None:
         n = self.system.n
@@ -193,7 +212,7 @@ class ModelDefinition:
         """Dimensionless states: coordinates, auxiliary states, then their rates."""
         pos = self.z + tuple(a.dimensionless[0] for a in self.aux)
         vel = self.dz + tuple(a.dimensionless[1] for a in self.aux)
-        return pos + vel
+        return pos + vel + tuple(o.dimensionless for o in self.odes)
 
     @property
     def param_symbols(self) -> tuple[sp.Symbol, ...]:
@@ -225,6 +244,8 @@ class ModelDefinition:
             repr([(q.name, sp.srepr(q.expr), sp.srepr(q.scale)) for q in self.events]),
             repr(sorted(self.metadata().items())),
         ]
+        if self.odes:
+            parts.append(repr([(sp.srepr(o.rate), sp.srepr(o.scale)) for o in self.odes]))
         return hashlib.sha256("\n".join(parts).encode()).hexdigest()
 
 
@@ -344,35 +365,43 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
         is never used.
     """
     sc = model.scaling
-    try:
-        Mt, Ct, Kt, Qt = scale_system(model.system, sc, model.lengths, model.row_masses,
-                                      model.z, model.dz)
-    except ScalingError as err:
-        raise ModelError(f"{model.name}: {err}") from err
-    z, dz = sp.Matrix(model.z), sp.Matrix(model.dz)
-    acc = solve_linear_blocks(Mt, Qt - Ct * dz - Kt * z)
+    if model.system.n:
+        try:
+            Mt, Ct, Kt, Qt = scale_system(model.system, sc, model.lengths, model.row_masses,
+                                          model.z, model.dz)
+        except ScalingError as err:
+            raise ModelError(f"{model.name}: {err}") from err
+        z, dz = sp.Matrix(model.z), sp.Matrix(model.dz)
+        acc = tuple(solve_linear_blocks(Mt, Qt - Ct * dz - Kt * z))
+    else:  # a plain first-order system
+        Mt = Ct = Kt = sp.zeros(0, 0)
+        Qt = sp.zeros(0, 1)
+        acc = ()
     acc_sub = dict(zip(model.ddz, acc, strict=True))
+
+    def apply(expr: sp.Expr, scale: sp.Expr, what: str) -> sp.Expr:
+        try:
+            return sc.apply(expr, scale, what=what)
+        except ScalingError as err:
+            raise ModelError(f"{model.name}: {err}") from err
 
     aux_acc = []
     for a in model.aux:
         q, dq, ddq = a.dimensionless
-        try:
-            res = sc.apply(a.residual, a.scale, what=f"auxiliary equation of {a.state}")
-        except ScalingError as err:
-            raise ModelError(f"{model.name}: {err}") from err
+        res = apply(a.residual, a.scale, f"auxiliary equation of {a.state}")
         coeff = sp.diff(res, ddq)
         if coeff == 0 or coeff.has(ddq):
             raise ModelError(f"{model.name}: the auxiliary equation of {a.state} must be linear "
                              f"in its acceleration")
         rest = res.subs(ddq, 0)
         aux_acc.append((-rest / coeff).xreplace(acc_sub))
-    f = tuple(model.dz) + tuple(a.dimensionless[1] for a in model.aux) + tuple(acc) + tuple(aux_acc)
+    rates = tuple(apply(o.rate, o.scale, f"equation of {o.state}").xreplace(acc_sub)
+                  for o in model.odes)
+    f = (tuple(model.dz) + tuple(a.dimensionless[1] for a in model.aux) + acc + tuple(aux_acc)
+         + rates)
 
     def scaled(q: Quantity, what: str) -> sp.Expr:
-        try:
-            return sc.apply(q.expr, q.scale, what=f"{what} {q.name}")
-        except ScalingError as err:
-            raise ModelError(f"{model.name}: {err}") from err
+        return apply(q.expr, q.scale, f"{what} {q.name}")
 
     outputs = tuple(scaled(q, "output") for q in model.outputs)
     declared = [(q.name, scaled(q, "event")) for q in model.events]
@@ -388,6 +417,10 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
             continue
         event_names.append(name)
         events.append(next((e for n, e in declared if n == name), g))
+    for name, e in declared:  # declared switches that no branch uses (e.g. Poincare sections)
+        if name not in event_names:
+            event_names.append(name)
+            events.append(e)
 
     used = set().union(*(sp.sympify(e).free_symbols for e in f))
     unused = [s.name for s in model.param_symbols if s not in used]

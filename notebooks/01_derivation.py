@@ -34,7 +34,7 @@
 import sympy as sp
 from IPython.display import Math, display
 from pipsym.derive import build_pip_model, lagrange
-from pipsym.derive import pip as P  # the model's symbols: coordinates, parameters, groups
+from pipsym.derive.models import pip as P  # the model's symbols: coordinates, parameters, groups
 from pipsym.derive.lagrange import time_derivative
 
 # Rates and accelerations are plain symbols (dX_d, ddX_d); print them with dots.

@@ -30,7 +30,7 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 from pipsym.derive import build_pip_model
-from pipsym.derive import pip as P
+from pipsym.derive.models import pip as P
 from scipy.integrate import solve_ivp
 
 import pipsym

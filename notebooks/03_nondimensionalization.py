@@ -29,7 +29,7 @@ import numpy as np
 import sympy as sp
 from IPython.display import Math, display
 from pipsym.derive import build_pip_model, first_order
-from pipsym.derive import pip as P
+from pipsym.derive.models import pip as P
 from pipsym.derive.scaling import ScalingError, scale_system
 
 import pipsym

@@ -257,7 +257,7 @@ for k in (kv, kv14):
 # `lambdify` (and far faster than the default NumPy one), and inside the compiled integrator,
 # where the runs happen, an evaluation costs a fraction of a microsecond. A model option is one
 # keyword of `build_pip_model` plus `write_kernel`/`load_kernel` away. The registered variants
-# live in `derive/variants.py`; `pipsym derive` regenerates them all.
+# live in `derive/models/variants.py`; `pipsym derive` regenerates them all.
 
 # %%
 shutil.rmtree(folder, ignore_errors=True)  # the temporary kernel folder of 4.3

@@ -11,7 +11,7 @@ from pipsym.kernels import KernelError, available_variants, load
 
 
 def test_every_variant_is_shipped():
-    from pipsym.derive.variants import variant_names
+    from pipsym.derive.models.variants import variant_names
 
     assert set(variant_names()) == set(available_variants())
 

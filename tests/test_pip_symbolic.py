@@ -3,10 +3,10 @@ entry, and its dimensionless form against section 4 (eqs. 27-32)."""
 
 import pytest
 import sympy as sp
-from pipsym.derive import pip
+from pipsym.derive.models import pip
 from pipsym.derive.model import ModelError, first_order
-from pipsym.derive.pip import G, ModelOptions, build_pip_model
-from pipsym.derive.variants import build_variant
+from pipsym.derive.models.pip import G, ModelOptions, build_pip_model
+from pipsym.derive.models.variants import build_variant
 
 Xd, Yd, Psi, Xr, Yr = (pip.Z[n] for n in ("X_d", "Y_d", "Psi_d", "X_r", "Y_r"))
 dXd, dYd, dPsi, dXr, dYr = (pip.dZ[n] for n in ("X_d", "Y_d", "Psi_d", "X_r", "Y_r"))

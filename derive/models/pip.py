@@ -20,9 +20,8 @@ from dataclasses import asdict, dataclass
 
 import sympy as sp
 
-from .lagrange import lagrange
-from .model import AuxiliaryODE, ModelDefinition, ModelError, Quantity
-from .scaling import Scaling
+from ..declare import Model
+from ..model import ModelDefinition, ModelError, Quantity
 
 __all__ = ["ModelOptions", "build_pip_model", "GROUP_NAMES"]
 
@@ -138,7 +137,7 @@ def build_pip_model(
     D = sp.Rational(1, 2) * c_lr * (dXr**2 + dYr**2)
     forces = {n: sp.S.Zero for n in coords}
     outputs: list[Quantity] = []
-    events: list[Quantity] = []
+    events: dict[str, tuple[sp.Basic, sp.Expr]] = {}
     if drill_string:
         theta = Psi - w0 * t
         dtheta = dPsi - w0
@@ -183,12 +182,11 @@ def build_pip_model(
             Quantity("contact", sp.Piecewise((1, delta >= 0), (0, True))),
             Quantity("mu", mu),
         ]
-        events += [Quantity("Delta", delta, s_ref),
-                   Quantity("slip", sp.Abs(V_r) - V_st, rate_scale)]
+        events["Delta"] = (delta >= 0, s_ref)
+        events["slip"] = (sp.Abs(V_r) - V_st >= 0, rate_scale)
         if opt.clip_normal_force:
-            events.append(Quantity("tension", push, force_scale))
+            events["tension"] = (push >= 0, force_scale)
 
-    aux: list[AuxiliaryODE] = []
     if flow:
         # Hydrodynamics (20)-(26): relative flow, lift and drag of the single wake oscillator.
         C_L0, C_D0, alpha = G["C_L0"], G["C_D0"], G["alpha"]
@@ -205,21 +203,15 @@ def build_pip_model(
         eps, kappa, A = G["eps"], G["kappa"], G["A"]
         ddXr, ddYr = ddZ["X_r"], ddZ["Y_r"]
         den = ddXr**2 if opt.wake_denominator == "acceleration" else w_s**2 * dXr**2
-        residual = (ddq_w + eps * w_s * (q_w**2 - 1) * dq_w + w_s**2 * q_w
+        wake_residual = (ddq_w + eps * w_s * (q_w**2 - 1) * dq_w + w_s**2 * q_w
                     - kappa * w_s**4 * s_ref * ddXr * q_w / (w_s**4 * s_ref**2 + den)
                     - A / s_ref * ddYr)
-        aux.append(AuxiliaryODE(q_w, dq_w, ddq_w, residual, w_s**2, (q, dq, ddq)))
         if not drill_string:
             outputs += [
                 Quantity("u", Umag, V),
                 Quantity("C_VX", F_VX, half * V**2),
                 Quantity("C_VY", F_VY, half * V**2),
             ]
-
-    system = lagrange(
-        [Z[n] for n in coords], [dZ[n] for n in coords], [ddZ[n] for n in coords], t,
-        T, U, D, [forces[n] for n in coords],
-    )
 
     # Non-dimensionalization, section 2.4: groups (11)-(12), (27)-(29) in terms of the
     # reference mass m_d, length d_or and rate w_s, which must cancel.
@@ -233,7 +225,7 @@ def build_pip_model(
         k_lr: m_rs_groups * (g["Omega_lr"] * w_s) ** 2,
         c_lr: 2 * g["zeta_lr"] * m_rs_groups * g["Omega_lr"] * w_s,
     }
-    row_params: dict[int, dict] = {}
+    row_params: dict[sp.Symbol, dict] = {}
     if drill_string:
         params.update({
             J_d: J_groups,
@@ -253,59 +245,46 @@ def build_pip_model(
         # E11: one c_lf, scaled by the drill string in its rows and by the riser in the riser's.
         lf1 = {c_lf: 2 * g["zeta_lf1"] * m_ref * g["Omega_ld"] * w_s}
         lf2 = {c_lf: 2 * g["zeta_lf2"] * m_rs_groups * g["Omega_lr"] * w_s}
-        row_params = {0: lf1, 1: lf1, 3: lf2, 4: lf2}
+        row_params = {Z["X_d"]: lf1, Z["Y_d"]: lf1, Z["X_r"]: lf2, Z["Y_r"]: lf2}
     if flow:
         # w_s = 2 pi St V / d_or, and rho from m_rs = m_ar (1 + m*), m_ar = C_a rho pi d^2 L / 4.
         params[V] = w_s * s_ref / (2 * sp.pi * g["St"])
         params[rho] = 4 * m_rs_groups / ((1 + g["m_star"]) * g["C_a"] * pi_factor * s_ref**2 * L)
 
-    state = {t: tau / w_s, q_w: q, dq_w: w_s * dq, ddq_w: w_s**2 * ddq}
-    lengths, row_masses = [], []
-    for n in coords:
-        length = sp.S.One if n == "Psi_d" else s_ref
-        state[Z[n]] = length * z[n]
-        state[dZ[n]] = length * w_s * dz[n]
-        state[ddZ[n]] = length * w_s**2 * ddz[n]
-        lengths.append(length)
-        row_masses.append({"X_d": m_ref, "Y_d": m_ref, "Psi_d": J_d}.get(n, m_rs))
-
-    names = (GROUP_NAMES["structure"] if drill_string else GROUP_NAMES["riser"]) + (
-        GROUP_NAMES["fluid"] if flow else ())
-    scaling = Scaling(
-        tau=tau, w_s=w_s, state=state, params=params, row_params=row_params,
-        references=(m_ref, s_ref, w_s, L), groups=tuple(G[n] for n in names),
-        dimensionless_states=tuple(z[n] for n in coords) + tuple(dz[n] for n in coords)
-        + tuple(ddz[n] for n in coords) + ((q, dq, ddq) if flow else ()),
-    )
     parts = (["drill string (X_d, Y_d, Psi_d) with contact and friction"] if drill_string else [])
     parts += ["riser (X_r, Y_r)"]
     if flow:
         parts += ["hydrodynamic forces and the van der Pol wake oscillator q"]
-    description = ("PIP model variant (Hou et al. 2024, the dimensionless equations (30)-(32)): "
-                   + "; ".join(parts) + ". Dimensionless time tau = omega_s t.")
     if drill_string:
         param_set = "pip_viv" if flow else "pip_dry"
-        angles: tuple[str, ...] = ("psi",)
-        drive = {"frequency": "Omega_0", "angle_states": ["psi"]}
     else:
-        param_set, angles, drive = "riser_viv", (), None
-    return ModelDefinition(
-        name=name,
-        options=opt.as_dict(),
-        system=system,
-        lengths=tuple(lengths),
-        row_masses=tuple(row_masses),
-        z=tuple(z[n] for n in coords),
-        dz=tuple(dz[n] for n in coords),
-        ddz=tuple(ddz[n] for n in coords),
-        aux=tuple(aux),
-        scaling=scaling,
-        outputs=tuple(outputs),
-        events=tuple(events),
-        description=description,
-        source="derive/pip.py / derive/variants.py",
-        family="pip",
-        param_set=param_set,
-        angle_states=angles,
-        drive=drive,
+        param_set = "riser_viv"
+    model = Model(
+        name, options=opt.as_dict(), family="pip", param_set=param_set,
+        source="derive/models/pip.py / derive/models/variants.py",
+        description=("PIP model variant (Hou et al. 2024, the dimensionless equations "
+                     "(30)-(32)): " + "; ".join(parts) + ". Dimensionless time tau = omega_s t."),
     )
+    model.t = t
+    for n in coords:  # S = diag(d_or, ..., 1 for Psi_d), Mbar = diag(m_d, m_d, J_d, m_rs, m_rs)
+        model.coordinate(Z[n], kernel_name=z[n].name, length=1 if n == "Psi_d" else s_ref,
+                         mass={"X_d": m_ref, "Y_d": m_ref, "Psi_d": J_d}.get(n, m_rs),
+                         angle=n == "Psi_d")
+    names = (GROUP_NAMES["structure"] if drill_string else GROUP_NAMES["riser"]) + (
+        GROUP_NAMES["fluid"] if flow else ())
+    model.parameters(*(G[n] for n in names))
+    model.T, model.U, model.D = T, U, D
+    for n in coords:
+        model.force(Z[n], forces[n])
+    if flow:
+        model.state(q_w.name, order=2, kernel_name=q.name)
+        model.ode(q_w, residual=wake_residual)
+    for quantity in outputs:
+        model.output(quantity.name, quantity.expr, scale=quantity.scale, angle=quantity.angle)
+    for name_, (condition, scale) in events.items():
+        model.event(name_, condition, scale=scale)
+    if drill_string:
+        model.drive(G["Omega_0"], [Z["Psi_d"]])
+    model.scale(rate=w_s, replace=params, references=(m_ref, s_ref, w_s, L),
+                row_replace=row_params)
+    return model.build()

@@ -1,4 +1,4 @@
-"""The list of model variants: each is one call of :func:`derive.pip.build_pip_model`.
+"""The list of model variants: each is one call of :func:`derive.models.pip.build_pip_model`.
 
 Adding a variant means adding one entry here and running ``pipsym derive``.
 """
@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from .model import ModelDefinition, ModelError
+from ..model import ModelDefinition, ModelError
 from .pip import ModelOptions, build_pip_model
 
 __all__ = ["VARIANTS", "build_variant", "variant_names"]
