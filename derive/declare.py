@@ -47,7 +47,7 @@ from typing import Any
 import sympy as sp
 
 from .emit import write_kernel
-from .lagrange import LagrangeSystem, lagrange, solve_linear_blocks
+from .lagrange import LagrangeSystem, lagrange
 from .model import AuxiliaryODE, FirstOrderODE, ModelDefinition, ModelError, Quantity
 from .scaling import Scaling
 

@@ -21,7 +21,7 @@
 # rotating inside a riser, from its kinetic energy T, potential energy U and Rayleigh
 # dissipation function D, eqs. (1)-(3).
 #
-# Everything is done with the project's own tools: the symbols of the model (`pipsym.derive.pip`),
+# Everything is done with the project's own tools: the symbols of the model (`pipsym.derive.models.pip`),
 # the generic Lagrange engine `pipsym.derive.lagrange` and the model definition
 # `build_pip_model`. At the end we check that our derivation *is* the one the generated kernels
 # are built from.
@@ -271,7 +271,7 @@ assert sp.simplify(Q - Q_E5) == sp.zeros(5, 1)
 # %% [markdown]
 # ## 1.5 The project's model is this derivation
 #
-# `build_pip_model` (in `derive/pip.py`) writes the same energies once, with the contact and
+# `build_pip_model` (in `derive/models/pip.py`) writes the same energies once, with the contact and
 # fluid forces of the next notebook in place of our abstract $\mathbf F$, and feeds them to the
 # same engine. Its $M$, $C$ and $K$ must equal ours. Its $\mathbf Q$ equals ours once the applied
 # forces are switched off (no flow, and no contact: $k_{rb} = c_{rb} = 0$, so $F_n = 0$).

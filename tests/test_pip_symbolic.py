@@ -3,8 +3,8 @@ entry, and its dimensionless form against section 4 (eqs. 27-32)."""
 
 import pytest
 import sympy as sp
-from pipsym.derive.models import pip
 from pipsym.derive.model import ModelError, first_order
+from pipsym.derive.models import pip
 from pipsym.derive.models.pip import G, ModelOptions, build_pip_model
 from pipsym.derive.models.variants import build_variant
 
