@@ -10,10 +10,14 @@ __all__ = ["main"]
 
 
 def _cmd_derive(args: argparse.Namespace) -> int:
-    from pipsym.derive.build import check_all, derive_all  # SymPy only here
+    from pipsym.derive.build import check_all, check_files, derive_all, derive_files  # SymPy
 
+    if args.model and not args.check:
+        derive_files(args.model, args.out or ".")
+        return 0
     if args.check:
-        stale = check_all(args.out, jobs=args.jobs, full=args.full)
+        stale = (check_files(args.model, args.out or ".", full=args.full) if args.model
+                 else check_all(args.out, jobs=args.jobs, full=args.full))
         if stale:
             print("generated/ is stale: regenerate with `pipsym derive`", file=sys.stderr)
             for s in stale:
@@ -36,6 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="with --check: also regenerate everything and compare byte for byte")
     d.add_argument("--out", default=None, help="output folder (default: the package's generated/)")
     d.add_argument("--variant", action="append", help="only this variant (repeatable)")
+    d.add_argument("--model", action="append",
+                   help="derive this model file into --out (default: .) instead (repeatable)")
     d.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
     d.set_defaults(func=_cmd_derive)
     try:
