@@ -325,10 +325,13 @@ class Model:
             if a.equation is None:
                 raise ModelError(f"{self.name}: state {a.symbols[0]} has no equation: ode()")
         self._check_symbols(T, U, D)
-        system = self._system or lagrange(
+        self._check_unique()
+        system = self._system or (lagrange(
             [c.q for c in self._coords], [c.dq for c in self._coords],
             [c.ddq for c in self._coords], self.t, T, U, D,
-            [self._forces.get(c.q, sp.S.Zero) for c in self._coords])
+            [self._forces.get(c.q, sp.S.Zero) for c in self._coords]) if self._coords else
+            LagrangeSystem((), (), (), self.t, sp.zeros(0, 0), sp.zeros(0, 0), sp.zeros(0, 0),
+                           sp.zeros(0, 1)))
         scaling, w = self._scaling()
         return ModelDefinition(
             name=self.name, options=self.options, system=system,
@@ -424,6 +427,19 @@ class Model:
         return Scaling(tau=tau, w_s=w, state=state, params=sc["replace"], row_params=rows,
                        references=sc["references"], groups=groups,
                        dimensionless_states=dimless), w
+
+    def _check_unique(self) -> None:
+        """States, parameters and time need distinct names (they share the kernel's scope)."""
+        seen: dict[str, str] = {self.t.name: "time"}
+        if self._scale:
+            seen[self._scale["time"]] = "time"
+        entries = [(k.name, "state") for _, k in self._kernel_states()]
+        entries += [(s.name, "parameter") for s in self._params]
+        for name, what in entries:
+            if name in seen:
+                raise ModelError(f"{self.name}: the name {name} is used twice ({seen[name]} and "
+                                 f"{what})")
+            seen[name] = what
 
     def _check_symbols(self, T: sp.Expr, U: sp.Expr, D: sp.Expr) -> None:
         """Every symbol must be declared: a state, time, a parameter or a scaled constant."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import hashlib
 import importlib.util
+import keyword
 import pprint
 import re
 import sys
@@ -96,6 +97,15 @@ def _drop_dirac(expr: sp.Expr) -> sp.Expr:
     return expr.replace(lambda e: isinstance(e, sp.DiracDelta), lambda e: sp.S.Zero)
 
 
+_RESERVED = frozenset({"t", "y", "p", "out", "math", "numba", "abs", "float", "int", "min",
+                       "max", "pow", "round"}) | frozenset(keyword.kwlist)
+
+
+def _reserved(name: str) -> bool:
+    """Whether a symbol's name cannot be a local variable of a kernel function as it stands."""
+    return name in _RESERVED or re.fullmatch(r"c\d+", name) is not None
+
+
 def _function_body(
     exprs: list[sp.Expr],
     targets: list[str],
@@ -104,7 +114,17 @@ def _function_body(
     tau: sp.Symbol,
     printer: KernelPrinter,
 ) -> str:
-    """Unpack ``y`` and ``p``, compute the CSE temporaries and assign the targets."""
+    """Unpack ``y`` and ``p``, compute the CSE temporaries and assign the targets.
+
+    A state or parameter whose name would shadow the function's arguments, ``math``, a CSE
+    temporary ``c<k>`` or a Python keyword gets a trailing underscore as its local name.
+    """
+    rename = {s: sp.Symbol(f"{s.name}_", **s.assumptions0)
+              for s in (*states, *params) if _reserved(s.name)}
+    if rename:
+        exprs = [sp.sympify(e).xreplace(rename) for e in exprs]
+        states = tuple(rename.get(s, s) for s in states)
+        params = tuple(rename.get(s, s) for s in params)
     replacements, reduced = sp.cse(
         exprs, symbols=sp.numbered_symbols("c"), order="canonical"
     )
