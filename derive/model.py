@@ -422,11 +422,11 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
             event_names.append(name)
             events.append(e)
 
-    used = set().union(*(sp.sympify(e).free_symbols for e in f))
+    used = set().union(*(sp.sympify(e).free_symbols for e in (*f, *events, *outputs)))
     unused = [s.name for s in model.param_symbols if s not in used]
     if unused:
-        raise ModelError(f"{model.name}: declared parameters never used in the equations: "
-                         f"{', '.join(unused)}")
+        raise ModelError(f"{model.name}: declared parameters never used in the equations, "
+                         f"events or outputs: {', '.join(unused)}")
     return FirstOrderSystem(
         name=model.name,
         tau=sc.tau,

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 80da0b0133ab682aa9b628e09c7ed1434967828f470ef3f11e9df86b52f4b85d
-Generator hash:        491e22297538a21728fb53d28a448f532a1b88130adec08cd821b2a485212440
-Body hash:             d7c3f66627efe5c1ac17f9905d0249703b578ba3948407b7ea63f543c6c31280
+Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
+Body hash:             64926e26a2f3aab42ebdac6e93532fadc5b248ecbae5d5c677d81dffe489e462
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '80da0b0133ab682aa9b628e09c7ed1434967828f470ef3f11e9df86b52f4b85d'
-GENERATOR_HASH = '491e22297538a21728fb53d28a448f532a1b88130adec08cd821b2a485212440'
+GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
