@@ -13,7 +13,11 @@ def _cmd_derive(args: argparse.Namespace) -> int:
     from pipsym.derive.build import check_all, check_files, derive_all, derive_files  # SymPy
 
     if args.model and not args.check:
-        derive_files(args.model, args.out or ".")
+        try:
+            derive_files(args.model, args.out or ".")
+        except ValueError as err:  # ModelError: a bad model file, named in the message
+            print(f"pipsym derive: error: {err}", file=sys.stderr)
+            return 2
         return 0
     if args.check:
         stale = (check_files(args.model, args.out or ".", full=args.full) if args.model
