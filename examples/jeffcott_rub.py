@@ -35,6 +35,7 @@ model.output("dchi", (X * dY - Y * dX) / r**2, scale=w_n)
 model.output("v_slip", v, scale=h * w_n)
 model.output("f_n", F_n, scale=k * h)
 model.drive(Omega)
+model.default_state = {"X": 0.05}  # off the centre, where the whirl angle is undefined
 model.scale(rate=w_n, references=(m, h, w_n), replace={
     k: m * w_n**2, c: 2 * zeta * m * w_n, k_s: kappa * m * w_n**2, e: e_star * h, R: R_star * h,
     w: Omega * w_n, V_st: v_st * h * w_n})

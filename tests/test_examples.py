@@ -13,6 +13,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import pipsym
+from pipsym import sweep as S
 from pipsym.integrate import integrate
 from pipsym.kernels import load
 
@@ -55,6 +57,49 @@ def test_event_gradients_match_finite_differences(path):
     np.testing.assert_allclose(k.eval_events_jac(t, y, p), fd, rtol=1e-6, atol=1e-8)
     fd_t = (k.eval_events(t + h, y, p) - k.eval_events(t - h, y, p)) / (2 * h)
     np.testing.assert_allclose(k.eval_events_dt(t, y, p), fd_t, rtol=1e-6, atol=1e-8)
+
+
+# one swept parameter per example: (name, two values)
+SWEEPS = {"duffing": ("Omega", [0.6, 0.7]), "jeffcott_rub": ("Omega", [0.4, 0.5]),
+          "lorenz": ("rho", [20.0, 28.0]), "rossler": ("c", [4.0, 5.7]),
+          "single_riser": ("delta", [2.0, 3.0]), "van_der_pol": ("mu", [0.5, 1.0]),
+          "forced_linear": ("Omega", [1.0, 1.5]), "damping_jump": ("F", [0.5, 1.0])}
+
+
+@pytest.mark.parametrize("path", ALL, ids=lambda p: p.stem)
+def test_simulate_and_sweep_every_model(path):
+    """pipsym.simulate runs each kernel from its declared defaults, and a two-point
+    continuation sweep (the generic family: state carried, drive phase kept) finishes."""
+    k = kernel(path)
+    r = pipsym.simulate(k, t_end=5.0, method="dopri5", rtol=1e-8, atol=1e-10)
+    assert r.success and np.all(np.isfinite(r.y)) and np.all(np.isfinite(r.outputs))
+    name, values = SWEEPS[path.stem]
+    run = S.RunConfig(transient=5, window=5, method="dopri5", max_poincare=0, spectra=())
+    ds = S.run_sweep(S.continuation(k, name, values, directions=("up",), start="default",
+                                    run=run), n_workers=1, progress=False)
+    assert int(ds["done"].sum()) == 2
+    final = ds["y_final"].values.reshape(2, -1)
+    assert np.all(np.isfinite(final)) and not np.array_equal(final[0], final[1])
+
+
+def test_duffing_sweep_follows_harmonic_balance():
+    """A continuation sweep of the Duffing example in Omega: each point's amplitude (from the
+    sweep's state extrema) matches the harmonic-balance amplitude."""
+    k = kernel(EXAMPLES / "duffing.py")
+    d, a, b, g = 0.2, 1.0, 0.1, 0.3
+    omegas = [0.5, 0.6]
+    run = S.RunConfig(transient=150, window=30, first_transient=200, method="dopri5",
+                      max_poincare=0, spectra=(), options={"rtol": 1e-9, "atol": 1e-11})
+    sweep = S.continuation(k, "Omega", omegas, directions=("up",), start="default", run=run,
+                           fixed={"delta": d, "alpha": a, "beta": b, "gamma": g})
+    ds = S.run_sweep(sweep, n_workers=1, progress=False)
+    stats = ds["y_stats"].sel(state="x")
+    amp = (0.5 * (stats.sel(stat="max") - stats.sel(stat="min"))).values.ravel()
+    for w, got in zip(omegas, amp, strict=True):
+        roots = np.roots([(0.75 * b) ** 2, 0, 1.5 * b * (a - w**2), 0,
+                          (a - w**2) ** 2 + (d * w) ** 2, 0, -(g**2)])
+        A = roots[(abs(roots.imag) < 1e-12) & (roots.real > 0)].real
+        assert abs(got - A[0]) < 0.01 * A[0]
 
 
 def test_lorenz_and_rossler_rhs_are_the_formulas():

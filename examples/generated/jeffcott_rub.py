@@ -7,9 +7,9 @@ Edit the model and regenerate instead.
 Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by the clearance
 and omega_n (tau = omega_n t).
 
-Model definition hash: 80da0b0133ab682aa9b628e09c7ed1434967828f470ef3f11e9df86b52f4b85d
+Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
 Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             64926e26a2f3aab42ebdac6e93532fadc5b248ecbae5d5c677d81dffe489e462
+Body hash:             66230a97ea3aa1992bfaf7799628f7d1aaa9c1cb4e5c5a8b6900ff35da97838b
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -32,7 +32,7 @@ import numba
 
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
-MODEL_HASH = '80da0b0133ab682aa9b628e09c7ed1434967828f470ef3f11e9df86b52f4b85d'
+MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
 GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
@@ -62,7 +62,7 @@ METADATA = {'family': None,
                   'R_star': [0.0, None],
                   'mu0': [0.0, None],
                   'v_st': [1e-09, None]},
- 'default_state': None,
+ 'default_state': [0.05, 0.0, 0.0, 0.0],
  'angle_states': [],
  'drive': {'frequency': 'Omega', 'angle_states': []}}
 
