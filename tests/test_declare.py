@@ -1,4 +1,5 @@
-"""Declaring a model: a file written here goes through derive, kernel and integrate; bad model
+"""Declaring a model: a file written here goes through derive, kernel, integrate, simulate and a
+sweep; bad model
 files get errors naming the symbol or field; sympy.physics.mechanics systems are accepted."""
 
 from __future__ import annotations
@@ -12,6 +13,8 @@ import pytest
 import sympy as sp
 from pipsym.derive import Model, ModelError, derive_model
 
+import pipsym
+from pipsym import sweep as S
 from pipsym.integrate import integrate
 from pipsym.kernels import load
 
@@ -50,13 +53,28 @@ def test_a_model_file_written_here_derives_loads_and_integrates(tmp_path):
     z = 0.1
     run = integrate(k, k.default_state, [z, 2.0], (0.0, 10.0), method="dopri5", rtol=1e-10,
                     atol=1e-12, dt_out=0.5)
-    wd = np.sqrt(1 - z**2)
-    exact = np.exp(-z * run.t) * (np.cos(wd * run.t) + z / wd * np.sin(wd * run.t))
+    exact = [_decay(z, t) for t in run.t]
     np.testing.assert_allclose(run.y[:, 0], exact, atol=1e-8)
     # the time-dependent event: its time derivative is emitted (events_dt) and located
     t = 0.3
     assert k.eval_events_dt(t, [1.0, 0.0], [z, 2.0])[0] == pytest.approx(2.0 * np.cos(2.0 * t))
     assert run.n_located == 6  # sin(2 tau) changes sign at tau = k pi / 2, k = 1..6
+    # the runtime: simulate from the declared defaults, and a small grid sweep over zeta
+    r = pipsym.simulate(k, {"zeta": 0.2}, t_end=10.0, method="dopri5", rtol=1e-10, atol=1e-12)
+    assert r.params == {"zeta": 0.2, "w_f": 2.0}
+    assert r.y[0, -1] == pytest.approx(_decay(0.2, 10.0), abs=1e-8)
+    run = S.RunConfig(transient=5.0, window=5.0, first_transient=5.0, method="dopri5",
+                      max_poincare=0, spectra=(), options={"rtol": 1e-10, "atol": 1e-12})
+    ds = S.run_sweep(S.grid(k, {"zeta": [0.1, 0.3]}, start="default", run=run), n_workers=1,
+                     progress=False)
+    x_end = ds["y_final"].sel(state="x").values.ravel()
+    np.testing.assert_allclose(x_end, [_decay(0.1, 10.0), _decay(0.3, 10.0)], atol=1e-8)
+
+
+def _decay(z: float, t: float) -> float:
+    """x(t) of x'' + 2 z x' + x = 0 from x = 1, x' = 0."""
+    wd = np.sqrt(1 - z**2)
+    return float(np.exp(-z * t) * (np.cos(wd * t) + z / wd * np.sin(wd * t)))
 
 
 def _model(**broken):
