@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass
 import sympy as sp
 
 from ..declare import Model
-from ..model import ModelDefinition, ModelError, Quantity
+from ..model import ModelDefinition, ModelError
 
 __all__ = ["ModelOptions", "build_pip_model", "GROUP_NAMES"]
 
@@ -111,7 +111,7 @@ def build_pip_model(
     flow: bool = True,
     options: ModelOptions | None = None,
 ) -> ModelDefinition:
-    """Build a variant of the PIP model.
+    """Build a variant of the PIP model, declared with :class:`derive.declare.Model`.
 
     Parameters
     ----------
@@ -127,94 +127,127 @@ def build_pip_model(
     opt = options or ModelOptions()
     if not drill_string and not flow:
         raise ModelError(f"{name}: a riser without flow and drill string has no dynamics")
+    parts = (["drill string (X_d, Y_d, Psi_d) with contact and friction"] if drill_string else [])
+    parts += ["riser (X_r, Y_r)"]
+    if flow:
+        parts += ["hydrodynamic forces and the van der Pol wake oscillator q"]
+    model = Model(
+        name, options=opt.as_dict(), family="pip",
+        param_set=("pip_viv" if flow else "pip_dry") if drill_string else "riser_viv",
+        source="derive/models/pip.py / derive/models/variants.py",
+        description=("PIP model variant (Hou et al. 2024, the dimensionless equations "
+                     "(30)-(32)): " + "; ".join(parts) + ". Dimensionless time tau = omega_s t."),
+    )
+    model.t = t
     coords = _COORDS if drill_string else ("X_r", "Y_r")
+    for n in coords:  # S = diag(d_or, ..., 1 for Psi_d), Mbar = diag(m_d, m_d, J_d, m_rs, m_rs)
+        model.coordinate(Z[n], kernel_name=z[n].name, length=1 if n == "Psi_d" else s_ref,
+                         mass={"X_d": m_ref, "Y_d": m_ref, "Psi_d": J_d}.get(n, m_rs),
+                         angle=n == "Psi_d")
+    names = (GROUP_NAMES["structure"] if drill_string else GROUP_NAMES["riser"]) + (
+        GROUP_NAMES["fluid"] if flow else ())
+    model.parameters(*(G[n] for n in names))
+    # Energies (1)-(3) of the riser.
+    dXr, dYr = dZ["X_r"], dZ["Y_r"]
+    model.T = sp.Rational(1, 2) * m_rs * (dXr**2 + dYr**2)
+    model.U = sp.Rational(1, 2) * k_lr * (Z["X_r"] ** 2 + Z["Y_r"] ** 2)
+    model.D = sp.Rational(1, 2) * c_lr * (dXr**2 + dYr**2)
+    if drill_string:
+        _declare_drill_string(model, opt)
+    if flow:
+        _declare_flow(model, opt, outputs=not drill_string)
+    params, row_params = _groups(drill_string, flow, opt)
+    model.scale(rate=w_s, replace=params, references=(m_ref, s_ref, w_s, L),
+                row_replace=row_params)
+    return model.build()
+
+
+def _declare_drill_string(model: Model, opt: ModelOptions) -> None:
+    """The drill string's energies with E1 (cos Psi, not cos Psi') and E2 (k_td acts on
+    Theta = Psi - w0 t), the contact (13)-(19), its outputs and events, and the drive."""
     Xd, Yd, Psi, Xr, Yr = (Z[n] for n in _COORDS)
     dXd, dYd, dPsi, dXr, dYr = (dZ[n] for n in _COORDS)
+    theta = Psi - w0 * t
+    dtheta = dPsi - w0
+    model.T += (sp.Rational(1, 2) * m_ref * (dXd - e * dPsi * sp.sin(Psi)) ** 2
+                + sp.Rational(1, 2) * m_ref * (dYd + e * dPsi * sp.cos(Psi)) ** 2
+                + sp.Rational(1, 2) * J_d * dPsi**2)
+    model.U += sp.Rational(1, 2) * k_ld * (Xd**2 + Yd**2) + sp.Rational(1, 2) * k_td * theta**2
+    model.D += (sp.Rational(1, 2) * c_ld * (dXd**2 + dYd**2)
+                + sp.Rational(1, 2) * (c_td + c_tf) * dtheta**2
+                + sp.Rational(1, 2) * c_lf * ((dXd - dXr) ** 2 + (dYd - dYr) ** 2))
 
-    # Energies (1)-(3) with E1 (cos Psi, not cos Psi') and E2 (k_td acts on Theta = Psi - w0 t).
-    T = sp.Rational(1, 2) * m_rs * (dXr**2 + dYr**2)
-    U = sp.Rational(1, 2) * k_lr * (Xr**2 + Yr**2)
-    D = sp.Rational(1, 2) * c_lr * (dXr**2 + dYr**2)
-    forces = {n: sp.S.Zero for n in coords}
-    outputs: list[Quantity] = []
-    events: dict[str, tuple[sp.Basic, sp.Expr]] = {}
-    if drill_string:
-        theta = Psi - w0 * t
-        dtheta = dPsi - w0
-        T += (sp.Rational(1, 2) * m_ref * (dXd - e * dPsi * sp.sin(Psi)) ** 2
-              + sp.Rational(1, 2) * m_ref * (dYd + e * dPsi * sp.cos(Psi)) ** 2
-              + sp.Rational(1, 2) * J_d * dPsi**2)
-        U += sp.Rational(1, 2) * k_ld * (Xd**2 + Yd**2) + sp.Rational(1, 2) * k_td * theta**2
-        D += (sp.Rational(1, 2) * c_ld * (dXd**2 + dYd**2)
-              + sp.Rational(1, 2) * (c_td + c_tf) * dtheta**2
-              + sp.Rational(1, 2) * c_lf * ((dXd - dXr) ** 2 + (dYd - dYr) ** 2))
+    # Contact (13)-(19).
+    gamma = sp.sqrt((Xd - Xr) ** 2 + (Yd - Yr) ** 2)
+    delta = gamma - r0
+    normal_length = gamma if opt.normal == "unit" else r0  # E6
+    cos_chi = (Xd - Xr) / normal_length
+    sin_chi = (Yd - Yr) / normal_length
+    V_n = (dXd - dXr) * cos_chi + (dYd - dYr) * sin_chi
+    V_r = -(dXd - dXr) * sin_chi + (dYd - dYr) * cos_chi + dPsi * r_od
+    mu = _regularized_coulomb(V_r, G["mu0"], V_st)
+    push = k_rb * delta + c_rb * V_n
+    if opt.clip_normal_force:  # E14
+        F_n = sp.Piecewise((push, sp.And(delta >= 0, push >= 0)), (0, True))
+    else:
+        F_n = sp.Piecewise((push, delta >= 0), (0, True))
+    F_tau = mu * F_n
+    F_dx = -F_n * cos_chi + F_tau * sin_chi
+    F_dy = -F_n * sin_chi - F_tau * cos_chi
+    for q_, f in ((Xd, F_dx), (Yd, F_dy), (Psi, -r_od * F_tau), (Xr, -F_dx), (Yr, -F_dy)):
+        model.force(q_, f)  # (19), (24)
 
-        # Contact (13)-(19).
-        gamma = sp.sqrt((Xd - Xr) ** 2 + (Yd - Yr) ** 2)
-        delta = gamma - r0
-        normal_length = gamma if opt.normal == "unit" else r0  # E6
-        cos_chi = (Xd - Xr) / normal_length
-        sin_chi = (Yd - Yr) / normal_length
-        V_n = (dXd - dXr) * cos_chi + (dYd - dYr) * sin_chi
-        V_r = -(dXd - dXr) * sin_chi + (dYd - dYr) * cos_chi + dPsi * r_od
-        mu = _regularized_coulomb(V_r, G["mu0"], V_st)
-        push = k_rb * delta + c_rb * V_n
-        if opt.clip_normal_force:  # E14
-            F_n = sp.Piecewise((push, sp.And(delta >= 0, push >= 0)), (0, True))
-        else:
-            F_n = sp.Piecewise((push, delta >= 0), (0, True))
-        F_tau = mu * F_n
-        F_dx = -F_n * cos_chi + F_tau * sin_chi
-        F_dy = -F_n * sin_chi - F_tau * cos_chi
-        forces.update(X_d=F_dx, Y_d=F_dy, Psi_d=-r_od * F_tau, X_r=-F_dx, Y_r=-F_dy)  # (19), (24)
+    force_scale = m_ref * s_ref * w_s**2
+    rate_scale = s_ref * w_s
+    model.output("Gamma", gamma, scale=s_ref)
+    model.output("Delta", delta, scale=s_ref)
+    model.output("chi", sp.atan2(sin_chi, cos_chi), angle=True)
+    # whirl speed chi' = d/dt atan2(Y_d - Y_r, X_d - X_r), scaled by w_s
+    model.output("dchi", ((Xd - Xr) * (dYd - dYr) - (Yd - Yr) * (dXd - dXr)) / gamma**2,
+                 scale=w_s)
+    model.output("v_n", V_n, scale=rate_scale)
+    model.output("v_r", V_r, scale=rate_scale)
+    model.output("f_n", F_n, scale=force_scale)
+    model.output("contact", sp.Piecewise((1, delta >= 0), (0, True)))
+    model.output("mu", mu)
+    model.event("Delta", delta >= 0, scale=s_ref)
+    model.event("slip", sp.Abs(V_r) - V_st >= 0, scale=rate_scale)
+    if opt.clip_normal_force:
+        model.event("tension", push >= 0, scale=force_scale)
+    model.drive(G["Omega_0"], [Psi])
 
-        force_scale = m_ref * s_ref * w_s**2
-        rate_scale = s_ref * w_s
-        outputs += [
-            Quantity("Gamma", gamma, s_ref),
-            Quantity("Delta", delta, s_ref),
-            Quantity("chi", sp.atan2(sin_chi, cos_chi), angle=True),
-            # whirl speed chi' = d/dt atan2(Y_d - Y_r, X_d - X_r), scaled by w_s
-            Quantity("dchi", ((Xd - Xr) * (dYd - dYr) - (Yd - Yr) * (dXd - dXr)) / gamma**2, w_s),
-            Quantity("v_n", V_n, rate_scale),
-            Quantity("v_r", V_r, rate_scale),
-            Quantity("f_n", F_n, force_scale),
-            Quantity("contact", sp.Piecewise((1, delta >= 0), (0, True))),
-            Quantity("mu", mu),
-        ]
-        events["Delta"] = (delta >= 0, s_ref)
-        events["slip"] = (sp.Abs(V_r) - V_st >= 0, rate_scale)
-        if opt.clip_normal_force:
-            events["tension"] = (push >= 0, force_scale)
 
-    if flow:
-        # Hydrodynamics (20)-(26): relative flow, lift and drag of the single wake oscillator.
-        C_L0, C_D0, alpha = G["C_L0"], G["C_D0"], G["alpha"]
-        Ux, Uy = V - dXr, -dYr
-        Umag = sp.sqrt(Ux**2 + Uy**2)
-        C_VL = q_w * C_L0 / 2
-        C_DM = C_D0 - alpha * C_L0**2 / 2
-        half = sp.Rational(1, 2) * rho * s_ref * L
-        F_VX = half * (C_VL * Umag * (-Uy) + C_DM * Umag * Ux + alpha * C_VL**2 * Ux * sp.Abs(Ux))
-        F_VY = half * (C_VL * Umag * Ux + C_DM * Umag * Uy)
-        forces["X_r"] += F_VX
-        forces["Y_r"] += F_VY
-        # Wake oscillator (23); E9 chooses the kappa term's denominator.
-        eps, kappa, A = G["eps"], G["kappa"], G["A"]
-        ddXr, ddYr = ddZ["X_r"], ddZ["Y_r"]
-        den = ddXr**2 if opt.wake_denominator == "acceleration" else w_s**2 * dXr**2
-        wake_residual = (ddq_w + eps * w_s * (q_w**2 - 1) * dq_w + w_s**2 * q_w
-                    - kappa * w_s**4 * s_ref * ddXr * q_w / (w_s**4 * s_ref**2 + den)
-                    - A / s_ref * ddYr)
-        if not drill_string:
-            outputs += [
-                Quantity("u", Umag, V),
-                Quantity("C_VX", F_VX, half * V**2),
-                Quantity("C_VY", F_VY, half * V**2),
-            ]
+def _declare_flow(model: Model, opt: ModelOptions, outputs: bool) -> None:
+    """Hydrodynamics (20)-(26): relative flow, lift and drag of the single wake oscillator, and
+    the wake oscillator (23); E9 chooses the kappa term's denominator."""
+    C_L0, C_D0, alpha = G["C_L0"], G["C_D0"], G["alpha"]
+    dXr = dZ["X_r"]
+    Ux, Uy = V - dXr, -dZ["Y_r"]
+    Umag = sp.sqrt(Ux**2 + Uy**2)
+    C_VL = q_w * C_L0 / 2
+    C_DM = C_D0 - alpha * C_L0**2 / 2
+    half = sp.Rational(1, 2) * rho * s_ref * L
+    F_VX = half * (C_VL * Umag * (-Uy) + C_DM * Umag * Ux + alpha * C_VL**2 * Ux * sp.Abs(Ux))
+    F_VY = half * (C_VL * Umag * Ux + C_DM * Umag * Uy)
+    model.force(Z["X_r"], F_VX)
+    model.force(Z["Y_r"], F_VY)
+    eps, kappa, A = G["eps"], G["kappa"], G["A"]
+    ddXr, ddYr = ddZ["X_r"], ddZ["Y_r"]
+    den = ddXr**2 if opt.wake_denominator == "acceleration" else w_s**2 * dXr**2
+    model.state(q_w.name, order=2, kernel_name=q.name)
+    model.ode(q_w, residual=ddq_w + eps * w_s * (q_w**2 - 1) * dq_w + w_s**2 * q_w
+              - kappa * w_s**4 * s_ref * ddXr * q_w / (w_s**4 * s_ref**2 + den)
+              - A / s_ref * ddYr)
+    if outputs:  # the single riser's
+        model.output("u", Umag, scale=V)
+        model.output("C_VX", F_VX, scale=half * V**2)
+        model.output("C_VY", F_VY, scale=half * V**2)
 
-    # Non-dimensionalization, section 2.4: groups (11)-(12), (27)-(29) in terms of the
-    # reference mass m_d, length d_or and rate w_s, which must cancel.
+
+def _groups(drill_string: bool, flow: bool, opt: ModelOptions) -> tuple[dict, dict]:
+    """Non-dimensionalization, section 2.4: the groups (11)-(12), (27)-(29) in terms of the
+    reference mass m_d, length d_or and rate w_s (which must cancel), and the row-specific
+    replacements of E11."""
     g = G
     j = (g["R_id"] ** 2 + g["R_od"] ** 2) / 2
     m_rs_groups = m_ref / g["eta_m"]  # E8: eta_m = m_d / m_rs
@@ -250,41 +283,4 @@ def build_pip_model(
         # w_s = 2 pi St V / d_or, and rho from m_rs = m_ar (1 + m*), m_ar = C_a rho pi d^2 L / 4.
         params[V] = w_s * s_ref / (2 * sp.pi * g["St"])
         params[rho] = 4 * m_rs_groups / ((1 + g["m_star"]) * g["C_a"] * pi_factor * s_ref**2 * L)
-
-    parts = (["drill string (X_d, Y_d, Psi_d) with contact and friction"] if drill_string else [])
-    parts += ["riser (X_r, Y_r)"]
-    if flow:
-        parts += ["hydrodynamic forces and the van der Pol wake oscillator q"]
-    if drill_string:
-        param_set = "pip_viv" if flow else "pip_dry"
-    else:
-        param_set = "riser_viv"
-    model = Model(
-        name, options=opt.as_dict(), family="pip", param_set=param_set,
-        source="derive/models/pip.py / derive/models/variants.py",
-        description=("PIP model variant (Hou et al. 2024, the dimensionless equations "
-                     "(30)-(32)): " + "; ".join(parts) + ". Dimensionless time tau = omega_s t."),
-    )
-    model.t = t
-    for n in coords:  # S = diag(d_or, ..., 1 for Psi_d), Mbar = diag(m_d, m_d, J_d, m_rs, m_rs)
-        model.coordinate(Z[n], kernel_name=z[n].name, length=1 if n == "Psi_d" else s_ref,
-                         mass={"X_d": m_ref, "Y_d": m_ref, "Psi_d": J_d}.get(n, m_rs),
-                         angle=n == "Psi_d")
-    names = (GROUP_NAMES["structure"] if drill_string else GROUP_NAMES["riser"]) + (
-        GROUP_NAMES["fluid"] if flow else ())
-    model.parameters(*(G[n] for n in names))
-    model.T, model.U, model.D = T, U, D
-    for n in coords:
-        model.force(Z[n], forces[n])
-    if flow:
-        model.state(q_w.name, order=2, kernel_name=q.name)
-        model.ode(q_w, residual=wake_residual)
-    for quantity in outputs:
-        model.output(quantity.name, quantity.expr, scale=quantity.scale, angle=quantity.angle)
-    for name_, (condition, scale) in events.items():
-        model.event(name_, condition, scale=scale)
-    if drill_string:
-        model.drive(G["Omega_0"], [Z["Psi_d"]])
-    model.scale(rate=w_s, replace=params, references=(m_ref, s_ref, w_s, L),
-                row_replace=row_params)
-    return model.build()
+    return params, row_params
