@@ -328,7 +328,7 @@ def riser_response(Ur, variant="riser_viv", t_end=800.0, t_obs=500.0):
     r = pipsym.simulate(variant, g, y0=y0, t_end=t_end, t_transient=t_obs, dt_out=0.1,
                         method="dopri5", rtol=1e-8)
     assert r.success, r.message
-    return {"A_y": r.cf_amplitude, "A_x": r.il_amplitude, "Omega_n": g.Omega_lr,
+    return {"A_y": r.amplitude("y_r"), "A_x": r.amplitude("x_r"), "Omega_n": g.Omega_lr,
             "w_y": r.spectrum("y_r").peaks(1)[0], "w_q": r.spectrum("q").peaks(1)[0]}
 
 

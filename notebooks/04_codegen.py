@@ -259,5 +259,26 @@ for k in (kv, kv14):
 # keyword of `build_pip_model` plus `write_kernel`/`load_kernel` away. The registered variants
 # live in `derive/models/variants.py`; `pipsym derive` regenerates them all.
 
+# %% [markdown]
+# ## 4.6 Any model: declared in a few lines
+#
+# The PIP model is itself *declared* (`derive/models/pip.py`) with the builder
+# `pipsym.derive.Model`, and so can any other system: coordinates, $T$, $U$, $D$, generalized
+# forces (Piecewise contact and friction allowed), auxiliary equations, parameters with
+# defaults and ranges, outputs, events and the drive. The forced Duffing oscillator of
+# `examples/duffing.py` goes through the same Lagrange engine, emitter and runtime; its kernel
+# carries `events_jac`/`events_dt` (switching-function gradients, for saltation matrices) and
+# `METADATA` like every kernel.
+
+# %%
+from pipsym.derive import derive_model
+
+examples = Path(pipsym.__file__).resolve().parent.parent / "examples"  # in a source checkout
+duffing = pipsym.load(derive_model(examples / "duffing.py", folder))
+print(duffing.param_names, duffing.default_params)
+print("drive:", duffing.drive)
+r = pipsym.simulate(duffing, {"Omega": 1.2}, t_end=200.0, t_transient=150.0, method="dopri5")
+print(f"steady amplitude of x at Omega = 1.2: {r.amplitude('x'):.4f}")
+
 # %%
 shutil.rmtree(folder, ignore_errors=True)  # the temporary kernel folder of 4.3
