@@ -19,9 +19,9 @@ statistic
 (n_j blocks at level j, sigma_j^2 their variance, gamma_j their lag-1 autocovariance) is
 chi-square distributed with (number of levels - k) degrees of freedom when the blocks from
 level k on are independent. The first level where M_k is below the (1 - alpha) quantile is the
-answer; if no level passes, the blocks were never shown to be independent and the run is too
-short for an error bar (``independent=False``: the estimate of the coarsest level is returned,
-flagged). Cost: O(n).
+answer. If only the coarsest level passes (where the test has little power) or none does, the
+blocks were never shown to be independent and the run is too short for an error bar
+(``independent=False``: the estimate of the coarsest level is returned, flagged). Cost: O(n).
 
 :func:`block_average` is the classical alternative with a fixed number of blocks (default 16)
 and a check that consecutive block means are uncorrelated (|lag-1 autocorrelation| below
@@ -148,8 +148,10 @@ def blocking(x: np.ndarray | list[float], *, alpha: float = 0.01, min_blocks: in
     m_stat = np.cumsum(terms[::-1])[::-1]
     dof = np.arange(len(terms), 0, -1)
     passed = np.flatnonzero(m_stat < chi2.ppf(1.0 - alpha, dof))
-    independent = passed.size > 0
-    k = int(passed[0]) if independent else len(terms) - 1
+    k = int(passed[0]) if passed.size else len(terms) - 1
+    # the coarsest level has too few blocks for the test to have power: a plateau needs one
+    # more level behind it
+    independent = k < len(terms) - 1
     n_k = int(nb_a[k])
     err = float(se[k])
     return BlockEstimate(mean, err, err / math.sqrt(2.0 * max(n_k - 1, 1)), naive, n_k,
