@@ -6,13 +6,25 @@ A plain list of re-exports; each module documents its numerics.
 from pipsym.dynamics.floquet import Floquet, floquet
 from pipsym.dynamics.flow import FlowMap, flow_map
 from pipsym.dynamics.shooting import PeriodicOrbit, ShootingError, shoot
+from pipsym.dynamics.statistics import BlockEstimate, block_average, blocking, running_mean
+from pipsym.dynamics.two_trajectory import TwoTrajectoryResult, two_trajectory
+from pipsym.dynamics.zero_one import ZeroOneResult, zero_one_flow, zero_one_test
 
 __all__ = [
+    "BlockEstimate",
     "FlowMap",
     "Floquet",
     "PeriodicOrbit",
     "ShootingError",
+    "TwoTrajectoryResult",
+    "ZeroOneResult",
+    "block_average",
+    "blocking",
     "floquet",
     "flow_map",
+    "running_mean",
     "shoot",
+    "two_trajectory",
+    "zero_one_flow",
+    "zero_one_test",
 ]
