@@ -33,13 +33,17 @@ def small_sweep(**kw) -> S.Sweep:
 
 
 def assert_same(a, b) -> None:
-    """Every variable but the wall time bitwise equal (NaN == NaN)."""
+    """Every variable but the wall time (and the checksum, which covers it) bitwise equal
+    (NaN == NaN)."""
     assert set(a.data_vars) == set(b.data_vars)
     for v in a.data_vars:
-        if v == "elapsed":
+        if v in ("elapsed", "checksum"):
             continue
         x, y = np.asarray(a[v].values), np.asarray(b[v].values)
         assert x.shape == y.shape, v
+        if x.dtype.kind in "OUS" or y.dtype.kind in "OUS":  # the messages
+            assert np.array_equal(x.astype(str), y.astype(str)), f"{v} differs"
+            continue
         assert np.array_equal(x, y, equal_nan=True), f"{v} differs"
 
 

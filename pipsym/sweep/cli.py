@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -13,7 +15,7 @@ from ..validation import ParameterError, check_real
 from .run import run_sweep
 from .spec import RunConfig, Sweep, continuation
 
-__all__ = ["parse_values", "register_cli", "sweep_from_args"]
+__all__ = ["failure_summary", "parse_values", "register_cli", "sweep_from_args"]
 
 
 def _number(name: str, text: str) -> float:
@@ -93,17 +95,45 @@ def sweep_from_args(args: Any) -> Sweep:
         name=args.name or f"{args.variant}-{args.along}")
 
 
+def failure_summary(ds: Any, limit: int = 10) -> tuple[int, int, list[str]]:
+    """(points done, points failed among them, up to ``limit`` lines ``where: status, message``)
+    of a sweep dataset."""
+    done = np.asarray(ds["done"].values).astype(bool)
+    status = np.asarray(ds["status"].values)
+    failed = done & (status < 0)
+    lines = []
+    messages = np.asarray(ds["message"].values) if "message" in ds else None
+    dims = ds["done"].dims
+    for idx in np.argwhere(failed)[:limit]:
+        where = ", ".join(f"{d}={ds[d].values[i]}" for d, i in zip(dims, idx, strict=True))
+        msg = str(messages[tuple(idx)]) if messages is not None else ""
+        lines.append(f"{where}: status {int(status[tuple(idx)])}, {msg}")
+    return int(done.sum()), int(failed.sum()), lines
+
+
 def _cmd_sweep(args: Any) -> int:
     s = sweep_from_args(args)
     if args.print_spec:
         print(json.dumps(s.to_dict(), indent=2))
         return 0
     store = Path(args.store) if args.store else Path(f"{s.name}.zarr")
-    ds = run_sweep(s, store, n_workers=args.workers, scheduler=args.scheduler,
-                   progress=not args.no_progress, overwrite=args.overwrite)
-    n = int(np.asarray(ds["done"].values).sum())
-    print(f"{store}: {n}/{ds['done'].size} points done (open with "
-          f"pipsym.sweep.open_sweep({str(store)!r}) or xarray.open_zarr)")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # the summary below lists the failures
+        ds = run_sweep(s, store, n_workers=args.workers, scheduler=args.scheduler,
+                       progress=not args.no_progress, overwrite=args.overwrite)
+    n, n_failed, lines = failure_summary(ds)
+    print(f"{store}: {n}/{ds['done'].size} points done, {n - n_failed} succeeded, {n_failed} "
+          f"failed (open with pipsym.sweep.open_sweep({str(store)!r}) or xarray.open_zarr)")
+    if n_failed:
+        print(f"failed points ({n_failed}; status -1: the integrator stopped, -2: invalid "
+              "parameters, -3: an error in the run):")
+        for line in lines:
+            print(f"  {line}")
+        if n_failed > len(lines):
+            print(f"  ... and {n_failed - len(lines)} more (variables status and message)")
+    if n and n_failed == n:
+        print(f"pipsym sweep: every point failed ({n_failed}/{n})", file=sys.stderr)
+        return 1
     return 0
 
 

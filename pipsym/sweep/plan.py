@@ -72,21 +72,35 @@ class SweepPlan:
         lead = (len(s.directions), len(s.seeds)) if s.along is not None else (len(s.seeds),)
         self.shape = (*lead, *self.param_shape)
         self.n_lead = len(lead)
-        self.groups = np.empty((*self.param_shape, len(self.kernel.param_names)))
+        self.groups = np.full((*self.param_shape, len(self.kernel.param_names)), np.nan)
         self.inputs: dict[tuple[int, ...], dict[str, float]] = {}
+        self.errors: dict[tuple[int, ...], str] = {}
         for idx in np.ndindex(*self.param_shape):
             vals = {a: s.axis(a)[i] for a, i in zip(self.param_dims, idx, strict=True)}
-            p = s.params(vals)
             self.inputs[idx] = s.inputs(vals)
-            self.groups[idx] = p
-            if s.run.method == "rk4" and s.run.dt is not None:
-                try:
-                    self.family.check_step(self.kernel, p, s.run.dt)
-                except ParameterError as err:
-                    where = ", ".join(f"{k} = {v:g}" for k, v in vals.items())
-                    raise ParameterError(f"sweep point {where}: {err}") from None
+            try:
+                self.groups[idx] = self._point_params(vals)
+            except ParameterError as err:
+                self.errors[idx] = str(err)
+        if len(self.errors) == int(np.prod(self.param_shape)):
+            raise ParameterError(next(iter(self.errors.values())))
         self.lines = self._lines()
         self.n_points = int(np.prod(self.shape))
+
+    def _point_params(self, vals: dict[str, float]) -> np.ndarray:
+        s = self.sweep
+        p = s.params(vals)
+        if not np.all(np.isfinite(p)):
+            bad = [n for n, v in zip(self.kernel.param_names, p, strict=True) if not np.isfinite(v)]
+            raise ParameterError(f"sweep point {', '.join(f'{k} = {v:g}' for k, v in vals.items())}"
+                                 f": the parameters {', '.join(bad)} are not finite")
+        if s.run.method == "rk4" and s.run.dt is not None:
+            try:
+                self.family.check_step(self.kernel, p, s.run.dt)
+            except ParameterError as err:
+                where = ", ".join(f"{k} = {v:g}" for k, v in vals.items())
+                raise ParameterError(f"sweep point {where}: {err}") from None
+        return p
 
     def _lines(self) -> list[Line]:
         s = self.sweep
@@ -145,6 +159,9 @@ class SweepPlan:
         index = line.points[k]
         p = self.params(index)
         inp = self.point_inputs(index)
+        error = self.errors.get(index[self.n_lead:])
+        if error is not None:  # stored as failed (status -2) without running
+            return index, self._invalid_spec(error, inp, p)
         T = fam.time_unit(kern, inp, p)
         om = drive_frequency(kern, p)
         p_prev = self.params(line.points[k - 1]) if k > 0 else p
@@ -170,3 +187,15 @@ class SweepPlan:
             "p_prev": np.array(p_prev), "restart": r.restart_on_failure,
         }
         return index, spec
+
+    def _invalid_spec(self, error: str, inp: dict[str, float], p: np.ndarray) -> dict[str, Any]:
+        s, r = self.sweep, self.sweep.run
+        return {
+            "variant": s.variant, "p": np.array(p), "error": error, "method": r.method,
+            "dt": None, "poincare": None, "max_poincare": r.max_poincare, "dt_out": None,
+            "max_samples": r.max_samples, "spectra": s.spectra, "omega_unit": 1.0,
+            "omega_max": r.omega_max, "n_omega": r.n_omega, "n_peaks": r.n_peaks,
+            "drive_frequency": 0.0, "drive_angles": (), "options": {},
+            "y_init": np.full(self.kernel.n_states, np.nan), "first": 0.0, "transient": 0.0,
+            "window": 0.0, "p_prev": np.array(p), "restart": True,
+        }

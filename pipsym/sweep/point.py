@@ -30,7 +30,13 @@ from ..plugins import family_of
 from ..validation import ParameterError
 from .kernel_ref import cached_kernel
 
-__all__ = ["bin_spectrum", "run_chained", "run_point", "start_task", "warmup"]
+__all__ = ["STATUS_ERROR", "STATUS_INVALID", "bin_spectrum", "failed_result", "run_chained",
+           "run_point", "start_task", "warmup"]
+
+STATUS_INVALID = -2
+"""Stored status of a point whose parameters are invalid (not run; the message says why)."""
+STATUS_ERROR = -3
+"""Stored status of a point whose run raised (the message names the exception)."""
 
 
 def bin_spectrum(omega: np.ndarray, amp: np.ndarray, omega_max: float, n: int) -> np.ndarray:
@@ -77,17 +83,54 @@ def run_point(task: Mapping[str, Any]) -> dict[str, Any]:
     ``dt``, ``poincare``, ``max_poincare``, ``dt_out``, ``max_samples``, ``spectra``,
     ``omega_unit``, ``omega_max``, ``n_omega``, ``n_peaks``, ``drive_frequency``,
     ``drive_angles``, ``options``. Safe to pickle and to run on any worker.
+
+    Never raises for a bad point: status 0 or 1 (reached the end, terminal event), -1 (the
+    integrator stopped: blow-up, runaway; its message), -2 (invalid parameters, not run:
+    ``task["error"]``), -3 (the run raised: the exception's type and message).
     """
     t_start = time.perf_counter()
     c_start = time.thread_time()
     kernel = cached_kernel(task["variant"])
+    if task.get("error"):
+        return failed_result(kernel, task, STATUS_INVALID, task["error"], t_start, c_start)
+    try:
+        raw = integrate(
+            kernel, task["y0"], task["p"], (task["t0"], task["t_end"]), method=task["method"],
+            dt=task["dt"], t_transient=task["t_obs"], dt_out=task["dt_out"],
+            max_samples=task["max_samples"], poincare=task["poincare"],
+            max_poincare=max(task["max_poincare"], 1), **task["options"],
+        )
+        return _reduce(kernel, task, raw, t_start, c_start)
+    except Exception as err:  # noqa: BLE001 - a failing point is stored, the sweep goes on
+        return failed_result(kernel, task, STATUS_ERROR, f"{type(err).__name__}: {err}",
+                             t_start, c_start)
+
+
+def failed_result(kernel: Any, task: Mapping[str, Any], status: int, message: str,
+                  t_start: float, c_start: float) -> dict[str, Any]:
+    """The stored result of a point that did not run to the end: fill values, its status
+    and message."""
+    n, n_out, n_s = kernel.n_states, len(kernel.output_names), len(task["spectra"])
+    res = {
+        "status": int(status), "message": str(message),
+        "y_stats": np.full((3, n), np.nan), "out_stats": np.full((3, n_out), np.nan),
+        "angle_rate": np.full(len(kernel.angle_outputs), np.nan),
+        "y_final": np.full(n, np.nan),
+        "clock": np.array([float(task.get("t0", 0.0)), np.nan, 0.0]),
+        "poincare": np.full((task["max_poincare"], n), np.nan),
+        "spectrum": np.full((n_s, task["n_omega"]), np.nan, dtype=np.float32),
+        "peaks": np.full((n_s, task["n_peaks"], 2), np.nan),
+    }
+    for name, (_, shape, dtype, fill) in family_of(kernel).reduction_layout(kernel).items():
+        res[name] = np.full(shape, fill, dtype=dtype)
+    res["elapsed"] = time.perf_counter() - t_start
+    res["cpu"] = time.thread_time() - c_start
+    return res
+
+
+def _reduce(kernel: Any, task: Mapping[str, Any], raw: Any, t_start: float, c_start: float
+            ) -> dict[str, Any]:
     n = kernel.n_states
-    raw = integrate(
-        kernel, task["y0"], task["p"], (task["t0"], task["t_end"]), method=task["method"],
-        dt=task["dt"], t_transient=task["t_obs"], dt_out=task["dt_out"],
-        max_samples=task["max_samples"], poincare=task["poincare"],
-        max_poincare=max(task["max_poincare"], 1), **task["options"],
-    )
     n_out = len(kernel.output_names)
     out_stats = (np.vstack([raw.out_min, raw.out_max, raw.out_mean]) if n_out
                  else np.empty((3, 0)))

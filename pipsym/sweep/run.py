@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import sys
+import time
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -13,10 +14,11 @@ from ..validation import ParameterError
 from .executors import Dask, Futures, Serial, make_executor
 from .plan import Line, SweepPlan
 from .point import run_chained, run_point, start_task, warmup
+from .progress import make_progress
 from .spec import Sweep
 from .store import MemoryStore, ZarrStore
 
-__all__ = ["run_sweep"]
+__all__ = ["SchedulerLostError", "run_sweep"]
 
 
 
@@ -43,12 +45,26 @@ def _run_local(ex: Serial | Futures, plan: SweepPlan, active: list[Line],
         raise
 
 
-def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable) -> None:
+class SchedulerLostError(RuntimeError):
+    """The Dask scheduler went away during a sweep (the finished points are in the store)."""
+
+
+_DASK_LOST = ("closed", "closing", "failed")
+
+
+def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable,
+              grace: float = 20.0) -> None:
     """Every point submitted at once, each depending on the previous point of its line
     (``run_chained``): the scheduler starts the next point as soon as the previous one ends,
     on the worker that holds its result, without a round trip to this process, which writes
-    the results as they arrive."""
-    from distributed import as_completed
+    the results as they arrive.
+
+    A worker that dies costs nothing but time: the scheduler reruns its tasks elsewhere (the
+    chain recomputes a lost predecessor; every task is deterministic). If the scheduler itself
+    goes away (the client is not running for ``grace`` seconds, or the futures are cancelled
+    or lost), :class:`SchedulerLostError` says so; the finished points are already stored.
+    """
+    from distributed import wait
 
     futures: dict[Any, tuple[Line, tuple[int, ...]]] = {}
     for line in active:
@@ -58,14 +74,41 @@ def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable) -
             f = ex.submit2(run_chained, prev, spec)
             futures[f] = (line, index)
             prev = f
+    lost_since: float | None = None
     try:
-        for f in as_completed(list(futures)):
-            line, index = futures.pop(f)
-            finish(line, index, f.result())
-            f.release()
+        while futures:
+            try:
+                done = wait(list(futures), timeout=1.0, return_when="FIRST_COMPLETED").done
+            except TimeoutError:
+                done = set()
+            except Exception as err:  # noqa: BLE001 - the connection itself failed
+                raise _lost(ex, futures, err) from None
+            for f in done:
+                line, index = futures.pop(f)
+                if f.status in ("cancelled", "lost"):
+                    raise _lost(ex, futures, f"a task was {f.status}")
+                finish(line, index, f.result())
+                f.release()
+            if ex.client.status in _DASK_LOST or (not done and ex.client.status != "running"):
+                lost_since = lost_since or time.monotonic()
+                if time.monotonic() - lost_since > grace or ex.client.status in _DASK_LOST:
+                    raise _lost(ex, futures, f"client status {ex.client.status!r}")
+            else:
+                lost_since = None
     except BaseException:
-        ex.cancel(list(futures))
+        try:
+            ex.cancel(list(futures))
+        except Exception:  # noqa: BLE001 - a gone scheduler cannot cancel anything
+            pass
         raise
+
+
+def _lost(ex: Dask, futures: dict, why: Any) -> SchedulerLostError:
+    addr = getattr(getattr(ex.client, "scheduler", None), "address", None) or "?"
+    return SchedulerLostError(
+        f"the Dask scheduler {addr} is gone ({why}); {len(futures)} point(s) were not finished. "
+        "Every finished point is in the store: start a scheduler again and rerun the same "
+        "command (or run_sweep call) to resume.")
 
 
 def run_sweep(
@@ -97,7 +140,8 @@ def run_sweep(
     client : distributed.Client, optional
         A Dask client to run the points with.
     progress : bool
-        A tqdm progress bar with ETA on stderr.
+        Progress on stderr: a tqdm bar on a terminal, a few periodic lines otherwise
+        (:mod:`pipsym.sweep.progress`).
     overwrite : bool
         Replace an existing store instead of resuming it.
 
@@ -110,16 +154,38 @@ def run_sweep(
     Raises
     ------
     ParameterError
-        For an invalid sweep (naming the parameter and its allowed range), or a store made by
-        another sweep or model.
-    """
-    from tqdm.auto import tqdm
+        For an invalid sweep (naming the parameter and its allowed range; when only some
+        points are invalid, those are stored as failed, status -2, and the rest runs).
+    StoreError
+        A store made by another sweep or model, or written by another live process
+        (:class:`pipsym.sweep.lock.StoreLockedError`, naming it).
+    SchedulerLostError
+        The Dask scheduler went away; rerunning resumes.
 
+    Points that fail (a blow-up: status -1 with the integrator's message; an exception in the
+    point: status -3) are stored with their status and message, and the sweep goes on; a
+    warning lists them.
+    """
     if not isinstance(sweep, Sweep):
         raise ParameterError(f"sweep = {sweep!r:.80} is not a pipsym.sweep.Sweep")
     plan = SweepPlan(sweep)
     st: MemoryStore | ZarrStore
     st = MemoryStore(plan) if store is None else ZarrStore(plan, Path(store), overwrite)
+    try:
+        failures = _run(plan, st, n_workers=n_workers, executor=executor, scheduler=scheduler,
+                        client=client, progress=progress)
+        if failures:
+            warnings.warn(f"{len(failures)} sweep point(s) failed (stored with their status "
+                          f"and message): {failures[0]}" + (" ..." if len(failures) > 1 else ""),
+                          RuntimeWarning, stacklevel=2)
+        return st.dataset()
+    finally:
+        st.close()
+
+
+def _resume(plan: SweepPlan, st: MemoryStore | ZarrStore) -> tuple[list[Line], int]:
+    """The lines with points left (positioned after their last done point) and the number of
+    points already done."""
     done = st.done()
     active: list[Line] = []
     n_skip = 0
@@ -133,23 +199,30 @@ def run_sweep(
         if k > 0:
             line.prev = st.carry(line.points[k - 1])
         active.append(line)
-    n_todo = sum(len(li.points) - li.pos for li in active)
-    if n_todo == 0:
-        return st.dataset()
-    variants = [sweep.variant]
+    return active, n_skip
+
+
+def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, *, n_workers: int | None,
+         executor: cf.Executor | None, scheduler: str | None, client: Any,
+         progress: bool) -> list[str]:
+    """Run the points left; returns the failures (``where: message``)."""
+    active, n_skip = _resume(plan, st)
+    if not active:
+        return []
+    variants = [plan.sweep.variant]
     if executor is None and client is None and scheduler is None:
         warmup(variants)  # compile once here; workers then load numba's cache
     ex = make_executor(len(active), n_workers=n_workers, executor=executor,
-                        scheduler=scheduler, client=client, variants=variants)
-    bar = tqdm(total=plan.n_points, initial=n_skip, desc=sweep.name, unit="pt",
-               file=sys.stderr, disable=not progress, dynamic_ncols=True, smoothing=0.05)
+                       scheduler=scheduler, client=client, variants=variants)
+    bar = make_progress(plan.n_points, n_skip, plan.sweep.name, progress, sys.stderr)
     failures: list[str] = []
 
     def finish(line: Line, index: tuple[int, ...], res: dict[str, Any]) -> None:
         st.write(index, res)
-        if res["status"] < 0:
+        failed = res["status"] < 0
+        if failed:
             failures.append(f"{plan.where(index)}: {res['message']}")
-        bar.update(1)
+        bar.update(1, failed=int(failed))
         line.prev = res
         line.pos += 1
 
@@ -161,9 +234,4 @@ def run_sweep(
     finally:
         bar.close()
         ex.close()
-        st.flush()
-    if failures:
-        warnings.warn(f"{len(failures)} sweep point(s) failed (status -1, stored with their "
-                      f"status): {failures[0]}" + (" ..." if len(failures) > 1 else ""),
-                      RuntimeWarning, stacklevel=2)
-    return st.dataset()
+    return failures

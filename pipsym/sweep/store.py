@@ -8,10 +8,22 @@ points in flight. Running the same sweep again skips the done points and continu
 from its last done point's stored final state (``y_final``, ``clock``), which gives the same
 numbers as an uninterrupted run (bitwise for fixed-step RK4). A store made by a different sweep
 definition or model is refused unless ``overwrite=True``.
+
+Nothing lost, nothing half-read:
+
+- one writer per store (:class:`pipsym.sweep.lock.StoreLock`: a second writer is refused with
+  the holder's host, pid and start time; a stale lock of a dead process is taken over);
+- every point carries a checksum of its values (``checksum``, BLAKE2b of the stored bytes). On
+  resume every done point is read back and checked: a chunk that a kill truncated or that was
+  corrupted on disk (unreadable, or a checksum mismatch) marks its point not done again, with a
+  warning naming it, and the point is recomputed;
+- readers (:func:`open_sweep`) see only done points: the per-point values of a point that is
+  not done (written in part when its writer died) read as NaN.
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import shutil
@@ -23,12 +35,16 @@ from typing import Any
 import numpy as np
 
 from ..plugins import get_family
-from ..validation import ParameterError
+from .lock import StoreError, StoreLock
 from .plan import SweepPlan
 
-__all__ = ["STORE_FORMAT", "MemoryStore", "ZarrStore", "layout", "open_sweep"]
+__all__ = ["STORE_FORMAT", "MemoryStore", "ZarrStore", "layout", "only_done", "open_sweep",
+           "point_checksum"]
 
-STORE_FORMAT = 2  # bump when the store layout changes (2: model-neutral layout, family attr)
+STORE_FORMAT = 3  # bump when the store layout changes (3: message and checksum per point)
+MESSAGE_CHARS = 200
+"""Characters of a point's status message kept in the store."""
+_UNCHECKED = ("done", "checksum")
 
 
 def layout(plan: SweepPlan) -> dict[str, tuple[tuple[str, ...], tuple[int, ...], str, Any]]:
@@ -41,6 +57,8 @@ def layout(plan: SweepPlan) -> dict[str, tuple[tuple[str, ...], tuple[int, ...],
     lay = {
         "done": ((), (), "u1", 0),
         "status": ((), (), "i1", 0),
+        "message": ((), (), f"U{MESSAGE_CHARS}", ""),
+        "checksum": ((), (), "u8", 0),
         "elapsed": ((), (), "f8", np.nan),
         "clock": (("clock_field",), (3,), "f8", np.nan),
         "y_stats": (("stat", "state"), (3, n), "f8", np.nan),
@@ -98,6 +116,25 @@ def _attrs(plan: SweepPlan) -> dict[str, Any]:
     }
 
 
+def _stored(name: str, value: Any, dtype: str) -> np.ndarray:
+    if dtype.startswith("U"):
+        return np.asarray(str(value)[:MESSAGE_CHARS], dtype=dtype)
+    return np.asarray(value, dtype=dtype)
+
+
+def point_checksum(values: Mapping[str, np.ndarray]) -> int:
+    """BLAKE2b (64 bits) of a point's stored values, in name order (``done`` and ``checksum``
+    excluded), as they read back from the store."""
+    h = hashlib.blake2b(digest_size=8)
+    for name in sorted(values):
+        if name in _UNCHECKED:
+            continue
+        v = np.ascontiguousarray(values[name])
+        h.update(name.encode())
+        h.update(v.tobytes() if v.dtype.kind != "U" else str(v.item()).encode("utf-8"))
+    return int.from_bytes(h.digest(), "little")
+
+
 class MemoryStore:
     """Results held in memory (``store=None``)."""
 
@@ -115,13 +152,19 @@ class MemoryStore:
                 "clock": self.data["clock"][index].copy(),
                 "status": int(self.data["status"][index])}
 
+    def values(self, res: Mapping[str, Any]) -> dict[str, np.ndarray]:
+        """A point's result as the stored arrays, with its checksum."""
+        vals = {name: _stored(name, res[name], dt) for name, (_, _, dt, _) in
+                self.layout.items() if name not in _UNCHECKED}
+        vals["checksum"] = np.asarray(point_checksum(vals), dtype="u8")
+        return vals
+
     def write(self, index: tuple[int, ...], res: Mapping[str, Any]) -> None:
-        for name in self.layout:
-            if name != "done":
-                self.data[name][index] = res[name]
+        for name, v in self.values(res).items():
+            self.data[name][index] = v
         self.data["done"][index] = 1
 
-    def flush(self) -> None:
+    def close(self) -> None:
         pass
 
     def dataset(self):
@@ -133,11 +176,13 @@ class MemoryStore:
         data = {name: ((*dims, *self.layout[name][0]), arr) for name, arr in self.data.items()}
         groups = np.broadcast_to(plan.groups, (*plan.shape, plan.groups.shape[-1]))
         data["groups"] = ((*dims, "param"), groups.copy())
-        return plan.family.derived(xr.Dataset(data, coords=coords, attrs=_attrs(plan)))
+        ds = xr.Dataset(data, coords=coords, attrs=_attrs(plan))
+        return plan.family.derived(only_done(ds))
 
 
-class ZarrStore:
-    """A Zarr (format 2) directory store, one chunk per point and variable."""
+class ZarrStore(MemoryStore):
+    """A Zarr (format 2) directory store, one chunk per point and variable, with one writer
+    (the lock) and checked points (module docstring)."""
 
     def __init__(self, plan: SweepPlan, path: Path, overwrite: bool) -> None:
         import zarr
@@ -145,14 +190,19 @@ class ZarrStore:
         self.plan = plan
         self.path = Path(path)
         self.layout = layout(plan)
-        if overwrite and self.path.exists():
-            shutil.rmtree(self.path)
-        if self.path.exists():
-            self._check_existing()
-        else:
-            self._create()
-        self.group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
-        self.arrays = {name: self.group[name] for name in self.layout}
+        self.lock = StoreLock(self.path)
+        try:
+            if overwrite and self.path.exists():
+                shutil.rmtree(self.path)
+            if self.path.exists():
+                self._check_existing()
+            else:
+                self._create()
+            self.group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
+            self.arrays = {name: self.group[name] for name in self.layout}
+        except BaseException:
+            self.lock.release()
+            raise
 
     def _check_existing(self) -> None:
         import zarr
@@ -161,14 +211,14 @@ class ZarrStore:
             g = zarr.open_group(str(self.path), mode="r", zarr_format=2)
             attrs = dict(g.attrs)
         except Exception as err:  # noqa: BLE001 - any failure to read means "not our store"
-            raise ParameterError(f"store {self.path} exists but is not a readable sweep store "
-                                 f"({err}); pass overwrite=True to replace it") from None
+            raise StoreError(f"store {self.path} exists but is not a readable sweep store "
+                             f"({err}); pass overwrite=True to replace it") from None
         want = _attrs(self.plan)
         for key in ("store_format", "sweep_key", "model_hash"):
             if attrs.get(key) != want[key]:
                 what = {"store_format": "store layout", "sweep_key": "sweep definition",
                         "model_hash": "model (kernel MODEL_HASH)"}[key]
-                raise ParameterError(
+                raise StoreError(
                     f"store {self.path} was made with a different {what} ({key} "
                     f"{attrs.get(key)!r} != {want[key]!r}); use another path or overwrite=True")
 
@@ -203,8 +253,52 @@ class ZarrStore:
                        encoding=encoding)
         os.replace(tmp, self.path)  # the store appears complete or not at all
 
+    def _read_all(self, name: str, idx: list[tuple[int, ...]]) -> tuple[dict, set]:
+        """The values of variable ``name`` at the points ``idx``, and the points whose chunk
+        cannot be read (truncated, corrupted)."""
+        arr, bad, out = self.arrays[name], set(), {}
+        try:
+            whole = np.asarray(arr[...])
+            return {i: whole[i] for i in idx}, bad
+        except Exception:  # noqa: BLE001 - some chunk is damaged: find which, point by point
+            pass
+        for i in idx:
+            try:
+                out[i] = np.asarray(arr[i])
+            except Exception:  # noqa: BLE001 - a damaged chunk: recompute that point
+                bad.add(i)
+        return out, bad
+
     def done(self) -> np.ndarray:
-        return np.asarray(self.arrays["done"][...]).astype(bool)
+        """The done mask, every done point read back and checked (module docstring); damaged
+        points are marked not done (in the store too) and reported in a warning."""
+        flags, bad = self._read_all("done", [tuple(i) for i in np.ndindex(*self.plan.shape)])
+        done = np.zeros(self.plan.shape, dtype=bool)
+        for i, v in flags.items():
+            done[i] = bool(v)
+        idx = [tuple(int(k) for k in i) for i in np.argwhere(done)]
+        values: dict[tuple[int, ...], dict[str, np.ndarray]] = {i: {} for i in idx}
+        for name in self.layout:
+            if name == "done":
+                continue
+            got, unreadable = self._read_all(name, idx)
+            bad |= unreadable
+            for i, v in got.items():
+                values[i][name] = v
+        for i in idx:
+            if i in bad:
+                continue
+            if int(values[i]["checksum"]) != point_checksum(values[i]):
+                bad.add(i)
+        if bad:
+            for i in sorted(bad):
+                done[i] = False
+                self.arrays["done"][i] = 0
+            where = "; ".join(self.plan.where(i) for i in sorted(bad)[:5])
+            warnings.warn(f"store {self.path}: {len(bad)} point(s) damaged (unreadable chunk or "
+                          f"checksum mismatch), recomputing them: {where}"
+                          + (" ..." if len(bad) > 5 else ""), RuntimeWarning, stacklevel=3)
+        return done
 
     def carry(self, index: tuple[int, ...]) -> dict[str, Any]:
         return {"y_final": np.asarray(self.arrays["y_final"][index], dtype=float),
@@ -212,16 +306,26 @@ class ZarrStore:
                 "status": int(self.arrays["status"][index])}
 
     def write(self, index: tuple[int, ...], res: Mapping[str, Any]) -> None:
-        for name, arr in self.arrays.items():
-            if name != "done":
-                arr[index] = res[name]
+        for name, v in self.values(res).items():
+            self.arrays[name][index] = v
         self.arrays["done"][index] = 1  # last: the point counts only when all of it is on disk
 
-    def flush(self) -> None:
-        pass
+    def close(self) -> None:
+        self.lock.release()
 
     def dataset(self):
         return open_sweep(self.path)
+
+
+def only_done(ds: Any) -> Any:
+    """``ds`` with the float per-point values of points that are not done set to NaN (a
+    writer killed mid-point may have written some of them)."""
+    done = ds["done"] == 1
+    point_dims = set(ds["done"].dims)
+    masked = {name: v.where(done) for name, v in ds.data_vars.items()
+              if name not in ("done", "groups") and v.dtype.kind == "f"
+              and point_dims <= set(v.dims)}
+    return ds.assign(masked)
 
 
 def open_sweep(path: str | Path, *, derived: bool = True, chunks: Any = None):
@@ -230,7 +334,8 @@ def open_sweep(path: str | Path, *, derived: bool = True, chunks: Any = None):
     Parameters
     ----------
     path : str or Path
-        The ``.zarr`` directory written by :func:`run_sweep`.
+        The ``.zarr`` directory written by :func:`pipsym.sweep.run_sweep`. Points that are not
+        done read as NaN (:func:`only_done`), so a store being written can be read at any time.
     derived : bool
         Add the named derived variables of the kernel's family (``Family.derived``; the PIP:
         :func:`pipsym.pip.add_derived`).
@@ -242,5 +347,5 @@ def open_sweep(path: str | Path, *, derived: bool = True, chunks: Any = None):
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        ds = xr.open_zarr(str(path), consolidated=True, chunks=chunks)
+        ds = only_done(xr.open_zarr(str(path), consolidated=True, chunks=chunks))
     return get_family(ds.attrs.get("family")).derived(ds) if derived else ds
