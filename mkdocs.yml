@@ -92,8 +92,7 @@ nav:
       - Report (full run): figures/report.md
   - Benchmarks:
       - Overview: benchmarks.md
-      - Work-precision table: benchmarks/results/work_precision.md
-      - Long-run statistics: benchmarks/results/work_precision_statistics.md
+      # every benchmarks/results/*.md follows, added by docs/hooks/site.py
   - Notebooks:
       - notebooks/index.md
       - notebooks/01_derivation.ipynb
@@ -126,6 +125,8 @@ extra:
       - pipsym.sweep.run
       - pipsym.sweep.cli
       - pipsym.sweep.kernel_ref
+      - pipsym.sweep.lock
+      - pipsym.sweep.progress
       - pipsym.plots
       - pipsym.cli
       - pipsym.commands
@@ -148,12 +149,25 @@ extra:
       - pipsym.pip.paper.cases
       - pipsym.pip.paper.claims
       - pipsym.pip.paper.reproduce
+    Stability and chaos:
+      - pipsym.dynamics
+      - pipsym.dynamics.flow
+      - pipsym.dynamics.shooting
+      - pipsym.dynamics.floquet
+      - pipsym.dynamics.continuation
+      - pipsym.dynamics.branches
+      - pipsym.dynamics.two_trajectory
+      - pipsym.dynamics.zero_one
+      - pipsym.dynamics.statistics
     Derive (build time):
       - pipsym.derive
+      - pipsym.derive.declare
+      - pipsym.derive.mechanics
       - pipsym.derive.lagrange
       - pipsym.derive.scaling
       - pipsym.derive.model
-      - pipsym.derive.pip
       - pipsym.derive.emit
       - pipsym.derive.build
-      - pipsym.derive.variants
+      - pipsym.derive.models
+      - pipsym.derive.models.pip
+      - pipsym.derive.models.variants

@@ -11,7 +11,8 @@ Loaded by ``mkdocs.yml`` (``hooks: [docs/hooks/site.py]``); nothing here is part
 - **Files from outside ``docs/``.** The executed notebooks (``notebooks/NN_*.ipynb``, rendered
   from their stored outputs by mkdocs-jupyter: nothing is executed at build time), the notebooks'
   README (as ``notebooks/index.md``) and the figures and tables of ``benchmarks/results/`` are
-  added to the site under the same paths, so they are never copied into ``docs/`` by hand.
+  added to the site under the same paths, so they are never copied into ``docs/`` by hand; each
+  table of results gets a navigation entry under "Benchmarks", titled by its first heading.
 - **MathJax.** Markdown pages write math with ``pymdownx.arithmatex`` in its generic mode
   (``\\(...\\)`` in HTML-escaped text: its script-tag mode would leave ``&amp;`` inside
   the TeX of aligned equations); notebook pages carry nbconvert's MathJax 2 loader. Every
@@ -94,10 +95,30 @@ def _api_page_text(module: str) -> str:
     return f"::: {module}\n"  # the root heading (level 1) is the page title
 
 
+def _benchmark_tables() -> list[Path]:
+    return sorted((ROOT / "benchmarks" / "results").glob("*.md"))
+
+
+def _title(path: Path) -> str:
+    first = path.read_text(encoding="utf-8").lstrip().splitlines()[0]
+    return first.lstrip("#").strip() if first.startswith("#") else path.stem
+
+
+def _add_benchmark_tables(nav: list) -> None:
+    """Append every ``benchmarks/results/*.md`` to the "Benchmarks" section, titled by its H1."""
+    for item in nav:
+        if isinstance(item, dict) and isinstance(item.get("Benchmarks"), list):
+            item["Benchmarks"] += [{_title(p): p.relative_to(ROOT).as_posix()}
+                                   for p in _benchmark_tables()]
+            return
+
+
 @event_priority(100)  # before mkdocstrings reads its paths
 def on_config(config):
-    """Add the "API reference" navigation section, built from ``extra.api_reference``."""
+    """Add the "API reference" section (from ``extra.api_reference``) and the benchmark tables
+    to the navigation."""
     _api_source_tree()
+    _add_benchmark_tables(config["nav"])
     sections = _api_pages(config)
     if not sections:
         return config
@@ -122,7 +143,7 @@ def on_files(files: Files, config) -> Files:
     notebooks = ROOT / "notebooks"
     outside = sorted(notebooks.glob(NOTEBOOK_GLOB))
     outside += sorted((ROOT / "benchmarks" / "results").glob("*.png"))
-    outside += sorted((ROOT / "benchmarks" / "results").glob("*.md"))
+    outside += _benchmark_tables()
     for path in outside:
         # A real File rooted at the repository (mkdocs-jupyter wraps it and needs its src_dir).
         files.append(File(path.relative_to(ROOT).as_posix(), src_dir=str(ROOT),
