@@ -1,0 +1,495 @@
+"""The public entry point :func:`integrate`: argument validation, memory planning, the run.
+
+Everything here is plain Python around one call of the compiled driver (driver.py): it checks
+the kernel against the contract, validates every argument (errors name the argument, its value
+and the allowed range), plans the buffers (:func:`plan_samples`, :func:`check_memory`), packs
+the configuration into the CONFIG record and unpacks the driver's buffers into a
+:class:`~pipsym.integrate.raw.RawResult`.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections.abc import Sequence
+from typing import Any
+
+import numba
+import numpy as np
+from numba import types
+
+from .config import ACC, ANGLE, CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
+from .driver import JAC_ARGS, KERNEL_ARGS, driver
+from .methods import METHODS, Method
+from .raw import RawResult, SimulationError, collect, fmt_state
+
+__all__ = ["DEFAULT_MEMORY_BUDGET", "MemoryBudgetError", "integrate", "kernel_module"]
+
+#: Default bound on the bytes the sample, Poincare and event buffers of one run may take.
+DEFAULT_MEMORY_BUDGET = 2**30
+#: Sample capacity of a run whose sample count is not known in advance.
+DEFAULT_MAX_SAMPLES = 100_000
+
+
+class MemoryBudgetError(ValueError):
+    """A run's planned buffers exceed its ``memory_budget`` (raised before allocating)."""
+
+
+_CHECKED_FUNCS: dict[int, Any] = {}
+
+
+@numba.njit(cache=True)
+def _no_jac(t, y, p, out):  # pragma: no cover - placeholder for kernels without a jac
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            out[i, j] = np.nan
+
+
+def kernel_module(kernel: Any) -> Any:
+    """The kernel module of ``kernel`` (a module, or an object with ``.module``), checked for
+    the contract's required attributes."""
+    mod = getattr(kernel, "module", kernel)
+    for name in ("rhs", "events", "outputs", "STATE_NAMES"):
+        if not hasattr(mod, name):
+            raise TypeError(f"{kernel!r} is not a kernel module: it has no attribute {name!r}")
+    return mod
+
+
+def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> None:
+    """Compile (or load) the kernel function for the contract signature ``args`` and check it."""
+    key = id(func)
+    if _CHECKED_FUNCS.get(key) is func:
+        return
+    if not hasattr(func, "compile") or not hasattr(func, "overloads"):
+        raise TypeError(
+            f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
+        )
+    out = "float64[:, ::1]" if args == JAC_ARGS else "float64[::1]"
+    try:
+        func.compile(args)
+    except Exception as exc:  # numba's typing errors are many classes
+        raise TypeError(
+            f"kernel function {name!r} does not compile for {name}(t: float64, y: float64[::1], "
+            f"p: float64[::1], out: {out}): {exc}"
+        ) from exc
+    cres = func.overloads[args]
+    if cres.signature.return_type != types.none:
+        raise TypeError(
+            f"kernel function {name!r} must write into out and return None, "
+            f"it returns {cres.signature.return_type}"
+        )
+    _CHECKED_FUNCS[key] = func
+
+
+def _index(spec: Any, names: Sequence[str], what: str) -> int:
+    if isinstance(spec, str):
+        if spec not in names:
+            raise ValueError(f"unknown {what} {spec!r}; known: {', '.join(names)}")
+        return list(names).index(spec)
+    if isinstance(spec, bool) or not isinstance(spec, int | np.integer):
+        raise ValueError(f"{what} must be a name or an index, got {spec!r}")
+    i = int(spec)
+    if not 0 <= i < len(names):
+        raise ValueError(f"{what} index {i} out of range 0..{len(names) - 1}")
+    return i
+
+
+def _pos_float(name: str, value: Any, *, allow_zero: bool = False, allow_inf: bool = False
+               ) -> float:
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number, got {value!r}") from None
+    ok = (v >= 0.0 if allow_zero else v > 0.0) and (math.isfinite(v) or (allow_inf and v > 0))
+    if not ok:
+        rng = "[0, inf)" if allow_zero else "(0, inf)"
+        if allow_inf:
+            rng = rng.replace(")", "]")
+        raise ValueError(f"{name} = {value!r} is out of range: allowed {rng}")
+    return v
+
+
+def _count(name: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
+        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def _initial_step(rhs: Any, t: float, y: np.ndarray, p: np.ndarray, t_end: float,
+                  h_max: float, rtol: float, atol: np.ndarray, order: int) -> float:
+    """Hairer's starting step for a method of the given order (dopri5.f, HINIT); two rhs
+    calls."""
+    f0 = np.empty_like(y)
+    rhs(t, y, p, f0)
+    sk = atol + rtol * np.abs(y)
+    dnf = float(np.sum((f0 / sk) ** 2))
+    dny = float(np.sum((y / sk) ** 2))
+    h = 1e-6 if (dnf <= 1e-10 or dny <= 1e-10 or not math.isfinite(dnf)) else \
+        math.sqrt(dny / dnf) * 0.01
+    h = min(h, h_max, t_end - t)
+    f1 = np.empty_like(y)
+    rhs(t + h, y + h * f0, p, f1)
+    der2 = math.sqrt(float(np.sum(((f1 - f0) / sk) ** 2))) / h
+    der12 = max(der2, math.sqrt(dnf))
+    if not math.isfinite(der12):
+        return min(1e-6, t_end - t)
+    h1 = max(1e-6, h * 1e-3) if der12 <= 1e-15 else (0.01 / der12) ** (1.0 / order)
+    return min(100.0 * h, h1, h_max, t_end - t)
+
+
+def _check_inputs(mod: Any, y0: Any, p: Any, t_span: Any) -> tuple:
+    """``(y0, p, t0, t_end)`` validated against the kernel."""
+    state_names = tuple(mod.STATE_NAMES)
+    n = len(state_names)
+    y0a = np.ascontiguousarray(y0, dtype=np.float64)
+    if y0a.ndim != 1 or y0a.size != n:
+        raise ValueError(f"y0 must have {n} entries ({', '.join(state_names)}), got shape "
+                         f"{y0a.shape}")
+    if not np.all(np.isfinite(y0a)):
+        raise ValueError(f"y0 has non-finite entries: {fmt_state(state_names, y0a)}")
+    pa = np.ascontiguousarray(p, dtype=np.float64)
+    n_par = len(getattr(mod, "PARAM_NAMES", pa))
+    if pa.ndim != 1 or pa.size != n_par:
+        raise ValueError(f"p must have {n_par} entries, got shape {pa.shape}")
+    if not np.all(np.isfinite(pa)):
+        raise ValueError("p has non-finite entries")
+    try:
+        t0, t1 = (float(v) for v in t_span)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_span must be (t0, t_end), got {t_span!r}") from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+        raise ValueError(f"t_span = {t_span!r}: need finite t0 < t_end")
+    return y0a, pa, t0, t1
+
+
+def _method(method: Any) -> Method:
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: allowed {', '.join(METHODS)}")
+    return METHODS[method]
+
+
+def _event_mode(events: Any, meth: Method, terminal: Sequence, event_names: Sequence[str]
+                ) -> tuple[int, np.ndarray]:
+    """The event mode (config.EV_*) and the terminal flags per component."""
+    if events is None:
+        evmode = EV_LOCATE if meth.embedded else EV_OFF
+    elif events == "detect":
+        evmode = EV_DETECT
+    elif events is True or events == "locate":
+        evmode = EV_LOCATE
+    elif events is False:
+        evmode = EV_OFF
+    else:
+        raise ValueError(f"events = {events!r}: allowed True, False, 'detect', None")
+    term = np.zeros(len(event_names), dtype=np.int64)
+    for spec in terminal:
+        term[_index(spec, event_names, "terminal event")] = 1
+    if np.any(term) and evmode == EV_OFF:
+        evmode = EV_DETECT
+    return evmode, term
+
+
+def _poincare(poincare: Any, state_names: Sequence[str]) -> dict:
+    """CONFIG fields of a ``poincare`` option."""
+    f = {"strobe_period": 0.0, "strobe_phase": 0.0, "section_index": -1,
+         "section_direction": 1, "section_value": 0.0}
+    if poincare is None:
+        return f
+    usage = (f"poincare = {poincare!r}: use ('period', T[, phase]) or "
+             "('section', index[, direction[, value]])")
+    if not isinstance(poincare, tuple | list) or not poincare:
+        raise ValueError(usage)
+    kind = poincare[0]
+    if kind == "period" and len(poincare) in (2, 3):
+        f["strobe_period"] = _pos_float("poincare period", poincare[1])
+        if len(poincare) == 3:
+            f["strobe_phase"] = float(poincare[2])
+    elif kind == "section" and 2 <= len(poincare) <= 4:
+        f["section_index"] = _index(poincare[1], state_names, "poincare section state")
+        if len(poincare) >= 3:
+            f["section_direction"] = int(poincare[2])
+            if f["section_direction"] not in (-1, 0, 1):
+                raise ValueError(f"poincare section direction {poincare[2]!r}: allowed "
+                                 "+1, -1, 0")
+        if len(poincare) == 4:
+            f["section_value"] = float(poincare[3])
+    else:
+        raise ValueError(usage)
+    return f
+
+
+def plan_samples(t_obs: float, t_end: float, *, dt_out: float | None, every: int | None,
+                 max_samples: int | None, fixed_step: float | None) -> tuple[float, int, int]:
+    """The sampling plan ``(dt_out, every, capacity)`` of a run.
+
+    Samples on a ``dt_out`` grid, or every ``every``-th observation point (default every
+    point). The capacity is ``max_samples`` if given, else what the grid needs, else (a fixed
+    step without event location, ``fixed_step``) one per step, else
+    :data:`DEFAULT_MAX_SAMPLES`.
+    """
+    if dt_out is not None and every is not None:
+        raise ValueError("give dt_out or every, not both")
+    dt_out_f = 0.0 if dt_out is None else _pos_float("dt_out", dt_out)
+    every_i = 0
+    if dt_out is None:
+        every_i = 1 if every is None else _count("every", every)
+        if every_i == 0:
+            raise ValueError("every must be >= 1")
+    if max_samples == 0:
+        return 0.0, 0, 0
+    if max_samples is not None:
+        return dt_out_f, every_i, _count("max_samples", max_samples)
+    if dt_out is not None:
+        # float() keeps a huge planned count from overflowing before check_memory sees it
+        return dt_out_f, every_i, int(min(math.floor((t_end - t_obs) / dt_out_f * (1 + 1e-12))
+                                          + 2, 2.0**62))
+    if fixed_step is not None:
+        return dt_out_f, every_i, int(min(math.ceil((t_end - t_obs) / fixed_step) // every_i
+                                          + 3, 2.0**62))
+    return dt_out_f, every_i, DEFAULT_MAX_SAMPLES
+
+
+def check_memory(budget: int, *, t_span: tuple[float, float], step: float, samples: int,
+                 sample_width: int, poincare: int, poincare_width: int, events: int,
+                 event_width: int, outputs: bool) -> int:
+    """Bytes of the planned buffers; :class:`MemoryBudgetError` if over ``budget``."""
+    need = 8 * (samples * sample_width + poincare * poincare_width + events * event_width)
+    if need <= budget:
+        return need
+    span = t_span[1] - t_span[0]
+    fit = max(budget // (8 * sample_width) - 2, 1)
+    raise MemoryBudgetError(
+        f"this run would keep {samples:.4g} samples of {sample_width} values "
+        f"({need / 2**30:.3g} GiB with the Poincare and event buffers) over t = "
+        f"{t_span[0]:.6g} .. t_end = {t_span[1]:.6g} with step {step:.3g}, more than "
+        f"memory_budget = {budget} bytes ({budget / 2**30:.3g} GiB). Pass dt_out= (at least "
+        f"{span / fit:.3g} to fit), max_samples= (at most {fit}), max_samples=0 (statistics "
+        f"only)" + ("" if not outputs else ", outputs=False (fewer values per sample)")
+        + ", or a larger memory_budget=."
+    )
+
+
+def integrate(
+    kernel: Any,
+    y0: Any,
+    p: Any,
+    t_span: tuple[float, float],
+    *,
+    method: str = "rk4",
+    dt: float | None = None,
+    rtol: float = 1e-6,
+    atol: float | Sequence[float] = 1e-9,
+    h0: float | None = None,
+    h_max: float = math.inf,
+    h_min: float = 0.0,
+    adaptive: bool = True,
+    events: bool | str | None = None,
+    terminal: Sequence[int | str] = (),
+    event_tol: float = 0.0,
+    min_event_gap: float = 1e-10,
+    max_rapid_events: int = 20,
+    max_events: int = 100_000,
+    dt_out: float | None = None,
+    every: int | None = None,
+    max_samples: int | None = None,
+    outputs: bool = True,
+    t_transient: float | None = None,
+    poincare: tuple | None = None,
+    max_poincare: int = 100_000,
+    runaway: float | None = 1e12,
+    max_steps: int | None = None,
+    raise_on_failure: bool = False,
+    memory_budget: int = DEFAULT_MEMORY_BUDGET,
+) -> RawResult:
+    """Integrate a kernel from ``t_span[0]`` to ``t_span[1]`` in compiled code.
+
+    Parameters
+    ----------
+    kernel : module or pipsym.kernels.Kernel
+        A kernel module following the contract (``rhs``, ``events``, ``outputs``, names,
+        ``ANGLE_OUTPUTS``), or an object with such a ``.module``.
+    y0 : array_like
+        Initial state (N_STATES,).
+    p : array_like
+        Parameters in PARAM_NAMES order (e.g. ``Groups.to_array()``).
+    t_span : (float, float)
+        Start and end time (dimensionless), t_span[1] > t_span[0].
+    method : str
+        A name in :data:`METHODS`: "rk4" (fixed-step classical RK4, the paper's method) or
+        "dopri5" (Dormand-Prince 5(4)).
+    dt : float, optional
+        The step of "rk4" (required) or of "dopri5" with ``adaptive=False``.
+    rtol, atol : float (atol may be per component)
+        Tolerances of the adaptive method (RMS norm, Hairer's scaling).
+    h0 : float, optional
+        First step of the adaptive method (default: Hairer's estimate).
+    h_max, h_min : float
+        Step bounds of the adaptive method. A required step below max(h_min, 16 eps |t|) ends
+        the run (status -1, step-size underflow). Steps cut short by an event are exempt.
+    adaptive : bool
+        For "dopri5": step control on (default) or a fixed step ``dt``.
+    events : bool or "detect", optional
+        True: locate switches (default for "dopri5"); "detect": only record sign changes at
+        step ends, times by linear interpolation (no extra cost but one events call per step);
+        False: ignore them (default for "rk4", the paper's method).
+    terminal : sequence of int or str
+        Event components (indices or EVENT_NAMES) whose switch ends the run (status 1).
+    event_tol : float
+        Absolute time tolerance of the event and section root finders (default: 16 eps
+        max(|t|, h), i.e. to rounding).
+    min_event_gap, max_rapid_events : float, int
+        Zeno guard: more than ``max_rapid_events`` consecutive located switches closer than
+        ``min_event_gap`` suspend location for one step.
+    max_events : int
+        Capacity of the event record.
+    dt_out : float, optional
+        Store samples on the uniform grid t_window[0] + k dt_out (by dense output for "dopri5",
+        cubic Hermite for "rk4").
+    every : int, optional
+        Store every k-th observation point (step ends, event and nudged points) instead.
+        Default when neither is given: every point.
+    max_samples : int, optional
+        Sample capacity. Default: the number needed for a ``dt_out`` grid or for a fixed-step run
+        without events, else 100_000. When full, storing stops and the overflow is counted
+        (``n_samples_dropped``) and reported in ``message``. 0 stores nothing.
+    memory_budget : int
+        Bytes the sample, Poincare and event buffers may take together (default 1 GiB). A run
+        whose buffers would need more fails at once with :class:`MemoryBudgetError`, naming
+        the samples it would keep and what to pass instead (``dt_out``, ``max_samples``,
+        ``outputs=False``), before anything is allocated or integrated.
+    outputs : bool
+        Evaluate the kernel's outputs (for output samples, extrema, means and angles).
+    t_transient : float, optional
+        Observers start here (default t_span[0]); the transient is integrated but not observed.
+    poincare : tuple, optional
+        ``("period", T)`` or ``("period", T, phase)``: samples at t = phase + k T (phase
+        default 0, so synchronised with a drive of period T starting at t = 0);
+        ``("section", i)``, ``("section", i, direction)`` or ``("section", i, direction,
+        value)``: crossings of state i (index or STATE_NAMES entry) through ``value`` (default
+        0) in ``direction`` +1 (upward, default), -1 or 0 (both), located on the dense output.
+    max_poincare : int
+        Capacity of the Poincare buffer.
+    runaway : float or None
+        A state component beyond this magnitude ends the run (status -1). None: no bound (a
+        non-finite state always ends the run).
+    max_steps : int, optional
+        Limit on accepted steps (status -1 when reached).
+    raise_on_failure : bool
+        Raise :class:`SimulationError` instead of returning a result with status -1.
+
+    Returns
+    -------
+    RawResult
+
+    Raises
+    ------
+    ValueError
+        For invalid arguments (naming the argument, its value and the allowed range).
+    MemoryBudgetError
+        (a ValueError) When the planned buffers exceed ``memory_budget``.
+    TypeError
+        For a kernel that does not follow the contract.
+    SimulationError
+        With ``raise_on_failure=True`` when the run fails.
+    """
+    mod = kernel_module(kernel)
+    state_names = tuple(mod.STATE_NAMES)
+    n = len(state_names)
+    event_names = tuple(getattr(mod, "EVENT_NAMES", ()))
+    n_out = len(getattr(mod, "OUTPUT_NAMES", ()))
+    angle_index = tuple(int(a) for a in getattr(mod, "ANGLE_OUTPUTS", ()))
+    for a in angle_index:
+        if not 0 <= a < n_out:
+            raise TypeError(f"ANGLE_OUTPUTS entry {a} is not an output index (0..{n_out - 1})")
+    y0a, pa, t0, t1 = _check_inputs(mod, y0, p, t_span)
+
+    meth = _method(method)
+    fixed = not meth.embedded or not adaptive
+    if fixed:
+        if dt is None:
+            raise ValueError(f"method {method!r} with a fixed step needs dt")
+        step = _pos_float("dt", dt)
+    else:
+        step = 0.0 if h0 is None else _pos_float("h0", h0)
+    rtol_f = _pos_float("rtol", rtol)
+    atol_a = np.array(np.broadcast_to(np.asarray(atol, dtype=np.float64), (n,)))
+    if not np.all(np.isfinite(atol_a)) or np.any(atol_a < 0):
+        raise ValueError(f"atol = {atol!r} is out of range: allowed [0, inf) per component")
+    if not fixed and rtol_f < 100 * EPS and np.any(atol_a == 0):
+        raise ValueError("rtol and atol are too small together")
+    evmode, term = _event_mode(events, meth, terminal, event_names)
+
+    if t_transient is None:
+        t_obs = t0
+    else:
+        t_obs = float(t_transient)
+        if not (math.isfinite(t_obs) and t_obs < t1):
+            raise ValueError(f"t_transient = {t_transient!r} must be finite and < t_end = {t1}")
+        t_obs = max(t_obs, t0)
+    dt_out_f, every_i, ms = plan_samples(
+        t_obs, t1, dt_out=dt_out, every=every, max_samples=max_samples,
+        fixed_step=step if fixed and evmode != EV_LOCATE else None)
+    sec = _poincare(poincare, state_names)
+    mq = _count("max_poincare", max_poincare) if poincare is not None else 0
+    me = _count("max_events", max_events) if evmode != EV_OFF else 0
+    n_ang = len(angle_index) if outputs else 0
+    n_o = n_out if outputs else 0
+    budget = _count("memory_budget", memory_budget)
+    check_memory(budget, t_span=(t0, t1), step=step if fixed else h0 or math.nan, samples=ms,
+                 sample_width=1 + n + n_o + n_ang, poincare=mq, poincare_width=1 + n + n_o,
+                 events=me, event_width=3 + n, outputs=outputs and n_out > 0)
+
+    cfg_a = np.zeros(1, dtype=CONFIG)
+    cfg = cfg_a[0]
+    cfg["t0"], cfg["t_end"], cfg["rtol"], cfg["t_obs"] = t0, t1, rtol_f, t_obs
+    cfg["h_max"] = _pos_float("h_max", h_max, allow_inf=True)
+    cfg["h_min"] = _pos_float("h_min", h_min, allow_zero=True)
+    cfg["runaway"] = sys.float_info.max if runaway is None else _pos_float("runaway", runaway)
+    cfg["ttol"] = _pos_float("event_tol", event_tol, allow_zero=True)
+    cfg["event_gap"] = _pos_float("min_event_gap", min_event_gap, allow_zero=True)
+    cfg["max_rapid"] = _count("max_rapid_events", max_rapid_events)
+    cfg["max_steps"] = 2**62 if max_steps is None else _count("max_steps", max_steps)
+    cfg["dt_out"], cfg["every"] = dt_out_f, every_i
+    for k, v in sec.items():
+        cfg[k] = v
+    cfg["err_exponent"] = meth.error_exponent
+    cfg["n_stages"] = meth.stages
+    cfg["adaptive"] = 0 if fixed else 1
+    cfg["evmode"] = evmode if event_names else EV_OFF
+    cfg["track_outputs"] = 1 if outputs else 0
+
+    check_kernel_function(mod.rhs, "rhs")
+    check_kernel_function(mod.events, "events")
+    check_kernel_function(mod.outputs, "outputs")
+    jac = getattr(mod, "jac", None)
+    if jac is None:
+        jac = _no_jac
+    check_kernel_function(jac, "jac", JAC_ARGS)
+    if not fixed and step == 0.0:
+        step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg["h_max"]), rtol_f, atol_a,
+                             meth.order)
+    cfg["dt"] = step
+
+    aidx = np.array(angle_index[:n_ang], dtype=np.int64)
+    acc = np.zeros(n + n_out, dtype=ACC)
+    ang = np.zeros(n_ang, dtype=ANGLE)
+    S = np.empty((ms, 1 + n + n_o + n_ang))
+    Q = np.empty((mq, 1 + n + n_o))
+    E = np.empty((me, 3 + n))
+    st = np.zeros(1, dtype=STATE)
+    yo = np.full((2, n), np.nan)
+    driver(evmode == EV_LOCATE)(mod.rhs, jac, mod.events, mod.outputs, y0a, pa, meth.packed(),
+                                cfg_a, atol_a, term, aidx, acc, ang, S, Q, E, st, yo)
+
+    res = collect(
+        st[0], acc, ang, S, Q, E, yo, state_names=state_names, n_out=n_out, outputs=outputs,
+        angle_index=angle_index, t_end=t1, method=method,
+        limits={"max_samples": ms, "max_poincare": mq, "max_events": me,
+                "max_steps": int(cfg["max_steps"]), "runaway": float(cfg["runaway"])},
+        options={"dt": dt, "rtol": rtol_f, "atol": atol, "adaptive": not fixed,
+                 "events": ("off", "detect", "locate")[evmode], "dt_out": dt_out,
+                 "every": every_i or None, "t_transient": t_obs, "poincare": poincare},
+    )
+    if res.status == -1 and raise_on_failure:
+        raise SimulationError(res.message, res)
+    return res

@@ -1,0 +1,132 @@
+"""Named, numba-friendly records of one run: its configuration, its mutable state, the
+running-statistics columns, and the small compiled helpers every part of the driver uses.
+
+The compiled driver takes the configuration as a one-element NumPy structured array of
+:data:`CONFIG` (read-only in the loop) and its state and counters as one of :data:`STATE`
+(written by the loop, read back by :mod:`pipsym.integrate.api`). numba types such an array as
+``Array(Record(...), 1, "C")``: fields are read and written by name (``cfg.t_end``,
+``st.n_steps += 1``), a record taken from the array is a reference into it (so a helper that
+increments a counter changes the caller's array), and the record type pickles, so a driver
+compiled for it caches on disk like one compiled for plain arrays.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+F8 = np.float64
+I8 = np.int64
+
+EPS = 2.220446049250313e-16
+TWO_PI = 2.0 * math.pi
+
+# run status (STATE.status)
+RUNNING = 2
+
+# event modes (CONFIG.evmode)
+EV_OFF = 0
+EV_DETECT = 1
+EV_LOCATE = 2
+
+# failure codes (STATE.fail, with status -1)
+FAIL_NONE = 0
+FAIL_NONFINITE = 1
+FAIL_RUNAWAY = 2
+FAIL_UNDERFLOW = 3
+FAIL_MAX_STEPS = 4
+
+#: The configuration of a run (one record; built by :func:`pipsym.integrate.api.integrate`).
+CONFIG = np.dtype([
+    ("t0", F8), ("t_end", F8),
+    ("dt", F8),  # fixed step, or the first step of an adaptive method
+    ("rtol", F8), ("h_max", F8), ("h_min", F8),
+    ("err_exponent", F8),  # 1 / (q + 1), q = the order of the error estimate (see methods.py)
+    ("runaway", F8),
+    ("ttol", F8),  # absolute time tolerance of the root finders (0: to rounding)
+    ("t_obs", F8),  # the observation window starts here
+    ("dt_out", F8), ("strobe_period", F8), ("strobe_phase", F8), ("section_value", F8),
+    ("event_gap", F8),
+    ("n_stages", I8), ("adaptive", I8), ("evmode", I8), ("max_steps", I8),
+    ("every", I8), ("section_index", I8), ("section_direction", I8), ("track_outputs", I8),
+    ("max_rapid", I8),
+], align=True)
+
+#: The state and counters of a run (one record): written by the compiled loop.
+STATE = np.dtype([
+    # results and statistics
+    ("status", I8), ("fail", I8), ("n_steps", I8), ("n_rejected", I8), ("n_rhs", I8),
+    ("n_events", I8), ("n_events_dropped", I8), ("n_located", I8),
+    ("n_samples", I8), ("n_samples_dropped", I8), ("n_poincare", I8), ("n_poincare_dropped", I8),
+    ("n_zeno", I8), ("n_nudge_failed", I8),
+    ("t", F8), ("t_fail", F8), ("h", F8), ("h_fail", F8),
+    # observers
+    ("started", I8), ("every_count", I8), ("grid_k", I8), ("strobe_k", I8),
+    ("t_start", F8), ("t_prev", F8),
+    # the step loop (see driver.py)
+    ("pending", I8),  # a nudge across a located switch is due
+    ("code", I8),  # outcome of the last event location (events.locate_step)
+    ("kev", I8),  # its switching component
+    ("suspend", I8),  # accepted steps left without event location (Zeno guard)
+    ("rapid", I8),  # consecutive rapid switches
+    ("m_base", I8),  # fixed-step grid: steps since t_base
+    ("last_rejected", I8),
+    ("width", F8), ("slope", F8),  # of the located switch
+    ("h_orig", F8),  # the step size before location shortened it
+    ("h_next", F8),  # the step size proposed by the error control
+    ("facold", F8),  # PI controller memory
+    ("t_base", F8), ("t_last_event", F8),
+    ("cnt_rhs", I8), ("cnt_events", I8),  # scratch counters of the event locator
+], align=True)
+
+#: Running statistics, one record per observed column (states, then outputs).
+ACC = np.dtype([("min", F8), ("max", F8), ("integral", F8), ("last", F8)], align=True)
+
+#: Unwrapped angle outputs, one record per ANGLE_OUTPUTS entry.
+ANGLE = np.dtype([("raw", F8), ("unwrapped", F8), ("start", F8)], align=True)
+
+CONFIG_T = numba.from_dtype(CONFIG)
+STATE_T = numba.from_dtype(STATE)
+ACC_T = numba.from_dtype(ACC)
+ANGLE_T = numba.from_dtype(ANGLE)
+
+# Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
+# of their own (they are compiled into the cached driver, whose name carries a hash of every
+# compiled source file of the package: see driver.py).
+jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+# Tiny helpers are inlined by LLVM (``forceinline``); larger ones stay separate functions
+# (inlining them at every call site multiplies the compile time for no measurable gain).
+jit_hot = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True,
+                     forceinline=True)
+
+
+@jit_hot
+def all_finite(y):
+    """Whether every component of ``y`` is finite."""
+    for i in range(y.shape[0]):
+        if not math.isfinite(y[i]):
+            return False
+    return True
+
+
+@jit_hot
+def flipped(a, b):
+    """Whether a switching value changed side (side = value > 0) between ``a`` and ``b``."""
+    return (a > 0.0) != (b > 0.0) and math.isfinite(a) and math.isfinite(b)
+
+
+@jit_hot
+def crossed(ga, gb):
+    """Whether any finite component changed side (side = value > 0)."""
+    for k in range(ga.shape[0]):
+        if flipped(ga[k], gb[k]):
+            return True
+    return False
+
+
+@jit_hot
+def wrap(d):
+    """``d`` reduced to [-pi, pi)."""
+    return d - TWO_PI * math.floor((d + math.pi) / TWO_PI)

@@ -1,0 +1,266 @@
+"""Explicit Runge-Kutta methods as records, and the one compiled stage loop that runs them all.
+
+A :class:`Method` holds a Butcher tableau (A, b, c), an optional embedded weight vector
+``b_hat`` for the error estimate, the orders, and the dense-output coefficients. Adding a
+method is one entry in :data:`METHODS`; the driver, the event locator, the observers and the
+tangent (variational) integration read everything from the packed tableau
+(:meth:`Method.packed`), so nothing else changes.
+
+Conventions
+-----------
+A method has ``s`` stages k_1..k_s (``k_1 = f(t, y)``); the step's end derivative
+``k_{s+1} = f(t + h, y_new)`` is always evaluated: it is the next step's ``k_1`` (for an FSAL
+method such as Dormand-Prince it *is* the last stage), the end slope of the Hermite dense
+output, and, after a located switch, the state's derivative on the old side. The error
+estimate ``y_new - y_hat = h sum_j (b_j - b_hat_j) k_j`` runs over the s + 1 derivatives (an
+FSAL pair weights k_{s+1}). The step size controller uses the exponent
+``1 / (q + 1)`` with ``q = min(order, error_order)``: the order of the *lower-order*
+solution of the pair, whose error the estimate measures (Hairer, Norsett & Wanner, Solving
+ODEs I, Sec. II.4; for DOPRI5 q = 4, the 0.2 of dopri5.f).
+
+Dense output: ``y(t + theta h) = r0 + theta (r1 + (1 - theta) (r2 + theta (r3 + (1 - theta)
+r4)))`` with ``r0 = y``, ``r1 = y_new - y``, ``r2 = h k_1 - r1``, ``r3 = r1 - h k_{s+1} - r2``
+and ``r4 = h sum_j d_j k_j``. With the DOPRI5 coefficients d (Hairer's CONTD5) this is its
+4th-order continuous extension; with d = 0 it is the cubic Hermite interpolant on
+(y, f(y)), (y_new, f(y_new)), 3rd order, which serves every method without its own.
+
+Packed layout (a float64 (s + 4, s + 1) array, what compiled code receives): rows 0..s-1 the
+matrix A (row i: a_ij, j < i), row s the weights b, row s + 1 the error weights b - b_hat
+(zero without an embedded pair), row s + 2 the nodes c, row s + 3 the dense coefficients d.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .config import jit
+
+__all__ = ["METHODS", "Method"]
+
+
+@dataclass(frozen=True)
+class Method:
+    """An explicit Runge-Kutta method.
+
+    Attributes
+    ----------
+    name : str
+    A : tuple of tuple of float
+        The s x s Butcher matrix (strictly lower triangular).
+    b : tuple of float
+        The s weights of the propagated solution.
+    c : tuple of float
+        The s nodes.
+    order : int
+        Order of the propagated solution.
+    b_hat : tuple of float or None
+        The s + 1 weights of the embedded solution (the last weights k_{s+1} = f(t + h,
+        y_new): FSAL), or None for a fixed-step-only method.
+    error_order : int or None
+        Order of the embedded solution.
+    dense : tuple of float or None
+        The s + 1 dense-output coefficients d (see the module docstring); None: the cubic
+        Hermite interpolant.
+    dense_order : int
+        Order of the dense output (3 for Hermite).
+    fsal : bool
+        Whether the last stage equals f(t + h, y_new) (first same as last). Informational:
+        the driver evaluates f at the step end for every method and reuses it.
+    """
+
+    name: str
+    A: tuple[tuple[float, ...], ...]
+    b: tuple[float, ...]
+    c: tuple[float, ...]
+    order: int
+    b_hat: tuple[float, ...] | None = None
+    error_order: int | None = None
+    dense: tuple[float, ...] | None = None
+    dense_order: int = 3
+    fsal: bool = False
+
+    @property
+    def stages(self) -> int:
+        """Number of stages s (right-hand-side evaluations per step)."""
+        return len(self.b)
+
+    @property
+    def embedded(self) -> bool:
+        """Whether the method has an error estimate (can run with step control)."""
+        return self.b_hat is not None
+
+    @property
+    def error_exponent(self) -> float:
+        """The step controller's exponent 1 / (q + 1), q = the lower order of the pair."""
+        if self.b_hat is None:
+            return 1.0 / (self.order + 1)
+        return 1.0 / (min(self.order, self.error_order or self.order) + 1)
+
+    def packed(self) -> np.ndarray:
+        """The tableau in the packed (s + 4, s + 1) layout the compiled code reads."""
+        s = self.stages
+        T = np.zeros((s + 4, s + 1))
+        for i, row in enumerate(self.A):
+            T[i, :len(row)] = row
+        T[s, :s] = self.b
+        if self.b_hat is not None:
+            T[s + 1, :s] = self.b
+            T[s + 1] -= np.asarray(self.b_hat, dtype=float)
+        T[s + 2, :s] = self.c
+        if self.dense is not None:
+            T[s + 3] = self.dense
+        return T
+
+    def check(self) -> None:
+        """Check the tableau's shape and the order-1 conditions (c_i = sum_j a_ij, sum b = 1)."""
+        s = self.stages
+        if len(self.A) != s or len(self.c) != s:
+            raise ValueError(f"method {self.name!r}: A and c must have {s} rows")
+        A = np.zeros((s, s))
+        for i, row in enumerate(self.A):
+            if len(row) > i:
+                raise ValueError(f"method {self.name!r}: A row {i} must have at most {i} "
+                                 "entries (explicit method)")
+            A[i, :len(row)] = row
+        if not np.allclose(A.sum(axis=1), self.c, atol=1e-14):
+            raise ValueError(f"method {self.name!r}: c must equal the row sums of A")
+        if not math.isclose(sum(self.b), 1.0, abs_tol=1e-14):
+            raise ValueError(f"method {self.name!r}: the weights b must sum to 1")
+        for name, v in (("b_hat", self.b_hat), ("dense", self.dense)):
+            if v is not None and len(v) != s + 1:
+                raise ValueError(f"method {self.name!r}: {name} must have {s + 1} entries")
+
+
+RK4 = Method(
+    name="rk4",
+    A=((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
+    b=(1 / 6, 1 / 3, 1 / 3, 1 / 6),
+    c=(0.0, 0.5, 0.5, 1.0),
+    order=4,
+)
+
+# Dormand-Prince 5(4) (Hairer, Norsett, Wanner; dopri5.f), FSAL, CONTD5 dense output
+DOPRI5 = Method(
+    name="dopri5",
+    A=((),
+       (1 / 5,),
+       (3 / 40, 9 / 40),
+       (44 / 45, -56 / 15, 32 / 9),
+       (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+       (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656)),
+    b=(35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+    c=(0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0),
+    order=5,
+    b_hat=(5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40),
+    error_order=4,
+    dense=(-12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
+           -10690763975 / 1880347072, 701980252875 / 199316789632,
+           -1453857185 / 822651844, 69997945 / 29380423),
+    dense_order=4,
+    fsal=True,
+)
+
+#: The registry: name -> :class:`Method`. Adding a method is one entry here.
+METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5)}
+
+for _m in METHODS.values():
+    _m.check()
+
+
+# ----------------------------------------------------------------------------------------------
+# compiled: one stage loop for every method
+# ----------------------------------------------------------------------------------------------
+
+
+@jit
+def combine(y, h, T, row, K, ncols, out):
+    """out = y + h sum_{j < ncols} T[row, j] K[j] (zero coefficients skipped)."""
+    n = y.shape[0]
+    for i in range(n):
+        out[i] = y[i]
+    for j in range(ncols):
+        a = h * T[row, j]
+        if a != 0.0:
+            for i in range(n):
+                out[i] += a * K[j, i]
+
+
+@jit
+def trial(rhs, T, t, y, h, p, K, ynew, yerr):
+    """One trial step of the packed method ``T`` from (t, y) of size h.
+
+    ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:s], ``ynew``, ``K[s]`` =
+    f(t + h, ynew) and the error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero
+    without an embedded pair). The stage states are built in ``ynew`` and not kept (see
+    :func:`stage_states`). Returns the number of new rhs evaluations (s).
+    """
+    s = T.shape[1] - 1
+    for i in range(1, s):
+        combine(y, h, T, i, K, i, ynew)
+        rhs(t + T[s + 2, i] * h, ynew, p, K[i])
+    combine(y, h, T, s, K, s, ynew)
+    rhs(t + h, ynew, p, K[s])
+    n = y.shape[0]
+    for i in range(n):
+        yerr[i] = 0.0
+    for j in range(s + 1):
+        e = h * T[s + 1, j]
+        if e != 0.0:
+            for i in range(n):
+                yerr[i] += e * K[j, i]
+    return s
+
+
+@jit
+def stage_states(T, y, h, K, Y):
+    """The internal stage states Y[i] = y + h sum_j a_ij K[j], i = 1 .. s - 1 (Y[0] = y)."""
+    s = T.shape[1] - 1
+    for i in range(y.shape[0]):
+        Y[0, i] = y[i]
+    for r in range(1, s):
+        combine(y, h, T, r, K, r, Y[r])
+
+
+@jit
+def dense1(rc, theta, i):
+    """Component i of the dense output at theta (units of the step)."""
+    th1 = 1.0 - theta
+    return rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i])))
+
+
+@jit
+def dense(rc, theta, out):
+    """The dense output at theta (units of the step) into ``out``."""
+    for i in range(out.shape[0]):
+        out[i] = dense1(rc, theta, i)
+
+
+@jit
+def build_rc(T, y, ynew, K, h, rc):
+    """Dense-output coefficients of the step (t, y) -> (t + h, ynew) (module docstring)."""
+    s = T.shape[1] - 1
+    for i in range(y.shape[0]):
+        d = ynew[i] - y[i]
+        bspl = h * K[0, i] - d
+        rc[0, i] = y[i]
+        rc[1, i] = d
+        rc[2, i] = bspl
+        rc[3, i] = d - h * K[s, i] - bspl
+        a = 0.0
+        for j in range(s + 1):
+            a += T[s + 3, j] * K[j, i]
+        rc[4, i] = h * a
+
+
+@jit
+def line_rc(y, yb, rc):
+    """Dense-output coefficients of the straight segment y -> yb (the nudge)."""
+    for i in range(y.shape[0]):
+        rc[0, i] = y[i]
+        rc[1, i] = yb[i] - y[i]
+        rc[2, i] = 0.0
+        rc[3, i] = 0.0
+        rc[4, i] = 0.0
