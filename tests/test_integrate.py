@@ -11,6 +11,7 @@ import os
 import subprocess
 import sys
 import textwrap
+import time
 import types
 from pathlib import Path
 
@@ -18,7 +19,14 @@ import numba
 import numpy as np
 import pytest
 
-from pipsym.integrate import SimulationError, integrate, warmup
+from pipsym.integrate import (
+    METHODS,
+    MemoryBudgetError,
+    Method,
+    SimulationError,
+    integrate,
+    warmup,
+)
 
 try:
     from toy_kernels import blowup, bouncer, chatter, harmonic, slip
@@ -501,3 +509,94 @@ def test_short_run_on_the_generated_pip_kernel():
     delta = ref.event_y[located]
     gamma = np.hypot(delta[:, 0] - delta[:, 3], delta[:, 1] - delta[:, 4])
     assert np.abs(gamma - g.R_0).max() < 1e-10  # contact switches on the surface Gamma = R_0
+
+
+# ------------------------------------------------------------------------------------------
+# methods are records: a new one is one registry entry
+# ------------------------------------------------------------------------------------------
+
+# Bogacki-Shampine 3(2) (Bogacki & Shampine 1989, scipy's RK23): FSAL, embedded 2nd order
+BS32 = Method(
+    name="bs32",
+    A=((), (0.5,), (0.0, 0.75)),
+    b=(2 / 9, 1 / 3, 4 / 9),
+    c=(0.0, 0.5, 0.75),
+    order=3,
+    b_hat=(7 / 24, 1 / 4, 1 / 3, 1 / 8),
+    error_order=2,
+    fsal=True,
+)
+
+
+def test_error_exponent_follows_from_the_orders():
+    assert METHODS["dopri5"].error_exponent == pytest.approx(0.2)  # dopri5.f's 0.2
+    assert BS32.error_exponent == pytest.approx(1 / 3)
+    assert METHODS["rk4"].stages == 4 and METHODS["dopri5"].stages == 6
+
+
+def test_a_method_added_to_the_registry_runs_at_its_order(monkeypatch):
+    BS32.check()
+    monkeypatch.setitem(METHODS, "bs32", BS32)
+    x0, v0 = 1.0, 0.3
+    exact = harmonic.exact(5.0, x0, v0, 2.0)
+    errs = []
+    for dt in (0.02, 0.01, 0.005):
+        r = integrate(harmonic, [x0, v0], [2.0], (0.0, 5.0), method="bs32", dt=dt,
+                      adaptive=False, max_samples=0)
+        errs.append(np.abs(r.y_final - exact).max())
+    assert np.all(np.abs(_orders(errs) - 3.0) < 0.15), errs
+    # adaptive, with its own error estimate: reaches the tolerance
+    r = integrate(harmonic, [x0, v0], [2.0], (0.0, 5.0), method="bs32", rtol=1e-6, atol=1e-9,
+                  events=False)
+    err = np.abs(r.y_final - exact).max()
+    assert r.status == 0 and 1e-8 < err < 1e-4, err
+    assert r.n_rhs == 3 * (r.n_steps + r.n_rejected) + 1
+
+
+def test_inconsistent_tableau_is_rejected():
+    bad = Method(name="bad", A=((), (0.4,)), b=(0.5, 0.5), c=(0.0, 0.5), order=2)
+    with pytest.raises(ValueError, match="row sums"):
+        bad.check()
+
+
+# ------------------------------------------------------------------------------------------
+# memory planning (issue 13 item 1)
+# ------------------------------------------------------------------------------------------
+
+
+def test_a_run_over_the_memory_budget_fails_at_once_with_a_plan():
+    t0 = time.perf_counter()
+    with pytest.raises(MemoryBudgetError) as exc:
+        integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 1e9), method="rk4", dt=1e-3)
+    assert time.perf_counter() - t0 < 1.0
+    msg = str(exc.value)
+    # names t_end, the step, the samples it would keep and their size, and what to pass
+    for part in ("t_end = 1e+09", "step 0.001", "1e+12 samples", "GiB", "dt_out=",
+                 "max_samples=", "outputs=False", "memory_budget"):
+        assert part in msg, (part, msg)
+    # what the message proposes fits
+    fit = int(msg.split("max_samples= (at most ")[1].split(")")[0])
+    assert 8 * fit * (1 + 2 + 3 + 1) <= 2**30
+
+
+def test_memory_budget_is_configurable_and_bounded_runs_pass():
+    kw = dict(method="rk4", dt=0.01, dt_out=0.01)
+    with pytest.raises(MemoryBudgetError, match="memory_budget = 10000 bytes"):
+        integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 100.0), memory_budget=10_000, **kw)
+    r = integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 100.0), memory_budget=10**6, **kw)
+    assert r.status == 0 and len(r.t) == 10001
+    # a long run with statistics only starts in bounded memory
+    r = integrate(harmonic, [1.0, 0.0], [1.0], (0.0, 1e4), method="rk4", dt=0.01,
+                  max_samples=0, memory_budget=10_000)
+    assert r.status == 0 and len(r.t) == 0 and r.y_max[0] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_simulate_of_a_billion_time_units_fails_in_under_a_second():
+    pipsym = pytest.importorskip("pipsym")
+    params = pytest.importorskip("pipsym.params")
+    g = params.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04)
+    pipsym.simulate("pip_viv", g, t_end=0.01)  # imports, kernel cache
+    t0 = time.perf_counter()
+    with pytest.raises(MemoryBudgetError, match="t_end = 1e[+]09"):
+        pipsym.simulate("pip_viv", g, t_end=1e9)
+    assert time.perf_counter() - t0 < 1.0

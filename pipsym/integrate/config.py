@@ -95,11 +95,19 @@ ANGLE_T = numba.from_dtype(ANGLE)
 # Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
 # of their own (they are compiled into the cached driver, whose name carries a hash of every
 # compiled source file of the package: see driver.py).
-jit = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True)
+#
+# They are compiled without numba's reference counting (``_nrt=False``): they never allocate,
+# they only read and write the driver's workspace. With it, every entry into a function that
+# passes arrays to an opaque call (a kernel function, a first-class function value) increfs
+# and decrefs each of those arrays atomically, about 20-30 ns apiece: measured, 4 rhs calls
+# through one helper cost 170 ns with reference counting and 60 ns without, and splitting the
+# loop into helpers made an RK4 step 2-3x slower until this was switched off.
+_HELPER = {"error_model": "numpy", "no_cpython_wrapper": True, "no_cfunc_wrapper": True,
+           "_nrt": False}
+jit = numba.njit(**_HELPER)
 # Tiny helpers are inlined by LLVM (``forceinline``); larger ones stay separate functions
 # (inlining them at every call site multiplies the compile time for no measurable gain).
-jit_hot = numba.njit(error_model="numpy", no_cpython_wrapper=True, no_cfunc_wrapper=True,
-                     forceinline=True)
+jit_hot = numba.njit(**_HELPER, forceinline=True)
 
 
 @jit_hot

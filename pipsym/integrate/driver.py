@@ -56,6 +56,7 @@ from .config import (
     all_finite,
     crossed,
     jit,
+    jit_hot,
 )
 from .events import G0, G1, G_ROWS, GN, GP, locate_step, nudge, record_events, terminal_hit
 from .methods import build_rc, line_rc, trial
@@ -85,7 +86,7 @@ def _fail(st, t, y_src, yo):
         yo[1, i] = y_src[i]
 
 
-@jit
+@jit_hot
 def _choose_step(cfg, st, t):
     """The next trial step ``(h, last)``: the controller's proposal (adaptive) or the next
     point of the fixed grid t_base + k dt (restarted after every nudge), cut at t_end."""
@@ -198,7 +199,7 @@ def _cross_switch(events, p, t, y, k0, G, cfg, st, yb, term, E):
     return _ACCEPT, d
 
 
-@jit
+@jit_hot
 def _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, aidx, acc, ang, S, Q, st, wy,
              wo):
     """Observe the interval (t, t_b] and its end point (observers.py)."""
@@ -259,22 +260,11 @@ def _commit_step_py(cfg, st, t_a, t, y, K, G, E, term):
     return False
 
 
-def _driver_py(rhs, jac, events, outputs, y0, p, T, cfg_a, atol, term, aidx, acc, ang, S, Q, E,
-               st_a, yo):
-    """Integrate from cfg.t0 to cfg.t_end; results go into the output arrays and the STATE
-    record (see api.integrate). ``jac`` is accepted for methods and tangent integrations that
-    use it; the explicit methods do not."""
-    cfg = cfg_a[0]
-    st = st_a[0]
+def _loop_py(rhs, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, ang, S, Q, E, st, yo,
+             K, Y, V, rc, wo, G):
+    """The integration loop on preallocated workspace (see :func:`_driver_py`)."""
     n = y0.shape[0]
-    s = T.shape[1] - 1
-    K = np.zeros((s + 1, n))
-    Y = np.zeros((s, n))
-    V = np.zeros((5, n))
     y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
-    rc = np.zeros((5, n))
-    wo = np.zeros((1, acc.shape[0] - n))[0]
-    G = np.zeros((G_ROWS, term.shape[0]))
     for i in range(n):
         y[i] = y0[i]
     st.status = RUNNING
@@ -323,6 +313,24 @@ def _driver_py(rhs, jac, events, outputs, y0, p, T, cfg_a, atol, term, aidx, acc
     st.t = t
     for i in range(n):
         yo[0, i] = y[i]
+
+
+def _driver_py(rhs, jac, events, outputs, y0, p, T, cfg_a, atol, term, aidx, acc, ang, S, Q, E,
+               st_a, yo):
+    """Integrate from cfg.t0 to cfg.t_end; results go into the output arrays and the STATE
+    record (see api.integrate). Allocates the workspace once and runs :func:`_loop_py`, which
+    (like every helper) is compiled without reference counting. ``jac`` is accepted for
+    methods and tangent integrations that use it; the explicit methods do not."""
+    n = y0.shape[0]
+    s = T.shape[1] - 1
+    K = np.zeros((s + 1, n))  # stage derivatives; K[s] = f at the step end
+    Y = np.zeros((s, n))  # stage states
+    V = np.zeros((5, n))  # y, ynew, yerr, the nudged state, scratch
+    rc = np.zeros((5, n))  # dense-output coefficients
+    wo = np.zeros((1, acc.shape[0] - n))[0]  # outputs
+    G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
+    _loop(rhs, events, outputs, y0, p, T, cfg_a[0], atol, term, aidx, acc, ang, S, Q, E,
+          st_a[0], yo, K, Y, V, rc, wo, G)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -375,13 +383,15 @@ def _variant_globals(locate: bool) -> dict:
     g = dict(globals())
     g["WITH_LOCATE"] = locate
     tag = "full" if locate else "lite"
-    g["_method_step"] = jit(copy_function(_method_step_py, g, f"_method_step_{tag}"))
-    g["_commit_step"] = jit(copy_function(_commit_step_py, g, f"_commit_step_{tag}"))
+    g["_method_step"] = jit_hot(copy_function(_method_step_py, g, f"_method_step_{tag}"))
+    g["_commit_step"] = jit_hot(copy_function(_commit_step_py, g, f"_commit_step_{tag}"))
+    g["_loop"] = jit(copy_function(_loop_py, g, f"_loop_{tag}"))
     return g
 
 
-_method_step = jit(_method_step_py)
-_commit_step = jit(_commit_step_py)
+_method_step = jit_hot(_method_step_py)
+_commit_step = jit_hot(_commit_step_py)
+_loop = jit(_loop_py)
 _DRIVERS: dict[bool, Any] = {}
 
 

@@ -33,10 +33,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from fractions import Fraction as F
 
 import numpy as np
 
-from .config import jit
+from .config import jit, jit_hot
 
 __all__ = ["METHODS", "Method"]
 
@@ -104,14 +105,15 @@ class Method:
         s = self.stages
         T = np.zeros((s + 4, s + 1))
         for i, row in enumerate(self.A):
-            T[i, :len(row)] = row
-        T[s, :s] = self.b
+            T[i, :len(row)] = [float(a) for a in row]
+        T[s, :s] = [float(b) for b in self.b]
         if self.b_hat is not None:
-            T[s + 1, :s] = self.b
-            T[s + 1] -= np.asarray(self.b_hat, dtype=float)
-        T[s + 2, :s] = self.c
+            # exactly (floats convert to Fraction exactly), then rounded once
+            b = [*self.b, 0.0]
+            T[s + 1] = [float(F(bj) - F(bh)) for bj, bh in zip(b, self.b_hat, strict=True)]
+        T[s + 2, :s] = [float(c) for c in self.c]
         if self.dense is not None:
-            T[s + 3] = self.dense
+            T[s + 3] = [float(d) for d in self.dense]
         return T
 
     def check(self) -> None:
@@ -124,10 +126,10 @@ class Method:
             if len(row) > i:
                 raise ValueError(f"method {self.name!r}: A row {i} must have at most {i} "
                                  "entries (explicit method)")
-            A[i, :len(row)] = row
-        if not np.allclose(A.sum(axis=1), self.c, atol=1e-14):
+            A[i, :len(row)] = [float(a) for a in row]
+        if not np.allclose(A.sum(axis=1), [float(c) for c in self.c], atol=1e-14):
             raise ValueError(f"method {self.name!r}: c must equal the row sums of A")
-        if not math.isclose(sum(self.b), 1.0, abs_tol=1e-14):
+        if not math.isclose(float(sum(self.b)), 1.0, abs_tol=1e-14):
             raise ValueError(f"method {self.name!r}: the weights b must sum to 1")
         for name, v in (("b_hat", self.b_hat), ("dense", self.dense)):
             if v is not None and len(v) != s + 1:
@@ -142,23 +144,25 @@ RK4 = Method(
     order=4,
 )
 
-# Dormand-Prince 5(4) (Hairer, Norsett, Wanner; dopri5.f), FSAL, CONTD5 dense output
+# Dormand-Prince 5(4) (Hairer, Norsett, Wanner; dopri5.f), FSAL, CONTD5 dense output. Exact
+# rationals: the error weights b - b_hat are formed exactly and rounded once (packed()).
 DOPRI5 = Method(
     name="dopri5",
     A=((),
-       (1 / 5,),
-       (3 / 40, 9 / 40),
-       (44 / 45, -56 / 15, 32 / 9),
-       (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
-       (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656)),
-    b=(35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
-    c=(0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0),
+       (F(1, 5),),
+       (F(3, 40), F(9, 40)),
+       (F(44, 45), F(-56, 15), F(32, 9)),
+       (F(19372, 6561), F(-25360, 2187), F(64448, 6561), F(-212, 729)),
+       (F(9017, 3168), F(-355, 33), F(46732, 5247), F(49, 176), F(-5103, 18656))),
+    b=(F(35, 384), F(0), F(500, 1113), F(125, 192), F(-2187, 6784), F(11, 84)),
+    c=(F(0), F(1, 5), F(3, 10), F(4, 5), F(8, 9), F(1)),
     order=5,
-    b_hat=(5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40),
+    b_hat=(F(5179, 57600), F(0), F(7571, 16695), F(393, 640), F(-92097, 339200),
+           F(187, 2100), F(1, 40)),
     error_order=4,
-    dense=(-12715105075 / 11282082432, 0.0, 87487479700 / 32700410799,
-           -10690763975 / 1880347072, 701980252875 / 199316789632,
-           -1453857185 / 822651844, 69997945 / 29380423),
+    dense=(F(-12715105075, 11282082432), F(0), F(87487479700, 32700410799),
+           F(-10690763975, 1880347072), F(701980252875, 199316789632),
+           F(-1453857185, 822651844), F(69997945, 29380423)),
     dense_order=4,
     fsal=True,
 )
@@ -175,7 +179,7 @@ for _m in METHODS.values():
 # ----------------------------------------------------------------------------------------------
 
 
-@jit
+@jit_hot
 def combine(y, h, T, row, K, ncols, out):
     """out = y + h sum_{j < ncols} T[row, j] K[j] (zero coefficients skipped)."""
     n = y.shape[0]

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 
-from .config import EPS, jit, wrap
+from .config import EPS, jit, jit_hot, wrap
 from .methods import dense, dense1
 
 
@@ -112,7 +112,7 @@ def observe_start(outputs, p, t, y, cfg, aidx, acc, ang, S, Q, st, wo):
         _strobe_start(cfg, t, y, wo, track, ang, aidx, Q, st)
 
 
-@jit
+@jit_hot
 def needs_dense(cfg, st, acc, t_b, y_b):
     """Whether an interpolated observation (grid, stroboscopic or section sample, or the window
     start) falls in the interval ending at t_b."""
