@@ -14,16 +14,22 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-import numba
 import numpy as np
-from numba import types
 
 from .config import ACC, ANGLE, CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
-from .driver import JAC_ARGS, KERNEL_ARGS, driver
+from .driver import JAC_ARGS, driver
 from .methods import METHODS, Method
 from .raw import RawResult, SimulationError, collect, fmt_state
+from .validate import (
+    check_kernel_function,
+    count,
+    index_of,
+    kernel_module,
+    no_jac,
+    pos_float,
+)
 
-__all__ = ["DEFAULT_MEMORY_BUDGET", "MemoryBudgetError", "integrate", "kernel_module"]
+__all__ = ["DEFAULT_MEMORY_BUDGET", "MemoryBudgetError", "integrate", "plan_samples"]
 
 #: Default bound on the bytes the sample, Poincare and event buffers of one run may take.
 DEFAULT_MEMORY_BUDGET = 2**30
@@ -33,86 +39,6 @@ DEFAULT_MAX_SAMPLES = 100_000
 
 class MemoryBudgetError(ValueError):
     """A run's planned buffers exceed its ``memory_budget`` (raised before allocating)."""
-
-
-_CHECKED_FUNCS: dict[int, Any] = {}
-
-
-@numba.njit(cache=True)
-def _no_jac(t, y, p, out):  # pragma: no cover - placeholder for kernels without a jac
-    for i in range(out.shape[0]):
-        for j in range(out.shape[1]):
-            out[i, j] = np.nan
-
-
-def kernel_module(kernel: Any) -> Any:
-    """The kernel module of ``kernel`` (a module, or an object with ``.module``), checked for
-    the contract's required attributes."""
-    mod = getattr(kernel, "module", kernel)
-    for name in ("rhs", "events", "outputs", "STATE_NAMES"):
-        if not hasattr(mod, name):
-            raise TypeError(f"{kernel!r} is not a kernel module: it has no attribute {name!r}")
-    return mod
-
-
-def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> None:
-    """Compile (or load) the kernel function for the contract signature ``args`` and check it."""
-    key = id(func)
-    if _CHECKED_FUNCS.get(key) is func:
-        return
-    if not hasattr(func, "compile") or not hasattr(func, "overloads"):
-        raise TypeError(
-            f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
-        )
-    out = "float64[:, ::1]" if args == JAC_ARGS else "float64[::1]"
-    try:
-        func.compile(args)
-    except Exception as exc:  # numba's typing errors are many classes
-        raise TypeError(
-            f"kernel function {name!r} does not compile for {name}(t: float64, y: float64[::1], "
-            f"p: float64[::1], out: {out}): {exc}"
-        ) from exc
-    cres = func.overloads[args]
-    if cres.signature.return_type != types.none:
-        raise TypeError(
-            f"kernel function {name!r} must write into out and return None, "
-            f"it returns {cres.signature.return_type}"
-        )
-    _CHECKED_FUNCS[key] = func
-
-
-def _index(spec: Any, names: Sequence[str], what: str) -> int:
-    if isinstance(spec, str):
-        if spec not in names:
-            raise ValueError(f"unknown {what} {spec!r}; known: {', '.join(names)}")
-        return list(names).index(spec)
-    if isinstance(spec, bool) or not isinstance(spec, int | np.integer):
-        raise ValueError(f"{what} must be a name or an index, got {spec!r}")
-    i = int(spec)
-    if not 0 <= i < len(names):
-        raise ValueError(f"{what} index {i} out of range 0..{len(names) - 1}")
-    return i
-
-
-def _pos_float(name: str, value: Any, *, allow_zero: bool = False, allow_inf: bool = False
-               ) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    ok = (v >= 0.0 if allow_zero else v > 0.0) and (math.isfinite(v) or (allow_inf and v > 0))
-    if not ok:
-        rng = "[0, inf)" if allow_zero else "(0, inf)"
-        if allow_inf:
-            rng = rng.replace(")", "]")
-        raise ValueError(f"{name} = {value!r} is out of range: allowed {rng}")
-    return v
-
-
-def _count(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
-    return int(value)
 
 
 def _initial_step(rhs: Any, t: float, y: np.ndarray, p: np.ndarray, t_end: float,
@@ -162,6 +88,49 @@ def _check_inputs(mod: Any, y0: Any, p: Any, t_span: Any) -> tuple:
     return y0a, pa, t0, t1
 
 
+def _step_control(meth: Method, adaptive: bool, dt: Any, h0: Any, rtol: Any, atol: Any,
+                  n: int) -> tuple[bool, float, float, np.ndarray]:
+    """``(fixed, step, rtol, atol)``: a fixed step ``dt``, or the first step of the step
+    control (0: automatic) with its tolerances."""
+    fixed = not meth.embedded or not adaptive
+    if fixed:
+        if dt is None:
+            raise ValueError(f"method {meth.name!r} with a fixed step needs dt")
+        step = pos_float("dt", dt)
+    else:
+        step = 0.0 if h0 is None else pos_float("h0", h0)
+    rtol_f = pos_float("rtol", rtol)
+    atol_a = np.array(np.broadcast_to(np.asarray(atol, dtype=np.float64), (n,)))
+    if not np.all(np.isfinite(atol_a)) or np.any(atol_a < 0):
+        raise ValueError(f"atol = {atol!r} is out of range: allowed [0, inf) per component")
+    if not fixed and rtol_f < 100 * EPS and np.any(atol_a == 0):
+        raise ValueError("rtol and atol are too small together")
+    return fixed, step, rtol_f, atol_a
+
+
+def _window_start(t_transient: Any, t0: float, t1: float) -> float:
+    """Where the observers start (after the transient)."""
+    if t_transient is None:
+        return t0
+    t_obs = float(t_transient)
+    if not (math.isfinite(t_obs) and t_obs < t1):
+        raise ValueError(f"t_transient = {t_transient!r} must be finite and < t_end = {t1}")
+    return max(t_obs, t0)
+
+
+def _kernel_functions(mod: Any) -> Any:
+    """Check rhs, events, outputs and jac against the contract; the jac to pass (a NaN
+    placeholder for kernels without one)."""
+    check_kernel_function(mod.rhs, "rhs")
+    check_kernel_function(mod.events, "events")
+    check_kernel_function(mod.outputs, "outputs")
+    jac = getattr(mod, "jac", None)
+    if jac is None:
+        jac = no_jac
+    check_kernel_function(jac, "jac", JAC_ARGS)
+    return jac
+
+
 def _method(method: Any) -> Method:
     if method not in METHODS:
         raise ValueError(f"method = {method!r}: allowed {', '.join(METHODS)}")
@@ -183,7 +152,7 @@ def _event_mode(events: Any, meth: Method, terminal: Sequence, event_names: Sequ
         raise ValueError(f"events = {events!r}: allowed True, False, 'detect', None")
     term = np.zeros(len(event_names), dtype=np.int64)
     for spec in terminal:
-        term[_index(spec, event_names, "terminal event")] = 1
+        term[index_of(spec, event_names, "terminal event")] = 1
     if np.any(term) and evmode == EV_OFF:
         evmode = EV_DETECT
     return evmode, term
@@ -201,11 +170,11 @@ def _poincare(poincare: Any, state_names: Sequence[str]) -> dict:
         raise ValueError(usage)
     kind = poincare[0]
     if kind == "period" and len(poincare) in (2, 3):
-        f["strobe_period"] = _pos_float("poincare period", poincare[1])
+        f["strobe_period"] = pos_float("poincare period", poincare[1])
         if len(poincare) == 3:
             f["strobe_phase"] = float(poincare[2])
     elif kind == "section" and 2 <= len(poincare) <= 4:
-        f["section_index"] = _index(poincare[1], state_names, "poincare section state")
+        f["section_index"] = index_of(poincare[1], state_names, "poincare section state")
         if len(poincare) >= 3:
             f["section_direction"] = int(poincare[2])
             if f["section_direction"] not in (-1, 0, 1):
@@ -229,16 +198,16 @@ def plan_samples(t_obs: float, t_end: float, *, dt_out: float | None, every: int
     """
     if dt_out is not None and every is not None:
         raise ValueError("give dt_out or every, not both")
-    dt_out_f = 0.0 if dt_out is None else _pos_float("dt_out", dt_out)
+    dt_out_f = 0.0 if dt_out is None else pos_float("dt_out", dt_out)
     every_i = 0
     if dt_out is None:
-        every_i = 1 if every is None else _count("every", every)
+        every_i = 1 if every is None else count("every", every)
         if every_i == 0:
             raise ValueError("every must be >= 1")
     if max_samples == 0:
         return 0.0, 0, 0
     if max_samples is not None:
-        return dt_out_f, every_i, _count("max_samples", max_samples)
+        return dt_out_f, every_i, count("max_samples", max_samples)
     if dt_out is not None:
         # float() keeps a huge planned count from overflowing before check_memory sees it
         return dt_out_f, every_i, int(min(math.floor((t_end - t_obs) / dt_out_f * (1 + 1e-12))
@@ -404,37 +373,18 @@ def integrate(
     y0a, pa, t0, t1 = _check_inputs(mod, y0, p, t_span)
 
     meth = _method(method)
-    fixed = not meth.embedded or not adaptive
-    if fixed:
-        if dt is None:
-            raise ValueError(f"method {method!r} with a fixed step needs dt")
-        step = _pos_float("dt", dt)
-    else:
-        step = 0.0 if h0 is None else _pos_float("h0", h0)
-    rtol_f = _pos_float("rtol", rtol)
-    atol_a = np.array(np.broadcast_to(np.asarray(atol, dtype=np.float64), (n,)))
-    if not np.all(np.isfinite(atol_a)) or np.any(atol_a < 0):
-        raise ValueError(f"atol = {atol!r} is out of range: allowed [0, inf) per component")
-    if not fixed and rtol_f < 100 * EPS and np.any(atol_a == 0):
-        raise ValueError("rtol and atol are too small together")
+    fixed, step, rtol_f, atol_a = _step_control(meth, adaptive, dt, h0, rtol, atol, n)
     evmode, term = _event_mode(events, meth, terminal, event_names)
-
-    if t_transient is None:
-        t_obs = t0
-    else:
-        t_obs = float(t_transient)
-        if not (math.isfinite(t_obs) and t_obs < t1):
-            raise ValueError(f"t_transient = {t_transient!r} must be finite and < t_end = {t1}")
-        t_obs = max(t_obs, t0)
+    t_obs = _window_start(t_transient, t0, t1)
     dt_out_f, every_i, ms = plan_samples(
         t_obs, t1, dt_out=dt_out, every=every, max_samples=max_samples,
         fixed_step=step if fixed and evmode != EV_LOCATE else None)
     sec = _poincare(poincare, state_names)
-    mq = _count("max_poincare", max_poincare) if poincare is not None else 0
-    me = _count("max_events", max_events) if evmode != EV_OFF else 0
+    mq = count("max_poincare", max_poincare) if poincare is not None else 0
+    me = count("max_events", max_events) if evmode != EV_OFF else 0
     n_ang = len(angle_index) if outputs else 0
     n_o = n_out if outputs else 0
-    budget = _count("memory_budget", memory_budget)
+    budget = count("memory_budget", memory_budget)
     check_memory(budget, t_span=(t0, t1), step=step if fixed else h0 or math.nan, samples=ms,
                  sample_width=1 + n + n_o + n_ang, poincare=mq, poincare_width=1 + n + n_o,
                  events=me, event_width=3 + n, outputs=outputs and n_out > 0)
@@ -442,13 +392,13 @@ def integrate(
     cfg_a = np.zeros(1, dtype=CONFIG)
     cfg = cfg_a[0]
     cfg["t0"], cfg["t_end"], cfg["rtol"], cfg["t_obs"] = t0, t1, rtol_f, t_obs
-    cfg["h_max"] = _pos_float("h_max", h_max, allow_inf=True)
-    cfg["h_min"] = _pos_float("h_min", h_min, allow_zero=True)
-    cfg["runaway"] = sys.float_info.max if runaway is None else _pos_float("runaway", runaway)
-    cfg["ttol"] = _pos_float("event_tol", event_tol, allow_zero=True)
-    cfg["event_gap"] = _pos_float("min_event_gap", min_event_gap, allow_zero=True)
-    cfg["max_rapid"] = _count("max_rapid_events", max_rapid_events)
-    cfg["max_steps"] = 2**62 if max_steps is None else _count("max_steps", max_steps)
+    cfg["h_max"] = pos_float("h_max", h_max, allow_inf=True)
+    cfg["h_min"] = pos_float("h_min", h_min, allow_zero=True)
+    cfg["runaway"] = sys.float_info.max if runaway is None else pos_float("runaway", runaway)
+    cfg["ttol"] = pos_float("event_tol", event_tol, allow_zero=True)
+    cfg["event_gap"] = pos_float("min_event_gap", min_event_gap, allow_zero=True)
+    cfg["max_rapid"] = count("max_rapid_events", max_rapid_events)
+    cfg["max_steps"] = 2**62 if max_steps is None else count("max_steps", max_steps)
     cfg["dt_out"], cfg["every"] = dt_out_f, every_i
     for k, v in sec.items():
         cfg[k] = v
@@ -458,13 +408,7 @@ def integrate(
     cfg["evmode"] = evmode if event_names else EV_OFF
     cfg["track_outputs"] = 1 if outputs else 0
 
-    check_kernel_function(mod.rhs, "rhs")
-    check_kernel_function(mod.events, "events")
-    check_kernel_function(mod.outputs, "outputs")
-    jac = getattr(mod, "jac", None)
-    if jac is None:
-        jac = _no_jac
-    check_kernel_function(jac, "jac", JAC_ARGS)
+    jac = _kernel_functions(mod)
     if not fixed and step == 0.0:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg["h_max"]), rtol_f, atol_a,
                              meth.order)

@@ -145,6 +145,38 @@ def find_root(events, p, rc, t, h, G, ttol, wy):
 
 
 @jit
+def _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull):
+    """For a step (t, y) -> t + h_e whose end is on the old side: the step size to pull back
+    to if an internal stage state has crossed (``h_pull`` if none did, -1 for none yet).
+
+    A stage at c = 1 (RK4's k4 state, DOPRI5's k6) differs from the step's result by O(h^3):
+    the step is pulled back by twice that stage's distance to the surface (in time, at the
+    event's mean rate over the step); an earlier stage that crossed means the trajectory
+    grazes the surface: back to half that stage's time.
+    """
+    m = G.shape[1]
+    ns = T.shape[1] - 1
+    stage_states(T, y, h_e, K, Y)
+    for s in range(1, ns):
+        c = T[ns + 2, s]
+        events(t + c * h_e, Y[s], p, G[GS])
+        st.cnt_events += 1
+        if not crossed(G[G0], G[GS]):
+            continue
+        hp = 0.5 * c * h_e  # an early stage: the trajectory grazes the surface
+        if c >= 1.0:
+            hp = 0.5 * h_e
+            for j in range(m):
+                if flipped(G[G0, j], G[GS, j]):
+                    sl = abs(G[G1, j] - G[G0, j]) / h_e
+                    dev = abs(G[GS, j] - G[G1, j])
+                    if sl > 0.0:
+                        hp = max(hp, h_e - 2.0 * dev / sl)
+        h_pull = hp if h_pull < 0.0 else min(h_pull, hp)
+    return h_pull
+
+
+@jit
 def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user, st):
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
@@ -170,8 +202,6 @@ def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, tto
     ``st.cnt_rhs`` accumulates right-hand-side evaluations, ``st.cnt_events`` event-function
     calls.
     """
-    m = G.shape[1]
-    ns = T.shape[1] - 1
     ttol = max(ttol_user, 16.0 * EPS * max(abs(t), h_try))
     close = max(ttol_user, 1e3 * EPS * max(abs(t), h_try))
     h_lo = 0.0
@@ -231,23 +261,7 @@ def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, tto
             kept = 2
             continue
         # the end is on the old side: are the internal stages too?
-        stage_states(T, y, h_e, K, Y)
-        for s in range(1, ns):
-            c = T[ns + 2, s]
-            events(t + c * h_e, Y[s], p, G[GS])
-            st.cnt_events += 1
-            if not crossed(G[G0], G[GS]):
-                continue
-            hp = 0.5 * c * h_e  # an early stage: the trajectory grazes the surface
-            if c >= 1.0:
-                hp = 0.5 * h_e
-                for j in range(m):
-                    if flipped(G[G0, j], G[GS, j]):
-                        sl = abs(G[G1, j] - G[G0, j]) / h_e
-                        dev = abs(G[GS, j] - G[G1, j])
-                        if sl > 0.0:
-                            hp = max(hp, h_e - 2.0 * dev / sl)
-            h_pull = hp if h_pull < 0.0 else min(h_pull, hp)
+        h_pull = _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull)
         if h_pull > 0.0:
             h_hi = h_e
             hi_is_stage = True
