@@ -315,8 +315,8 @@ class Model:
     def build(self) -> ModelDefinition:
         """The :class:`ModelDefinition` (with clear errors naming the symbol or field)."""
         T, U, D = (_scalar(getattr(self, n), n) for n in ("T", "U", "D"))
-        if not self._coords and not self._aux1:
-            raise ModelError(f"{self.name}: declare coordinates or first-order states")
+        if not (self._coords or self._aux1 or self._aux2):
+            raise ModelError(f"{self.name}: declare coordinates or states")
         for c in self._coords:
             if self._system is None and not T.has(c.dq):
                 raise ModelError(f"{self.name}: coordinate {c.q} is missing from T (its rate "

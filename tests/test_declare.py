@@ -180,3 +180,22 @@ def test_reserved_names_do_not_shadow_the_kernel_arguments(tmp_path):
     k = load(derive_model(m, tmp_path))
     assert k.state_names == ("y", "p") and k.param_names == ("c0",)
     np.testing.assert_allclose(k.eval_rhs(0.0, [2.0, 3.0], [0.5]), [-1.5, 1.0])
+
+
+def test_second_order_state_by_its_rate_and_a_bad_file_on_the_command_line(tmp_path, capsys):
+    """An auxiliary second-order state given as q'' = rate; a model file with an error makes
+    ``pipsym derive --model`` exit 2 with one line naming the problem."""
+    from pipsym.cli import main
+
+    m = Model("aux_rate")
+    q, dq, _ = m.state("q", order=2)
+    (w,) = m.parameters(w=2.0)
+    m.ode(q, -(w**2) * q - dq / 10)
+    k = load(derive_model(m, tmp_path))
+    assert k.state_names == ("q", "dq")
+    np.testing.assert_allclose(k.eval_rhs(0.0, [0.5, 1.0], [2.0]), [1.0, -2.0 - 0.1])
+    bad = tmp_path / "bad.py"
+    bad.write_text("from pipsym.derive import Model\nmodel = Model('bad')\n"
+                   "x, dx = model.coordinate('x')\nmodel.U = x**2\n")
+    assert main(["derive", "--model", str(bad), "--out", str(tmp_path / "k")]) == 2
+    assert "coordinate x is missing from T" in capsys.readouterr().err
