@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             b731775ce1863688e749a67947cb13be846284d990b356b15e9dbafc07120c98
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             9cddfe4af0c233507c74306a2fe762a3b80529600f523f36b3c8dab9abd5b11d
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

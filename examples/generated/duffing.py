@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             f439704267ae831d0275b46035bbe1f73ff9b1e655852c57d641607c16610bd1
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             a9fe422cd2d4fbaa81c68712b83c42bc57c6d7dc6f979330ee24541ec014eb70
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)

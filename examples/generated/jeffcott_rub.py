@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             66230a97ea3aa1992bfaf7799628f7d1aaa9c1cb4e5c5a8b6900ff35da97838b
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             b87b10cc80236be7ff4654495450e30eff5eafc56678f6199d219c601fd23fe3
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')

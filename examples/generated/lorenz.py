@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             7c8b0a403eb83bdcfaae8ac51dece3ac69da78c4724b49592f3b23c62628faf3
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             5c2ec8209c0071233b68e8f8785cb2e73d5c64072de60d29cfada7b2efe7a737
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()

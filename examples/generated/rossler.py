@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             a3905ddd68956c298e0cc3a4b7e67ae8a1506d020f31b4cc22388b7e06c38e19
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             72182ad848cb44ed01b8d7d1ccceeb3455f311c4cfffcb15a2a14b07ac9fcac1
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()

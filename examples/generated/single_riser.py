@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             90318efd316b7a625313d87ff42524e643652298500a250544c62d51d7936c57
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             3e5e7afd7918157bb52b84c380fe7dcd5b7d0dbd2f66d0506f7fe0a5b4343bdb
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             2b28a087a3807c6cf3e4082ce1f4be20a7e8ad8de132097a9efe4eea54bd0410
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             f11813327421d8816b30dfcf4329bce31d430598ce7f3f6062458c61e7b5bb19
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             d2862a2a726b0dc4e78dcd5ecacac37c42549e13b30117b6c41bef443d2be8e5
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             dd1c01a19a91ea7d4472b01002b41572b7b6fec0c9fbeb0545a001fb50162003
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342
-Body hash:             0e271234625f4798c07e247eebc0391406c65390472f7a151dc8ec2fdf815644
+Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
+Body hash:             2cfab18fd7d99fdbb25593b5ce5140bffce94615654d5d3aa15fb1c2127ee40d
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '9d76e0b3241507b9302721d30b930c5e5b97a1280a948b348b5f1719bc86c342'
+GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
