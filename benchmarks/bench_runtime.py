@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pipsym
 import pipsym.integrate as integ
+from pipsym.integrate.driver import _DRIVERS
 from pipsym.pip import paper_groups
 
 HERE = Path(__file__).resolve().parent
@@ -41,7 +42,7 @@ def _overhead(**kw) -> dict:
         inside.append(time.perf_counter() - t0)
 
     pipsym.simulate("pip_viv", g, t_end=10 * dt, dt=dt, **kw)  # warm up (compile / cache)
-    integ._DRIVERS[False] = timed
+    _DRIVERS[False] = timed
     try:
         best = None
         for _ in range(3):
@@ -52,7 +53,7 @@ def _overhead(**kw) -> dict:
             if best is None or total < best[0]:
                 best = (total, inside[0])
     finally:
-        integ._DRIVERS[False] = real
+        _DRIVERS[False] = real
     total, loop = best
     return {"steps": steps, "total_s": total, "compiled_loop_s": loop,
             "overhead_pct": 100 * (total - loop) / loop,
