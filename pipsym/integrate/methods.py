@@ -32,14 +32,15 @@ matrix A (row i: a_ij, j < i), row s the weights b, row s + 1 the error weights 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from fractions import Fraction as F
 
 import numpy as np
 
 from .config import jit, jit_hot
+from .rosenbrock import rosenbrock_trial
 
-__all__ = ["METHODS", "Method"]
+__all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock"]
 
 
 @dataclass(frozen=True)
@@ -167,8 +168,92 @@ DOPRI5 = Method(
     fsal=True,
 )
 
+@dataclass(frozen=True)
+class RosenbrockMethod(Method):
+    """A Rosenbrock (linearly implicit) method: it uses the kernel's Jacobian (rosenbrock.py).
+
+    Built by :func:`rosenbrock` from the coefficients in Hairer & Wanner's transformed form.
+    The inherited fields follow the packed explicit layout shifted by one stage, so that the
+    driver, the event locator and the dense output read it like an explicit method: stage 0
+    is ``f(t, y)``, stages 1..s hold ``u_i / h``, ``A`` holds the a_ij (stage states), ``c``
+    the nodes alpha_i, ``b`` the weights m_i and ``b - b_hat`` the error weights e_i. The
+    extra fields are the c_ij (``gamma_matrix``), ``gamma`` and the d_i (``gamma_sums``).
+    """
+
+    gamma_matrix: tuple[tuple[float, ...], ...] = field(default=(), kw_only=True)
+    gamma: float = field(default=0.0, kw_only=True)
+    gamma_sums: tuple[float, ...] = field(default=(), kw_only=True)
+
+    def packed(self) -> np.ndarray:
+        """The explicit packed layout plus rows S + 4 .. S + 3 + s (the c_ij, row i - 1 for
+        stage i) and S + 4 + s (gamma, then d_1 .. d_s), S = s + 1. The driver tells the two
+        kinds apart by the number of rows (an explicit method has S + 4)."""
+        T = super().packed()
+        S = self.stages
+        s = S - 1
+        R = np.zeros((s + 1, S + 1))
+        for i, row in enumerate(self.gamma_matrix):
+            R[i, 1:1 + len(row)] = [float(c) for c in row]
+        R[s, 0] = float(self.gamma)
+        R[s, 1:1 + s] = [float(d) for d in self.gamma_sums]
+        return np.vstack([T, R])
+
+    def check(self) -> None:
+        """Shapes (the explicit order conditions do not apply to the transformed form)."""
+        S = self.stages
+        s = S - 1
+        if len(self.gamma_matrix) != s or len(self.gamma_sums) != s or not self.gamma > 0:
+            raise ValueError(f"method {self.name!r}: needs {s} rows of c_ij, {s} d_i and "
+                             "gamma > 0")
+        for i, row in enumerate(self.A):
+            if len(row) > max(i, 1) or len(self.gamma_matrix[i - 1] if i else ()) >= max(i, 1):
+                raise ValueError(f"method {self.name!r}: stage {i} may use stages < {i} only")
+
+
+def rosenbrock(name: str, *, gamma: float, a: tuple, c_ij: tuple, alpha: tuple, d: tuple,
+               m: tuple, e: tuple, order: int, error_order: int) -> RosenbrockMethod:
+    """A :class:`RosenbrockMethod` from Hairer & Wanner's transformed coefficients (s stages:
+    ``a``, ``c_ij`` lower triangular, row i listing j < i; ``alpha``, ``d``, ``m``, ``e``
+    length s)."""
+    s = len(m)
+    A = ((),) + tuple((0.0, *row) for row in a)
+    b = (0.0, *m)
+    b_hat = tuple(F(bj) - F(ej) for bj, ej in zip((*b, 0.0), (0.0, *e, 0.0), strict=True))
+    return RosenbrockMethod(
+        name=name, A=A, b=b, c=(0.0, *alpha), order=order, b_hat=b_hat,
+        error_order=error_order, gamma_matrix=tuple(tuple(r) for r in c_ij), gamma=gamma,
+        gamma_sums=tuple(d) + (0.0,) * (s - len(d)))
+
+
+# RODAS4 (Hairer & Wanner, Solving ODEs II, Sec. VI.4; coefficients of rodas.f, METH = 1):
+# 6 stages, order 4 with an embedded order-3 solution, stiffly accurate, L-stable. Stage 6's
+# state is the embedded solution, y_new = Y_6 + u_6, so the error estimate is u_6.
+_A51, _A52, _A53, _A54 = (0.1221224509226641e01, 0.6019134481288629e01,
+                          0.1253708332932087e02, -0.6878860361058950e00)
+RODAS4 = rosenbrock(
+    "rodas4", gamma=0.25,
+    a=((), (0.1544000000000000e01,),
+       (0.9466785280815826e00, 0.2557011698983284e00),
+       (0.3314825187068521e01, 0.2896124015972201e01, 0.9986419139977817e00),
+       (_A51, _A52, _A53, _A54),
+       (_A51, _A52, _A53, _A54, 1.0)),
+    c_ij=((),
+          (-0.5668800000000000e01,),
+          (-0.2430093356833875e01, -0.2063599157091915e00),
+          (-0.1073529058151375e00, -0.9594562251023355e01, -0.2047028614809616e02),
+          (0.7496443313967647e01, -0.1024680431464352e02, -0.3399990352819905e02,
+           0.1170890893206160e02),
+          (0.8083246795921522e01, -0.7981132988064893e01, -0.3152159432874371e02,
+           0.1631930543123136e02, -0.6058818238834054e01)),
+    alpha=(0.0, 0.386, 0.21, 0.63, 1.0, 1.0),
+    d=(0.25, -0.1043, 0.1035, -0.3620000000000023e-01),
+    m=(_A51, _A52, _A53, _A54, 1.0, 1.0),
+    e=(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
+    order=4, error_order=3,
+)
+
 #: The registry: name -> :class:`Method`. Adding a method is one entry here.
-METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5)}
+METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, RODAS4)}
 
 for _m in METHODS.values():
     _m.check()
@@ -193,15 +278,19 @@ def combine(y, h, T, row, K, ncols, out):
 
 
 @jit
-def trial(rhs, T, t, y, h, p, K, ynew, yerr):
+def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     """One trial step of the packed method ``T`` from (t, y) of size h.
 
     ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:s], ``ynew``, ``K[s]`` =
     f(t + h, ynew) and the error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero
     without an embedded pair). The stage states are built in ``ynew`` and not kept (see
-    :func:`stage_states`). Returns the number of new rhs evaluations (s).
+    :func:`stage_states`). Returns the number of new rhs evaluations (s). A Rosenbrock
+    method (more rows in ``T``) runs :func:`rosenbrock.rosenbrock_trial` with the kernel's
+    ``jac`` and the workspace ``Wk``; explicit methods use neither.
     """
     s = T.shape[1] - 1
+    if T.shape[0] > s + 4:
+        return rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
     for i in range(1, s):
         combine(y, h, T, i, K, i, ynew)
         rhs(t + T[s + 2, i] * h, ynew, p, K[i])

@@ -1,0 +1,188 @@
+"""Rosenbrock (linearly implicit) Runge-Kutta methods: the compiled step and its linear algebra.
+
+A Rosenbrock method replaces the nonlinear stage equations of an implicit Runge-Kutta method
+by one linear solve per stage with the same matrix ``W = I / (h gamma) - J``, ``J`` the
+Jacobian ``df/dy`` at the step's start (the kernel's own ``jac``). In the transformed
+variables of Hairer & Wanner (Solving ODEs II, Sec. IV.7, eq. (7.25); their ``rodas.f``) the
+stages are, for i = 1 .. s,
+
+    Y_i = y + sum_{j<i} a_ij u_j,
+    W u_i = f(t + alpha_i h, Y_i) + sum_{j<i} (c_ij / h) u_j + h d_i f_t(t, y),
+
+and the step is ``y_new = y + sum_i m_i u_i`` with the error estimate ``sum_i e_i u_i``. The
+time derivative ``f_t`` (the PIP kernels depend on tau through the drive) is a forward
+difference with the increment of ``rodas.f``, ``sqrt(eps max(1e-5, |t|))``.
+
+Storage in the driver's arrays (the packed layout of :class:`pipsym.integrate.methods.
+RosenbrockMethod`): ``K[0] = f(t, y)`` on entry, ``K[i] = u_i / h`` for i = 1 .. s (so the
+stage states are ``y + h sum_j A[i, j] K[j]`` exactly as for an explicit method, and the event
+locator's stage checks and the Hermite dense output on ``K[0]`` and ``K[s + 1] = f(t + h,
+y_new)`` work unchanged). The workspace ``Wk`` (allocated once by the driver, ``2 n + 6`` rows
+of ``n``) holds J, the LU factors of W, f_t, the pivots and scratch vectors. J and f_t are
+evaluated once per starting point (t, y): a rejected or shortened (event location) trial from
+the same point only refactors W for its new h.
+"""
+
+from __future__ import annotations
+
+import math
+
+from .config import EPS, jit, jit_hot
+
+__all__ = ["lu_factor", "lu_solve", "rosenbrock_trial", "workspace_rows"]
+
+
+def workspace_rows(n: int) -> int:
+    """Rows (of length n) of the Rosenbrock workspace for n states."""
+    return 2 * n + 6
+
+
+@jit
+def lu_factor(a, piv):
+    """In-place LU factorization with partial pivoting (Doolittle, row interchanges in
+    ``piv`` as floats). Returns False for an exactly singular matrix."""
+    n = a.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        piv[k] = p
+        if big == 0.0:
+            return False
+        if p != k:
+            for j in range(n):
+                tmp = a[k, j]
+                a[k, j] = a[p, j]
+                a[p, j] = tmp
+        inv = 1.0 / a[k, k]
+        for i in range(k + 1, n):
+            a[i, k] *= inv
+            f = a[i, k]
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    a[i, j] -= f * a[k, j]
+    return True
+
+
+@jit
+def lu_solve(lu, piv, b):
+    """Solve ``A x = b`` in place (``b`` becomes x) with the factors of :func:`lu_factor`."""
+    n = lu.shape[0]
+    for k in range(n):
+        p = int(piv[k])
+        if p != k:
+            tmp = b[k]
+            b[k] = b[p]
+            b[p] = tmp
+    for i in range(n):
+        s = b[i]
+        for j in range(i):
+            s -= lu[i, j] * b[j]
+        b[i] = s
+    for i in range(n - 1, -1, -1):
+        s = b[i]
+        for j in range(i + 1, n):
+            s -= lu[i, j] * b[j]
+        b[i] = s / lu[i, i]
+
+
+@jit_hot
+def _same_point(Wk, n, t, y):
+    """Whether J and f_t in the workspace were evaluated at (t, y)."""
+    info = Wk[2 * n + 5]
+    if info[1] == 0.0 or info[0] != t:
+        return False
+    ref = Wk[2 * n + 4]
+    for i in range(n):
+        if ref[i] != y[i]:
+            return False
+    return True
+
+
+@jit
+def _jacobians(rhs, jac, t, y, p, K, Wk):
+    """J = df/dy (kernel) and f_t (forward difference) at (t, y) into the workspace; returns
+    the number of rhs evaluations (1)."""
+    n = y.shape[0]
+    J = Wk[0:n]
+    ft = Wk[2 * n]
+    jac(t, y, p, J)
+    delt = math.sqrt(EPS * max(1e-5, abs(t)))
+    rhs(t + delt, y, p, ft)
+    for i in range(n):
+        ft[i] = (ft[i] - K[0, i]) / delt
+    ref = Wk[2 * n + 4]
+    for i in range(n):
+        ref[i] = y[i]
+    Wk[2 * n + 5, 0] = t
+    Wk[2 * n + 5, 1] = 1.0
+    return 1
+
+
+@jit
+def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
+    """One trial step of the packed Rosenbrock method ``T`` from (t, y) of size h.
+
+    Same contract as :func:`pipsym.integrate.methods.trial`: ``K[0] = f(t, y)`` on entry; fills
+    K[1..s] (= u_i / h), ``ynew``, ``K[s + 1] = f(t + h, ynew)`` and ``yerr``. Returns the
+    number of rhs evaluations. A singular W (h gamma an exact inverse eigenvalue of J) gives a
+    NaN step, which the error control rejects.
+    """
+    S = T.shape[1] - 1  # K rows: 0, the s stages, S = s + 1 the step end
+    s = S - 1
+    n = y.shape[0]
+    r = S + 4  # first row of the c_ij (T layout: methods.RosenbrockMethod.packed)
+    gamma = T[r + s, 0]
+    count = 0
+    if not _same_point(Wk, n, t, y):
+        count += _jacobians(rhs, jac, t, y, p, K, Wk)
+    J = Wk[0:n]
+    lu = Wk[n:2 * n]
+    ft = Wk[2 * n]
+    piv = Wk[2 * n + 1]
+    ys = Wk[2 * n + 2]
+    v = Wk[2 * n + 3]
+    fac = 1.0 / (h * gamma)
+    for i in range(n):
+        for j in range(n):
+            lu[i, j] = -J[i, j]
+        lu[i, i] += fac
+    ok = lu_factor(lu, piv)
+    for i in range(1, s + 1):
+        if i == 1:
+            for k in range(n):
+                v[k] = K[0, k]
+        else:
+            for k in range(n):
+                acc = y[k]
+                for j in range(1, i):
+                    acc += h * T[i, j] * K[j, k]
+                ys[k] = acc
+            rhs(t + T[S + 2, i] * h, ys, p, v)
+            count += 1
+        hd = h * T[r + s, i]
+        for k in range(n):
+            acc = v[k] + hd * ft[k]
+            for j in range(1, i):
+                acc += T[r + i - 1, j] * K[j, k]
+            v[k] = acc
+        if ok:
+            lu_solve(lu, piv, v)
+        else:
+            for k in range(n):
+                v[k] = math.nan
+        for k in range(n):
+            K[i, k] = v[k] / h
+    for k in range(n):
+        acc = y[k]
+        err = 0.0
+        for j in range(1, S):
+            acc += h * T[S, j] * K[j, k]
+            err += h * T[S + 1, j] * K[j, k]
+        ynew[k] = acc
+        yerr[k] = err
+    rhs(t + h, ynew, p, K[S])
+    return count + 1
