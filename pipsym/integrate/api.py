@@ -18,7 +18,7 @@ import numpy as np
 
 from .config import ACC, ANGLE, CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
 from .driver import JAC_ARGS, driver
-from .methods import METHODS, Method
+from .methods import METHODS, Method, RosenbrockMethod
 from .raw import RawResult, SimulationError, collect, fmt_state
 from .validate import (
     check_kernel_function,
@@ -284,8 +284,9 @@ def integrate(
     t_span : (float, float)
         Start and end time (dimensionless), t_span[1] > t_span[0].
     method : str
-        A name in :data:`METHODS`: "rk4" (fixed-step classical RK4, the paper's method) or
-        "dopri5" (Dormand-Prince 5(4)).
+        A name in :data:`METHODS`: "rk4" (fixed-step classical RK4, the paper's method),
+        "dopri5" (Dormand-Prince 5(4)) or "rodas4" (Hairer & Wanner's Rosenbrock method, order
+        4(3), L-stable: it uses the kernel's ``jac``; for stiff phases such as stick).
     dt : float, optional
         The step of "rk4" (required) or of "dopri5" with ``adaptive=False``.
     rtol, atol : float (atol may be per component)
@@ -409,6 +410,9 @@ def integrate(
     cfg["track_outputs"] = 1 if outputs else 0
 
     jac = _kernel_functions(mod)
+    if isinstance(meth, RosenbrockMethod) and getattr(mod, "jac", None) is None:
+        raise ValueError(f"method = {method!r} uses the kernel's Jacobian, and the kernel "
+                         f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
     if not fixed and step == 0.0:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg["h_max"]), rtol_f, atol_a,
                              meth.order)

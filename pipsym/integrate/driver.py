@@ -135,7 +135,8 @@ def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo):
     return _ACCEPT
 
 
-def _method_step_py(rhs, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yerr, rc, G, wy, yo):
+def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yerr, rc, G, wy,
+                    yo, Wk):
     """One method step from (t, y): trial, event location (a step that crosses a switching
     surface is replaced by one that ends on it), error control, runaway check.
 
@@ -149,15 +150,15 @@ def _method_step_py(rhs, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yerr, rc
         return _STOP, 0.0, False
     h_try, last = _choose_step(cfg, st, t)
     st.h_orig = h_try
-    st.n_rhs += trial(rhs, T, t, y, h_try, p, K, ynew, yerr)
+    st.n_rhs += trial(rhs, jac, T, t, y, h_try, p, K, ynew, yerr, Wk)
     st.code = 0
     if cfg.evmode != EV_OFF:
         events(t + h_try, ynew, p, G[G1])  # non-finite values count as no switch
         if WITH_LOCATE and cfg.evmode == EV_LOCATE and st.suspend == 0 and crossed(G[G0], G[G1]):
             st.cnt_rhs = 0
             st.cnt_events = 0
-            code, h_e, width, kev, slope = locate_step(rhs, events, T, p, t, y, h_try, K, Y,
-                                                       ynew, yerr, rc, G, wy, cfg.ttol, st)
+            code, h_e, width, kev, slope = locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y,
+                                                       ynew, yerr, rc, G, wy, cfg.ttol, st, Wk)
             st.n_rhs += st.cnt_rhs
             st.code = code
             st.width = width
@@ -260,8 +261,8 @@ def _commit_step_py(cfg, st, t_a, t, y, K, G, E, term):
     return False
 
 
-def _loop_py(rhs, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, ang, S, Q, E, st, yo,
-             K, Y, V, rc, wo, G):
+def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, ang, S, Q, E, st,
+             yo, K, Y, V, rc, wo, G, Wk):
     """The integration loop on preallocated workspace (see :func:`_driver_py`)."""
     n = y0.shape[0]
     y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
@@ -288,8 +289,8 @@ def _loop_py(rhs, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, ang, S,
             t_b = t + d
             y_b = yb
         else:
-            outcome, h_try, last = _method_step(rhs, events, T, cfg, st, p, t, y, atol, K, Y,
-                                                ynew, yerr, rc, G, wy, yo)
+            outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
+                                                Y, ynew, yerr, rc, G, wy, yo, Wk)
             is_step = True
             t_b = cfg.t_end if last else t + h_try
             y_b = ynew
@@ -329,8 +330,9 @@ def _driver_py(rhs, jac, events, outputs, y0, p, T, cfg_a, atol, term, aidx, acc
     rc = np.zeros((5, n))  # dense-output coefficients
     wo = np.zeros((1, acc.shape[0] - n))[0]  # outputs
     G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
-    _loop(rhs, events, outputs, y0, p, T, cfg_a[0], atol, term, aidx, acc, ang, S, Q, E,
-          st_a[0], yo, K, Y, V, rc, wo, G)
+    Wk = np.zeros((2 * n + 6, n))  # Rosenbrock workspace (rosenbrock.workspace_rows)
+    _loop(rhs, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, aidx, acc, ang, S, Q, E,
+          st_a[0], yo, K, Y, V, rc, wo, G, Wk)
 
 
 # ----------------------------------------------------------------------------------------------

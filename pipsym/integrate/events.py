@@ -177,7 +177,8 @@ def _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull):
 
 
 @jit
-def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user, st):
+def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user, st,
+                Wk):
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
     On entry the trial (t, y) -> (t + h_try, ynew) is in K, ynew, yerr and its end event
@@ -247,7 +248,7 @@ def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, tto
         if h_hi - h_lo <= ttol or t + h_e <= t:
             collapsed = True
             break
-        st.cnt_rhs += trial(rhs, T, t, y, h_e, p, K, ynew, yerr)
+        st.cnt_rhs += trial(rhs, jac, T, t, y, h_e, p, K, ynew, yerr, Wk)
         events(t + h_e, ynew, p, G[G1])
         st.cnt_events += 1
         h_done = h_e
@@ -292,7 +293,7 @@ def locate_step(rhs, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, tto
         return 4, h_done, 0.0, -1, 0.0
     # a normal step to the closest clean point
     if h_done != h_lo:
-        st.cnt_rhs += trial(rhs, T, t, y, h_lo, p, K, ynew, yerr)
+        st.cnt_rhs += trial(rhs, jac, T, t, y, h_lo, p, K, ynew, yerr, Wk)
         events(t + h_lo, ynew, p, G[G1])
         st.cnt_events += 1
     return 2, h_lo, 0.0, -1, 0.0
