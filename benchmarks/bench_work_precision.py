@@ -70,15 +70,26 @@ def cases(quick: bool) -> dict:
 REPEATS = 3  # wall time = the best of REPEATS runs (the machine is shared)
 
 
+def _timed(fn, repeats):
+    """``fn()`` ``repeats`` times: its last result and the best (wall, CPU) seconds. On the
+    shared machine the CPU time of this process is the robust measure (the runs are
+    single-threaded); the tables report it, with the wall time alongside."""
+    wall = cpu = float("inf")
+    out = None
+    for _ in range(repeats):
+        w0, c0 = time.perf_counter(), time.process_time()
+        out = fn()
+        cpu = min(cpu, time.process_time() - c0)
+        wall = min(wall, time.perf_counter() - w0)
+    return out, (wall, cpu)
+
+
 def _ours(kernel, y0, p, t0, T, ck, **kw):
-    wall = float("inf")
-    for _ in range(REPEATS):
-        t_start = time.perf_counter()
-        raw = integrate(kernel, y0, p, (t0, t0 + T), dt_out=T / ck, outputs=False, **kw)
-        wall = min(wall, time.perf_counter() - t_start)
+    raw, clock = _timed(lambda: integrate(kernel, y0, p, (t0, t0 + T), dt_out=T / ck,
+                                          outputs=False, **kw), REPEATS)
     if raw.status < 0:
-        return None, wall, raw.n_rhs
-    return raw.y[: ck + 1], wall, raw.n_rhs
+        return None, clock, raw.n_rhs
+    return raw.y[: ck + 1], clock, raw.n_rhs
 
 
 def _scipy(kernel, y0, p, t0, T, ck, method, rtol):
@@ -90,24 +101,19 @@ def _scipy(kernel, y0, p, t0, T, ck, method, rtol):
         return out.copy()
 
     t_eval = t0 + np.linspace(0, T, ck + 1)
-    wall = float("inf")
-    for _ in range(REPEATS if rtol > 1e-11 else 1):
-        t_start = time.perf_counter()
-        sol = solve_ivp(f, (t0, t0 + T), y0, method=method, rtol=rtol, atol=rtol * 1e-3,
-                        t_eval=t_eval)
-        wall = min(wall, time.perf_counter() - t_start)
+    sol, clock = _timed(lambda: solve_ivp(f, (t0, t0 + T), y0, method=method, rtol=rtol,
+                                          atol=rtol * 1e-3, t_eval=t_eval),
+                        REPEATS if rtol > 1e-11 else 1)
     if not sol.success:
-        return None, wall, sol.nfev
-    return sol.y.T, wall, sol.nfev
+        return None, clock, sol.nfev
+    return sol.y.T, clock, sol.nfev
 
 
 def _peer(run_fn, variant, y0, p, t0, T, ck, method, rtol):
-    """A compiled peer (benchmarks/peers.py): best wall time of REPEATS runs; no rhs count."""
-    wall = float("inf")
-    for _ in range(REPEATS if rtol > 1e-11 else 1):
-        ys, w = run_fn(variant, y0, p, t0, T, ck, method, rtol)
-        wall = min(wall, w)
-    return ys, wall, -1
+    """A compiled peer (benchmarks/peers.py): best times of REPEATS runs; no rhs count."""
+    ys, clock = _timed(lambda: run_fn(variant, y0, p, t0, T, ck, method, rtol),
+                       REPEATS if rtol > 1e-11 else 1)
+    return ys, clock, -1
 
 
 def _peer_rows(add, variant, y0, p, t0, T, ck, quick):
@@ -141,12 +147,12 @@ def run(quick: bool) -> dict:
         rows = []
 
         def add(method, setting, res, ref=ref, rows=rows, name=name):
-            y, wall, nfev = res
+            y, (wall, cpu), nfev = res
             err = float(np.abs(y - ref).max()) if y is not None else float("nan")
-            rows.append({"method": method, "setting": setting, "error": err, "wall_s": wall,
-                         "nfev": int(nfev)})
+            rows.append({"method": method, "setting": setting, "error": err, "cpu_s": cpu,
+                         "wall_s": wall, "nfev": int(nfev)})
             print(f"  {name:13s} {method:22s} {setting:>10s}  err {err:9.2e}  "
-                  f"{wall:8.4f} s  nfev {nfev}", flush=True)
+                  f"{cpu:8.4f} s CPU  {wall:8.4f} s wall  nfev {nfev}", flush=True)
 
         for f in (0.8, 0.4, 0.2, 0.1, 0.05, 0.025) + (() if quick else (0.0125,)):
             dt = f * dt_max
@@ -169,7 +175,7 @@ def _time_at(rows, method_prefix, target):
     """Least wall time among runs of a method family reaching error <= target, and the best
     error that family reached (with its wall time)."""
     fam = [r for r in rows if r["method"].startswith(method_prefix) and np.isfinite(r["error"])]
-    ok = [r["wall_s"] for r in fam if r["error"] <= target]
+    ok = [r["cpu_s"] for r in fam if r["error"] <= target]
     best = min(fam, key=lambda r: r["error"]) if fam else None
     return (min(ok) if ok else float("nan")), best
 
@@ -188,7 +194,7 @@ def _fmt_at(t, best) -> str:
         return f"{t:.4f} s"
     if best is None:
         return "no run"
-    return f"not reached (best {best['error']:.1e} in {best['wall_s']:.3f} s)"
+    return f"not reached (best {best['error']:.1e} in {best['cpu_s']:.3f} s)"
 
 
 def report(results: dict, target: float = 1e-6) -> str:
@@ -199,9 +205,11 @@ def report(results: dict, target: float = 1e-6) -> str:
         rows = r["rows"]
         lines += [f"## {name} (window tau in [{r['window'][0]:.1f}, {r['window'][1]:.1f}], "
                   f"reference gap DOPRI5 vs DOP853 = {r['reference_gap']:.1e})", "",
-                  "| method | setting | error | wall [s] | rhs evals |", "|---|---|---|---|---|"]
-        lines += [f"| {x['method']} | {x['setting']} | {x['error']:.2e} | {x['wall_s']:.4f} | "
-                  f"{x['nfev']} |" for x in rows]
+                  "| method | setting | error | CPU [s] | wall [s] | rhs evals |",
+                  "|---|---|---|---|---|---|"]
+        lines += [f"| {x['method']} | {x['setting']} | {x['error']:.2e} | "
+                  f"{x.get('cpu_s', x['wall_s']):.4f} | {x['wall_s']:.4f} | {x['nfev']} |"
+                  for x in rows]
         t_ad, b_ad = _time_at(rows, "DOPRI5 events=on", target)
         t_rk, b_rk = _time_at(rows, "RK4", target)
         t_sp, b_sp = _time_at(rows, "solve_ivp", target)
@@ -220,8 +228,8 @@ def report(results: dict, target: float = 1e-6) -> str:
         elif np.isfinite(t_ad) and peers:
             line += " No compiled peer reaches this error: DOPRI5+events wins outright (PASS)."
         if np.isfinite(t_ad):
-            ref_sp = t_sp if np.isfinite(t_sp) else (b_sp["wall_s"] if b_sp else np.nan)
-            ref_rk = t_rk if np.isfinite(t_rk) else (b_rk["wall_s"] if b_rk else np.nan)
+            ref_sp = t_sp if np.isfinite(t_sp) else (b_sp["cpu_s"] if b_sp else np.nan)
+            ref_rk = t_rk if np.isfinite(t_rk) else (b_rk["cpu_s"] if b_rk else np.nan)
             bound = "" if np.isfinite(t_sp) else "more than "
             vs_rk = (f"{ref_rk / t_ad:.1f}x over RK4" if np.isfinite(t_rk)
                      else "RK4 does not reach it at the steps tried")
@@ -247,11 +255,12 @@ def plot(results: dict, path: Path) -> None:
         for m, st in styles.items():
             rows = [x for x in r["rows"] if x["method"] == m and np.isfinite(x["error"])]
             if rows:
-                ax.loglog([x["wall_s"] for x in rows], [max(x["error"], 1e-16) for x in rows],
+                ax.loglog([x.get("cpu_s", x["wall_s"]) for x in rows],
+                          [max(x["error"], 1e-16) for x in rows],
                           st, label=m, ms=4)
         ax.axhline(1e-6, color="0.5", lw=0.8)
         ax.set_title(name)
-        ax.set_xlabel("wall time [s]")
+        ax.set_xlabel("CPU time [s] (best of 3)")
         ax.set_ylabel("max abs error over window")
         ax.legend(fontsize=7)
     fig.savefig(path, dpi=110)

@@ -24,7 +24,6 @@ from __future__ import annotations
 import functools
 import importlib
 import os
-import time
 from pathlib import Path
 
 import numpy as np
@@ -70,7 +69,7 @@ def _jitcode_ode(variant: str):
     if path.is_file():
         return jitcode(f, control_pars=pars, verbose=False, module_location=str(path))
     ode = jitcode(f, control_pars=pars, verbose=False)
-    ode.generate_f_C(do_cse=False, chunk_size=0)
+    ode.generate_f_C(simplify=False, do_cse=False, chunk_size=0)  # simplify: minutes at n <= 10
     here = os.getcwd()
     BUILD_DIR.mkdir(parents=True, exist_ok=True)
     try:  # setuptools builds in the current folder and must not see pipsym's pyproject.toml
@@ -84,16 +83,13 @@ def _jitcode_ode(variant: str):
 
 
 def jitcode_run(variant: str, y0, p, t0: float, T: float, ck: int, method: str,
-                rtol: float) -> tuple[np.ndarray | None, float]:
-    """JiTCODE from ``(t0, y0)`` to the ``ck + 1`` checkpoints of ``[t0, t0 + T]``.
-
-    Returns the states at the checkpoints (None on failure) and the wall time of
-    ``set_integrator``, ``set_initial_value`` and the ``integrate`` calls.
-    """
+                rtol: float) -> np.ndarray | None:
+    """JiTCODE from ``(t0, y0)`` to the ``ck + 1`` checkpoints of ``[t0, t0 + T]``: the
+    states there (None on failure). The caller times the call (``set_integrator``,
+    ``set_initial_value`` and the ``integrate`` calls; the compiled module is cached)."""
     ode = _jitcode_ode(variant)
     ode.set_parameters(*np.asarray(p, dtype=float))
     times = t0 + np.linspace(0.0, T, ck + 1)
-    start = time.perf_counter()
     ode.set_integrator(method, rtol=rtol, atol=rtol * 1e-3)
     ode.set_initial_value(np.asarray(y0, dtype=float), t0)
     ys = [np.asarray(y0, dtype=float)]
@@ -101,8 +97,8 @@ def jitcode_run(variant: str, y0, p, t0: float, T: float, ck: int, method: str,
         for tk in times[1:]:
             ys.append(np.array(ode.integrate(tk)))
     except Exception:  # noqa: BLE001 - UnsuccessfulIntegration: a missing point on the curve
-        return None, time.perf_counter() - start
-    return np.array(ys), time.perf_counter() - start
+        return None
+    return np.array(ys)
 
 
 @functools.cache
@@ -122,8 +118,9 @@ def _numbalsoda_rhs(variant: str) -> int:
 
 
 def numbalsoda_run(variant: str, y0, p, t0: float, T: float, ck: int, method: str,
-                   rtol: float) -> tuple[np.ndarray | None, float]:
-    """numbalsoda (``lsoda`` or ``dop853``) over the checkpoints; states and wall time."""
+                   rtol: float) -> np.ndarray | None:
+    """numbalsoda (``lsoda`` or ``dop853``) over the checkpoints: the states there (None on
+    failure)."""
     import numbalsoda
 
     address = _numbalsoda_rhs(variant)
@@ -131,11 +128,9 @@ def numbalsoda_run(variant: str, y0, p, t0: float, T: float, ck: int, method: st
     times = t0 + np.linspace(0.0, T, ck + 1)
     y0 = np.ascontiguousarray(y0, dtype=float)
     data = np.ascontiguousarray(p, dtype=float)
-    start = time.perf_counter()
     usol, success = solver(address, y0, times, data=data, rtol=rtol, atol=rtol * 1e-3,
                            mxstep=10_000_000)
-    wall = time.perf_counter() - start
-    return (usol if success else None), wall
+    return usol if success else None
 
 
 def jitcode_module_path(variant: str) -> Path:

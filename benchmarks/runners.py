@@ -53,6 +53,18 @@ def _integrate(case: str, steps: int, **kw) -> Job:
     return lambda: integrate(module, y0, p, (0.0, steps * dt), method="rk4", dt=dt, **kw)
 
 
+def integrate_observers(case: str, steps: int) -> Job:
+    """``integrate(method="rk4", outputs=False, max_samples=0)``: the driver and the state
+    observers (extrema, means), no outputs, no stored samples."""
+    return _integrate(case, steps, outputs=False, max_samples=0)
+
+
+def integrate_observers_outputs(case: str, steps: int) -> Job:
+    """``integrate(method="rk4", max_samples=0)``: observers of the states and the outputs
+    (the outputs evaluated at every step), no stored samples."""
+    return _integrate(case, steps, max_samples=0)
+
+
 def integrate_outputs_off(case: str, steps: int) -> Job:
     """``integrate(method="rk4", outputs=False)``: the driver with its observers, no outputs."""
     return _integrate(case, steps, outputs=False)
@@ -115,6 +127,8 @@ def sweep_point_ns(case: str, periods: float = 30.0) -> dict:
 ROWS: dict[str, tuple[str, Callable[[str, int], Job]]] = {
     "c": ("C, gcc -O3 (anchor)", c_anchor),
     "bare": ("generated rhs in a bare numba RK4 loop", bare_numba),
+    "observers": ("integrate: observers of the states only", integrate_observers),
+    "observers_outputs": ("integrate: observers of states + outputs", integrate_observers_outputs),
     "integrate_off": ('integrate(method="rk4"), outputs off', integrate_outputs_off),
     "integrate": ('integrate(method="rk4") with defaults', integrate_defaults),
     "simulate": ("simulate() with defaults", simulate_defaults),

@@ -1,0 +1,176 @@
+"""Every speed number of issue 12, before and after, from one run, and the figure.
+
+Run from the repository root (about 15-25 minutes on the shared 2-core machine)::
+
+    python benchmarks/run_all.py              # all benchmarks below, then the figure
+    python benchmarks/run_all.py --plot-only  # redraw the figure from benchmarks/results/
+
+In order, each as a fresh process: ``bench_speed.py`` (per RK4 step, ratios to the C anchor),
+``bench_compare.py`` (base revision 7332ae6 against the working tree),
+``bench_work_precision.py`` (DOPRI5+events, RK4, solve_ivp, JiTCODE, numbalsoda),
+``bench_stiff.py`` (Rodas4 against DOPRI5+events at three v_st) and ``bench_limit.py`` (where
+the bare loop loses against C; printed only). Then ``benchmarks/results/speed_of_light.png``:
+
+(a) CPU ns per RK4 step of each layer, as a multiple of the C anchor, Fig. 9 and Ur = 0;
+(b) base revision against the working tree (per-step, sweep throughput, first result);
+(c) CPU/wall seconds to error 1e-6 on the Fig. 9, Fig. 10 and Ur = 0 windows, for our DOPRI5
+    with and without event location and the fastest run of every peer;
+(d) Rodas4 against DOPRI5+events: seconds to error 1e-6 (or the best reached) at v_st,
+    v_st / 10 and v_st / 100.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results"
+SCRIPTS = ("bench_speed.py", "bench_compare.py", "bench_work_precision.py", "bench_stiff.py",
+           "bench_limit.py")
+TARGET = 1e-6
+
+
+def run_all() -> dict:
+    """Run every script; return {script: (exit code, wall seconds)}."""
+    status = {}
+    for script in SCRIPTS:
+        print(f"\n===== {script}", flush=True)
+        t0 = time.perf_counter()
+        code = subprocess.call([sys.executable, str(HERE / script)])
+        status[script] = (code, time.perf_counter() - t0)
+        print(f"===== {script}: exit {code}, {status[script][1]:.0f} s", flush=True)
+    return status
+
+
+def _load(name: str):
+    path = RESULTS / name
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _panel_speed(ax, speed) -> None:
+    cases = list(speed["cases"])
+    keys = list(speed["cases"][cases[0]])
+    width = 0.8 / len(cases)
+    for j, case in enumerate(cases):
+        rows = speed["cases"][case]
+        vals = [rows[k]["ratio_to_c"] if k in rows else np.nan for k in keys]
+        ax.barh(np.arange(len(keys)) + j * width, vals, height=width, label=case)
+        for i, v in enumerate(vals):
+            if np.isfinite(v):
+                ns = rows[keys[i]]["ns_median"]
+                ax.text(v, i + j * width, f" {v:.2f} ({ns:.0f} ns)", va="center", fontsize=6)
+    ax.set_yticks(np.arange(len(keys)) + 0.4 - width / 2)
+    ax.set_yticklabels([speed["cases"][cases[0]][k]["label"] for k in keys], fontsize=6)
+    ax.invert_yaxis()
+    for x, lab in ((1.1, "1.1"), (1.3, "1.3")):
+        ax.axvline(x, color="0.5", lw=0.7, ls="--")
+        ax.text(x, -0.7, lab, fontsize=6, ha="center")
+    ax.set_xlabel("CPU time per RK4 step / C anchor")
+    ax.set_title("(a) per RK4 step, ratio to C (gcc -O3)", fontsize=8)
+    ax.legend(fontsize=6, loc="lower right")
+
+
+def _panel_compare(ax, comp) -> None:
+    from bench_compare import METRICS
+
+    med = comp["medians"]
+    labels, ratios, texts = [], [], []
+    for group, key, label, _lower in METRICS:
+        b, w = med["base"][group][key], med["work"][group][key]
+        labels.append(label)
+        ratios.append(w / b)
+        texts.append(f" {w / b:.2f} ({b:.3g} -> {w:.3g})")
+    y = np.arange(len(labels))
+    ax.barh(y, ratios, color="tab:green")
+    for i, (r, t) in enumerate(zip(ratios, texts, strict=True)):
+        ax.text(r, i, t, va="center", fontsize=6)
+    ax.axvline(1.0, color="k", lw=0.7)
+    ax.set_yticks(y)
+    ax.set_yticklabels(labels, fontsize=6)
+    ax.invert_yaxis()
+    ax.set_xlabel(f"working tree / base {comp['base']} (median of {comp['rounds']} rounds)")
+    ax.set_title("(b) before / after in one run", fontsize=8)
+
+
+def _best_at(rows, method, target, key):
+    ok = [r[key] for r in rows if r["method"] == method and r["error"] <= target]
+    return min(ok) if ok else np.nan
+
+
+def _panel_peers(ax, wp) -> None:
+    names = list(wp)
+    methods = []
+    for r in wp[names[0]]["rows"]:
+        if r["method"] not in methods and not r["method"].startswith("solve_ivp"):
+            methods.append(r["method"])
+    width = 0.8 / len(methods)
+    for j, m in enumerate(methods):
+        vals = [_best_at(wp[n]["rows"], m, TARGET, "cpu_s") for n in names]
+        ax.bar(np.arange(len(names)) + j * width, vals, width=width, label=m)
+    ax.set_xticks(np.arange(len(names)) + 0.4 - width / 2)
+    ax.set_xticklabels(names, fontsize=7)
+    ax.set_yscale("log")
+    ax.set_ylabel(f"CPU s to error <= {TARGET:g} (missing: not reached)")
+    ax.set_title("(c) work-precision with compiled peers", fontsize=8)
+    ax.legend(fontsize=5, ncol=2)
+
+
+def _panel_stiff(ax, stiff) -> None:
+    res = stiff["results"]
+    labels = [f"v_st/{r['factor']}" for r in res]
+    for j, m in enumerate(("rodas4", "dopri5")):
+        vals = [_best_at(r["rows"], m, TARGET, "cpu_s") for r in res]
+        bars = ax.bar(np.arange(len(res)) + 0.4 * j, vals, width=0.4,
+                      label=f"{m}{'+events' if m == 'dopri5' else ' (events)'}")
+        for b, v in zip(bars, vals, strict=True):
+            if np.isfinite(v):
+                ax.text(b.get_x() + 0.2, v, f"{v:.3f}", ha="center", va="bottom", fontsize=6)
+    ax.set_xticks(np.arange(len(res)) + 0.2)
+    ax.set_xticklabels(labels, fontsize=7)
+    ax.set_yscale("log")
+    ax.set_ylabel(f"CPU s to error <= {TARGET:g}")
+    ax.set_title("(d) Rosenbrock on stick-slip (Fig. 10 window)", fontsize=8)
+    ax.legend(fontsize=6)
+
+
+def plot(path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    sys.path.insert(0, str(HERE))
+    fig, axs = plt.subplots(2, 2, figsize=(13, 8.5), constrained_layout=True)
+    panels = ((_panel_speed, "speed.json"), (_panel_compare, "compare.json"),
+              (_panel_peers, "work_precision.json"), (_panel_stiff, "stiff.json"))
+    for ax, (draw, name) in zip(axs.ravel(), panels, strict=True):
+        data = _load(name)
+        if data is None:
+            ax.text(0.5, 0.5, f"no results/{name}", ha="center")
+            continue
+        draw(ax, data)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    print(f"written {path.relative_to(HERE.parent)}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--plot-only", action="store_true")
+    args = ap.parse_args(argv)
+    status = {} if args.plot_only else run_all()
+    plot(RESULTS / "speed_of_light.png")
+    for script, (code, wall) in status.items():
+        print(f"{script:28s} exit {code}  {wall:6.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
