@@ -111,6 +111,15 @@ extra:
       - pipsym
       - pipsym.kernels
       - pipsym.integrate
+      - pipsym.integrate.api
+      - pipsym.integrate.methods
+      - pipsym.integrate.rosenbrock
+      - pipsym.integrate.events
+      - pipsym.integrate.observers
+      - pipsym.integrate.driver
+      - pipsym.integrate.config
+      - pipsym.integrate.raw
+      - pipsym.integrate.validate
       - pipsym.result
       - pipsym.plugins
       - pipsym.validation
