@@ -116,6 +116,7 @@ extra:
       - pipsym.integrate.rosenbrock
       - pipsym.integrate.events
       - pipsym.integrate.observers
+      - pipsym.integrate.tangent
       - pipsym.integrate.driver
       - pipsym.integrate.config
       - pipsym.integrate.raw
