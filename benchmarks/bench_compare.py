@@ -76,8 +76,10 @@ def base_worktree(rev: str) -> Path:
 def _env(tree: Path | None) -> dict:
     env = dict(os.environ)
     env.pop("PYTHONPATH", None)
+    env.pop("PIPSYM_PROBE_ISOLATE", None)
     if tree is not None:
         env["PYTHONPATH"] = str(tree)
+        env["PIPSYM_PROBE_ISOLATE"] = "1"  # see compare_probe.py
     return env
 
 

@@ -16,11 +16,17 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+if os.environ.get("PIPSYM_PROBE_ISOLATE"):
+    # The base revision is imported through PYTHONPATH. setuptools' editable finder (the working
+    # tree's install) would still resolve subpackages the base lacks (pipsym.pip, ...) into the
+    # working tree: drop it, so a missing module is missing.
+    sys.meta_path[:] = [f for f in sys.meta_path if "editable" not in repr(f).lower()]
 
 from common import CASES, median_times, paper_groups  # noqa: E402
 

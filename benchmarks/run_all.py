@@ -161,12 +161,71 @@ def plot(path: Path) -> None:
     print(f"written {path.relative_to(HERE.parent)}")
 
 
+def tables() -> str:
+    """The numbers of the figure as Markdown tables (benchmarks/results/speed_of_light.md)."""
+    sys.path.insert(0, str(HERE))
+    out = ["# Speed of light: the numbers of one run (benchmarks/run_all.py)", ""]
+    speed = _load("speed.json")
+    if speed:
+        out += [f"Per RK4 step, CPU ns (median of {speed['repeats']} rounds of "
+                f"{speed['steps']:.0e} steps; {speed['date']}, load average at start "
+                f"{speed['machine']['loadavg_at_start'][0]}):", "",
+                "| per RK4 step | " + " | ".join(speed["cases"]) + " |",
+                "|---|" + "---|" * len(speed["cases"])]
+        first = next(iter(speed["cases"].values()))
+        for key, row in first.items():
+            cells = []
+            for case in speed["cases"].values():
+                r = case.get(key)
+                cells.append(f"{r['ns_median']:.0f} ns ({r['ratio_to_c']:.2f})" if r else "-")
+            out.append(f"| {row['label']} | " + " | ".join(cells) + " |")
+        out.append("")
+    comp = _load("compare.json")
+    if comp:
+        from bench_compare import METRICS
+
+        out += [f"Base {comp['base']} against the working tree (HEAD {comp['head']}), medians "
+                f"of {comp['rounds']} alternating rounds:", "",
+                "| metric | base | work | work / base |", "|---|---|---|---|"]
+        for group, key, label, _ in METRICS:
+            b, w = comp["medians"]["base"][group][key], comp["medians"]["work"][group][key]
+            out.append(f"| {label} | {b:.3g} | {w:.3g} | {w / b:.3f} |")
+        out.append("")
+    wp = _load("work_precision.json")
+    if wp:
+        out += [f"CPU seconds to error <= {TARGET:g} (best of 3; '-' = not reached):", "",
+                "| method | " + " | ".join(wp) + " |", "|---|" + "---|" * len(wp)]
+        methods = []
+        for case in wp.values():
+            for r in case["rows"]:
+                if r["method"] not in methods:
+                    methods.append(r["method"])
+        for m in methods:
+            cells = [_best_at(case["rows"], m, TARGET, "cpu_s") for case in wp.values()]
+            out.append(f"| {m} | " + " | ".join(f"{c:.4f}" if np.isfinite(c) else "-"
+                                                for c in cells) + " |")
+        out.append("")
+    stiff = _load("stiff.json")
+    if stiff:
+        out += [f"Rodas4 against DOPRI5+events, CPU seconds to error <= {TARGET:g}:", "",
+                "| v_st | stuck fraction | rodas4 | DOPRI5+events | ratio |",
+                "|---|---|---|---|---|"]
+        for r in stiff["results"]:
+            a, b = (_best_at(r["rows"], m, TARGET, "cpu_s") for m in ("rodas4", "dopri5"))
+            out.append(f"| v_st/{r['factor']} | {r['stuck_reference']:.4f} | {a:.4f} | {b:.4f} "
+                       f"| {b / a:.1f} |")
+        out.append("")
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plot-only", action="store_true")
     args = ap.parse_args(argv)
     status = {} if args.plot_only else run_all()
     plot(RESULTS / "speed_of_light.png")
+    (RESULTS / "speed_of_light.md").write_text(tables())
+    print(f"written {(RESULTS / 'speed_of_light.md').relative_to(HERE.parent)}")
     for script, (code, wall) in status.items():
         print(f"{script:28s} exit {code}  {wall:6.0f} s")
     return 0
