@@ -1,0 +1,208 @@
+"""Ensembles in lockstep (issue 12, item 5): RK4 on L trajectories at once, SIMD across lanes.
+
+Run from the repository root::
+
+    python benchmarks/bench_lockstep.py            # 32 trajectories x 20 000 steps, median of 5
+    python benchmarks/bench_lockstep.py --quick    # 5 000 steps, median of 3
+
+The workload is the Fig. 8 sweep's: pip_viv at Ur = 6, mu0 = 0.2, the sweep's default RK4 step
+(30 % of the contact stability limit, the same for every drive speed), 32 drive speeds spread
+over the sweep's grid of 201 in [0.05, 10] Omega_ld, each from the sweep's own start state
+(:class:`pipsym.sweep.SweepPlan`) after the first point's transient (452 tau, run once with the
+scalar loop), so the timed steps see the settled regimes the sweep spends its time in.
+
+Rows, timed round-robin (CPU time of this process, median of the repeats; every row integrates
+the same 32 trajectories over the same steps):
+
+* C, gcc -O3: the anchor of benchmarks/c_anchor.py, one trajectory after the other;
+* scalar: the generated rhs in the bare numba RK4 loop of benchmarks/loops.py, one after the
+  other (the scalar path without observers);
+* lockstep L = 4, 8, 16, 32 (``lanes``): :func:`pipsym.lanes.run_lanes`, the lane module's
+  RK4 with the lane kernel of the generated rhs (:mod:`pipsym.lanes`), as numba compiles and
+  caches it; LLVM vectorizes the lane loop from L = 16 on;
+* the same modules compiled again with the loop vectorizer's thresholds raised (``tuned``):
+  process-wide LLVM options (:data:`TUNED_LLVM_OPTIONS`) set after the other rows are compiled,
+  which vectorize L = 4 and 8 too.
+
+For each lockstep row: lane-steps per CPU second, the ratio to the scalar row (the issue's
+keep rule: >= 1.5), the ratio to C, the number of packed (ymm/zmm) and scalar double instructions
+in the rhs' assembly, and whether every lane's final state equals the scalar run's bit for bit.
+Results go to ``benchmarks/results/lockstep.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import json
+import re
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from c_anchor import gcc_available, load_anchor  # noqa: E402
+from common import machine_info, median_times  # noqa: E402
+from loops import rk4_loop  # noqa: E402
+
+from pipsym.lanes import lane_block, lane_module  # noqa: E402
+
+RESULTS = HERE / "results" / "lockstep.json"
+LANES = (4, 8, 16, 32)
+N_TRAJ = 32
+#: The loop vectorizer refuses the lane loop without these: a constant trip count below 16
+#: forbids runtime alias checks, and ``out`` against 39 rows of ``y`` and ``p`` needs more
+#: checks than the default threshold (8).
+TUNED_LLVM_OPTIONS = ("-vectorizer-min-trip-count=2", "-runtime-memory-check-threshold=4096",
+                      "-memory-check-merge-threshold=4096")
+
+
+def fig8_lanes(n_traj: int) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
+    """``(P, Y0, dt, t0, drives)``: parameters (n_traj, n_params) and start states of
+    ``n_traj`` points of the Fig. 8 sweep (up line), after the first transient."""
+    from pipsym.generated import pip_viv
+
+    from pipsym import sweep as S
+
+    grid = np.round(np.linspace(0.05, 10.0, 201), 6)
+    s = S.continuation("pip_viv", "drive", grid, fixed={"Ur": 6.0, "mu0": 0.2},
+                       run=S.RunConfig(transient=30.0, window=30.0), name="lockstep")
+    plan = S.SweepPlan(s)
+    picks = np.round(np.linspace(0, grid.size - 1, n_traj)).astype(int)
+    specs = [plan.spec(plan.lines[0], int(k))[1] for k in picks]
+    dt = specs[0]["dt"]
+    if any(sp["dt"] != dt for sp in specs):
+        raise RuntimeError("the sweep's default step differs between drive speeds")
+    n_first = int(round(specs[0]["first"] / dt))
+    P = np.array([sp["p"] for sp in specs])
+    Y0 = np.array([rk4_loop(pip_viv.rhs, 0.0, np.asarray(sp["y_init"], float), sp["p"], dt,
+                            n_first) for sp in specs])
+    return P, Y0, dt, n_first * dt, grid[picks]
+
+
+def vector_counts(module) -> dict[str, int]:
+    """Packed (ymm/zmm) and scalar double-precision instructions in a lane module's compiled
+    rhs and RK4 driver (the rhs may be inlined into the driver)."""
+    counts = {}
+    for name in ("rhs_lanes", "rk4"):
+        fn = getattr(module, name)
+        if not fn.signatures:  # called only from the driver: compile it on its own
+            fn.compile("void(float64, float64[::1], float64[::1], float64[::1])")
+        asm = fn.inspect_asm(fn.signatures[0])
+        counts[name] = {"packed": len(re.findall(r"\bv\w+pd\s+[^\n]*%[yz]mm", asm)),
+                        "scalar": len(re.findall(r"\bv\w+sd\s", asm))}
+    return counts
+
+
+def recompiled(module):
+    """The same lane module compiled again, uncached, under the current LLVM options (numba
+    cannot show the assembly of cached code)."""
+    source = Path(module.__file__).read_text(encoding="utf-8").replace("cache=True", "cache=False")
+    namespace: dict = {}
+    exec(compile(source, f"{module.__file__} (tuned)", "exec"), namespace)  # noqa: S102
+    return SimpleNamespace(**namespace)
+
+
+def build_jobs(P, Y0, dt, t0, steps: int, tuned: bool) -> tuple[dict, dict]:
+    """Warm lockstep jobs (one per L) and their assembly counts and final states."""
+    jobs, info = {}, {}
+    m = Y0.shape[1]
+    tag = "tuned" if tuned else "lanes"
+    for L in LANES:
+        module = lane_module("pip_viv", L)
+        if tuned:
+            module = recompiled(module)
+        groups = [(lane_block(Y0[g:g + L], L), lane_block(P[g:g + L], L))
+                  for g in range(0, len(P), L)]
+        module.rk4(t0, groups[0][0], groups[0][1], dt, 2)
+
+        def job(rk4=module.rk4, groups=groups, L=L):
+            return np.concatenate([rk4(t0, y, p, dt, steps).reshape(m, L).T for y, p in groups])
+        jobs[f"{tag} L={L}"] = job
+        probe = module if tuned else recompiled(module)
+        probe.rk4(t0, groups[0][0], groups[0][1], dt, 2)
+        info[f"{tag} L={L}"] = {"lanes": L, "asm": vector_counts(probe), "final": job()}
+    return jobs, info
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="5 000 steps, median of 3")
+    ap.add_argument("--steps", type=int, default=None)
+    ap.add_argument("--repeat", type=int, default=None)
+    args = ap.parse_args(argv)
+    steps = args.steps or (5_000 if args.quick else 20_000)
+    repeats = args.repeat or (3 if args.quick else 5)
+    from pipsym.generated import pip_viv
+
+    machine = machine_info()
+    P, Y0, dt, t0, drives = fig8_lanes(N_TRAJ)
+    jobs = {}
+    if gcc_available():
+        anchor = load_anchor("pip_viv")
+        jobs["C, gcc -O3"] = lambda: np.array([anchor.rk4(y, p, t0, dt, steps)
+                                               for y, p in zip(Y0, P, strict=True)])
+    jobs["scalar"] = lambda: np.array([rk4_loop(pip_viv.rhs, t0, y, p, dt, steps)
+                                       for y, p in zip(Y0, P, strict=True)])
+    reference = jobs["scalar"]()
+    lane_jobs, info = build_jobs(P, Y0, dt, t0, steps, tuned=False)
+    import llvmlite.binding as llvm
+
+    for option in TUNED_LLVM_OPTIONS:
+        llvm.set_option("", option)
+    tuned_jobs, tuned_info = build_jobs(P, Y0, dt, t0, steps, tuned=True)
+    jobs.update(lane_jobs)
+    jobs.update(tuned_jobs)
+    info.update(tuned_info)
+    times = median_times(jobs, repeats)
+    lane_steps = N_TRAJ * steps
+    rows = {}
+    for key, t in times.items():
+        rows[key] = {"cpu_s_median": t["cpu"][0], "cpu_s_min": t["cpu"][1],
+                     "wall_s_median": t["wall"][0],
+                     "lane_steps_per_cpu_s": lane_steps / t["cpu"][0],
+                     "ns_per_lane_step": 1e9 * t["cpu"][0] / lane_steps}
+    scalar = rows["scalar"]["lane_steps_per_cpu_s"]
+    c = rows.get("C, gcc -O3", {}).get("lane_steps_per_cpu_s")
+    for key, r in rows.items():
+        r["throughput_over_scalar"] = r["lane_steps_per_cpu_s"] / scalar
+        r["throughput_over_c"] = r["lane_steps_per_cpu_s"] / c if c else None
+        if key in info:
+            final = info[key].pop("final")
+            r.update(info[key])
+            r["bitwise_equal_lanes"] = int(np.sum(np.all(final == reference, axis=1)))
+            r["max_abs_diff"] = float(np.max(np.abs(final - reference)))
+    best = max((k for k in rows if k in info), key=lambda k: rows[k]["throughput_over_scalar"])
+    keep = rows[best]["throughput_over_scalar"] >= 1.5
+    print(f"\npip_viv, Fig. 8 sweep workload: {N_TRAJ} drive speeds in [{drives[0]}, "
+          f"{drives[-1]}], dt = {dt:.6g}, {steps} steps from t0 = {t0:.1f}, "
+          f"median of {repeats} (CPU time)")
+    print(f"{'row':<18} {'Msteps/s':>9} {'ns/step':>8} {'x scalar':>9} {'x C':>6} "
+          f"{'packed (rhs/rk4)':>17} {'bitwise':>8}")
+    for key, r in rows.items():
+        asm = r.get("asm")
+        packed = f"{asm['rhs_lanes']['packed']}/{asm['rk4']['packed']}" if asm else ""
+        print(f"{key:<18} {r['lane_steps_per_cpu_s'] / 1e6:>9.2f} {r['ns_per_lane_step']:>8.0f} "
+              f"{r['throughput_over_scalar']:>9.2f} "
+              f"{(r['throughput_over_c'] or float('nan')):>6.2f} "
+              f"{packed:>17} "
+              f"{(str(r['bitwise_equal_lanes']) + '/' + str(N_TRAJ)) if 'asm' in r else '':>8}")
+    print(f"best lockstep row: {best}, {rows[best]['throughput_over_scalar']:.2f}x scalar "
+          f"(keep rule >= 1.5x): {'KEEP' if keep else 'REMOVE'}")
+    result = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "machine": machine,
+              "steps": steps, "repeats": repeats, "trajectories": N_TRAJ, "dt": dt, "t0": t0,
+              "drives": drives.tolist(), "tuned_llvm_options": list(TUNED_LLVM_OPTIONS),
+              "rows": rows, "best": best, "keep": keep}
+    if not args.quick:
+        RESULTS.parent.mkdir(parents=True, exist_ok=True)
+        RESULTS.write_text(json.dumps(result, indent=2) + "\n")
+        print(f"\nwritten {RESULTS.relative_to(HERE.parent)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
