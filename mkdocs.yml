@@ -101,6 +101,7 @@ nav:
       - notebooks/04_codegen.ipynb
       - notebooks/05_simulations.ipynb
       - notebooks/06_sweeps.ipynb
+      - notebooks/08_your_own_model.ipynb
   # "API reference" is appended by docs/hooks/site.py from extra.api_reference below.
   - Changelog: changelog.md
 
