@@ -542,6 +542,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
                      st, yo, phi, lsum, logr, taus, gmin)
     s0, t0s = st[0], ts[0]
     nr = int(t0s["n_renorm"] - t0s["n_renorm_dropped"])
+    s0["n_events_dropped"] = 0  # switches are counted, not recorded, in a tangent run
     msg = _status_message(s0, yo, tuple(mod.STATE_NAMES), t1,
                           {"max_samples": 0, "max_poincare": 0, "max_events": 0,
                            "max_steps": int(cfg["max_steps"]), "runaway": float(cfg["runaway"])})

@@ -53,6 +53,17 @@ def events(t, y, p, out):
 
 
 @numba.njit(cache=True)
+def events_jac(t, y, p, out):
+    out[0, 0] = 1.0
+    out[0, 1] = 0.0
+
+
+@numba.njit(cache=True)
+def events_dt(t, y, p, out):
+    out[0] = 0.0
+
+
+@numba.njit(cache=True)
 def outputs(t, y, p, out):
     x = y[0]
     v = y[1]

@@ -1,0 +1,124 @@
+"""Variational integration through switches (pipsym.integrate.tangent).
+
+References: central finite differences of the same discrete map (one step), of a tightly
+integrated period map (independent of the tangent code), and the trace identity on the PIP.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pipsym.integrate import integrate
+from pipsym.integrate.tangent import flow_map, tangent
+from tests.toy_kernels import bouncer, coulomb_forced, harmonic
+
+BOUNCER_P = np.array([0.5, 400.0, 2.0])  # wall at x = 0.5, stiffness 400, damping 2
+COULOMB_P = np.array([0.05, 0.1, 1.0, 0.8])
+
+
+def _central(fun, y0, h):
+    return np.column_stack([(fun(y0 + h * e) - fun(y0 - h * e)) / (2 * h)
+                            for e in np.eye(len(y0))])
+
+
+def _one_step(method, dt, **kw):
+    def step(y):
+        return integrate(bouncer, y, BOUNCER_P, (0.0, dt), method=method, dt=dt, events=True,
+                         max_samples=0, **kw).y_final
+    return step
+
+
+@pytest.mark.parametrize("method, kw", [("rk4", {}), ("dopri5", {"adaptive": False})])
+def test_one_step_tangent_is_the_derivative_of_the_step_without_a_switch(method, kw):
+    y0 = np.array([0.3, 1.0])  # free flight: no switch in the step
+    fm = flow_map(bouncer, y0, BOUNCER_P, 0.0, 0.01, method=method, dt=0.01)
+    assert fm.n_events == 0 and fm.n_steps == 1
+    fd = _central(_one_step(method, 0.01, **kw), y0, 1e-6)
+    assert np.abs(fm.phi - fd).max() < 1e-9
+
+
+@pytest.mark.parametrize("method, kw, order", [("rk4", {}, 4), ("dopri5", {"adaptive": False}, 5)])
+def test_one_step_through_a_located_switch_matches_differences_at_the_method_order(method, kw,
+                                                                                    order):
+    """A step that meets the wall: located sub-step, nudge, saltation, remainder. The saltation
+    matrix is the exact flow's (it uses f, where the discrete map has d(step)/dh), so the
+    tangent equals the differences of the discrete map up to the method's local error: the
+    gap shrinks like dt^order."""
+    gaps = []
+    for dt in (0.02, 0.01, 0.005):
+        y0 = np.array([0.5 - 0.4 * dt, 1.0])  # meets the wall 40 % into the step
+        fm = flow_map(bouncer, y0, BOUNCER_P, 0.0, dt, method=method, dt=dt)
+        assert fm.n_events == 1 and fm.n_saltations == 1
+        fd = _central(_one_step(method, dt, **kw), y0, 1e-6)
+        gaps.append(np.abs(fm.phi - fd).max())
+        if dt == 0.01:
+            plain = flow_map(bouncer, y0, BOUNCER_P, 0.0, dt, method=method, dt=dt,
+                             saltation=False)
+            assert np.abs(plain.phi - fd).max() > 0.5  # without saltation: wrong at O(1)
+    ratios = np.array(gaps[:-1]) / np.array(gaps[1:])
+    assert np.all(ratios > 0.85 * 2**order), (gaps, ratios)
+    assert gaps[-1] < 1e-5
+
+
+def test_transition_matrix_over_a_period_with_friction_switches():
+    """Coulomb friction: the switching surface v = 0 has det S != 1. The monodromy equals the
+    central differences of a tightly integrated period map; without saltation it does not."""
+    T = 2 * math.pi / COULOMB_P[3]
+    t0 = 60.3 * T
+    y = integrate(coulomb_forced, [0.0, 0.0], COULOMB_P, (0.0, t0), method="dopri5",
+                  rtol=1e-12, atol=1e-14, max_samples=0).y_final
+
+    def period(y0):
+        return integrate(coulomb_forced, y0, COULOMB_P, (t0, t0 + T), method="dopri5",
+                         rtol=1e-13, atol=1e-15, max_samples=0).y_final
+
+    fd = _central(period, y, 1e-5)
+    fm = flow_map(coulomb_forced, y, COULOMB_P, t0, T)
+    assert fm.n_saltations == 2 and abs(fm.log_det_saltation) > 0.1
+    assert np.abs(fm.phi - fd).max() < 1e-6
+    plain = flow_map(coulomb_forced, y, COULOMB_P, t0, T, saltation=False)
+    assert np.abs(plain.phi - fd).max() > 0.04
+    # its determinant misses the saltation factors (0.79 here)
+    assert abs(math.log(abs(np.linalg.det(plain.phi) / np.linalg.det(fd)))) > 0.2
+    # Liouville with saltation: log det phi = int tr J + sum log|det S|
+    ld = math.log(abs(np.linalg.det(fm.phi)))
+    assert ld == pytest.approx(fm.trace_integral + fm.log_det_saltation, rel=1e-7)
+
+
+def test_trace_identity_on_a_pip_run_with_contact():
+    """sum of the exponents = <tr J> + sum log|det S| / T, on the PIP with contact switches."""
+    pip = pytest.importorskip("pipsym.pip")
+    from pipsym.kernels import load
+    from pipsym.plugins import family_of
+
+    k = load("pip_viv")
+    fam = family_of(k)
+    p = fam.build_params(k, pip.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04))
+    y0 = fam.default_state(k, p)
+    r = tangent(k.module, y0, p, (0.0, 10.0), method="dopri5", rtol=1e-10, atol=1e-12,
+                renorm_dt=0.05)
+    assert r.status == 0 and r.n_saltations > 10 and r.n_grazing == 0
+    total = r.log_sum.sum()
+    assert total == pytest.approx(r.trace_integral + r.log_det_saltation, rel=2e-6)
+
+
+def test_harmonic_transition_matrix_is_the_rotation():
+    w, T = 2.0, 1.3
+    fm = tangent(harmonic, [1.0, 0.0], [w], (0.0, T), rtol=1e-12, atol=1e-14, events=False,
+                 saltation=False)
+    c, s = math.cos(w * T), math.sin(w * T)
+    assert np.abs(fm.phi - np.array([[c, s / w], [-w * s, c]])).max() < 1e-9
+
+
+def test_bad_arguments_name_the_parameter():
+    with pytest.raises(ValueError, match="n_vectors"):
+        tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), n_vectors=3)
+    with pytest.raises(ValueError, match="phi0"):
+        tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), phi0=np.eye(3))
+    with pytest.raises(ValueError, match="renorm_dt"):
+        tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), renorm_dt=-1.0)
+    with pytest.raises(ValueError, match="events_jac"):
+        tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0))  # harmonic has no events_jac
