@@ -1,0 +1,203 @@
+"""Lyapunov spectra by variational integration through switches (Benettin / QR).
+
+``pipsym.lyapunov(kernel, params, y0, t_end=...)`` integrates the state and k tangent vectors
+in compiled code (:mod:`pipsym.integrate.tangent`: the exact derivative of the method's steps,
+the saltation matrix at every located switch), re-orthonormalizes them every ``renorm_dt`` and
+returns
+
+    lambda_j = sum_i log R_jj,i / sum_i tau_i      (Benettin et al. 1980; Shimada & Nagashima 1979)
+
+with a running estimate (after each renormalization) and a statistical error from block
+averages of the per-interval rates (:func:`pipsym.dynamics.statistics.blocking`: Flyvbjerg-
+Petersen blocking with Jonsson's automatic plateau test; the intervals are correlated, so the
+naive sigma / sqrt(n) would be too small). ``independent`` flags the exponents whose blocks were
+shown to be uncorrelated; where they were not, the run is too short for a reliable error bar.
+
+When all n exponents are computed, ``trace_check`` holds the two sides of the trace identity
+sum_j lambda_j = <tr J> + sum log|det S| / T (the volume contraction, with the saltation
+determinants at switches): they agree to the method's quadrature error, a check on the tangent
+integration itself.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from pipsym.dynamics.statistics import mean_and_stderr
+from pipsym.integrate import integrate
+from pipsym.integrate.tangent import tangent
+from pipsym.kernels import load
+from pipsym.plugins import family_of
+
+__all__ = ["LyapunovResult", "lyapunov"]
+
+
+@dataclass
+class LyapunovResult:
+    """Lyapunov exponents of one orbit, with their convergence.
+
+    Attributes
+    ----------
+    exponents : ndarray (k,)
+        lambda_1 >= ... (in the order of the QR columns; sorted in practice).
+    stderr : ndarray (k,)
+        Standard errors from block averages of the per-interval rates.
+    independent : ndarray of bool (k,)
+        Whether the blocking test found uncorrelated blocks (else the error bar is a lower
+        bound: run longer).
+    t_running : ndarray (n_renorm,)
+        Times of the renormalizations.
+    running : ndarray (n_renorm, k)
+        Running estimate sum log R / elapsed time after each renormalization.
+    log_r, tau : ndarray (n_renorm, k), (n_renorm,)
+        Per-interval log R_jj and interval lengths.
+    trace_check : tuple of float or None
+        ``(sum of exponents, <tr J> + sum log|det S| / T)`` when k = n.
+    t_transient, t_end : float
+        The averaging window.
+    n_steps, n_events, n_saltations, n_grazing : int
+    method : str
+    state_names : tuple of str
+    params : dict
+    status : int
+    message : str
+    """
+
+    exponents: np.ndarray
+    stderr: np.ndarray
+    independent: np.ndarray
+    t_running: np.ndarray
+    running: np.ndarray
+    log_r: np.ndarray
+    tau: np.ndarray
+    trace_check: tuple[float, float] | None
+    t_transient: float
+    t_end: float
+    n_steps: int
+    n_events: int
+    n_saltations: int
+    n_grazing: int
+    method: str
+    state_names: tuple[str, ...]
+    params: dict = field(default_factory=dict)
+    status: int = 0
+    message: str = ""
+    options: dict = field(default_factory=dict)
+
+    @property
+    def lambda1(self) -> float:
+        """The largest exponent."""
+        return float(self.exponents[0])
+
+    def to_xarray(self) -> Any:
+        """An ``xarray.Dataset``: ``exponent``/``stderr``/``independent`` over ``index`` and
+        the running estimate over (``t``, ``index``); options and parameters as attributes."""
+        import xarray as xr
+
+        idx = np.arange(1, len(self.exponents) + 1)
+        attrs = {"t_transient": self.t_transient, "t_end": self.t_end, "method": self.method,
+                 "n_steps": self.n_steps, "n_events": self.n_events,
+                 "n_saltations": self.n_saltations, "message": self.message,
+                 **{f"param_{k}": float(v) for k, v in self.params.items()},
+                 **{f"option_{k}": str(v) for k, v in self.options.items()}}
+        if self.trace_check is not None:
+            attrs["sum_of_exponents"], attrs["trace_identity"] = self.trace_check
+        return xr.Dataset(
+            {"exponent": ("index", self.exponents), "stderr": ("index", self.stderr),
+             "independent": ("index", self.independent),
+             "running": (("t", "index"), self.running)},
+            coords={"index": idx, "t": self.t_running}, attrs=attrs)
+
+
+def _window(t_end: Any, t_transient: Any) -> tuple[float, float]:
+    try:
+        t1, t0 = float(t_end), float(t_transient)
+    except (TypeError, ValueError):
+        raise ValueError(f"t_end = {t_end!r} and t_transient = {t_transient!r} must be numbers"
+                         ) from None
+    if not (math.isfinite(t0) and math.isfinite(t1) and t0 >= 0.0 and t1 > t0):
+        raise ValueError(f"need finite 0 <= t_transient < t_end, got t_transient = {t0}, "
+                         f"t_end = {t1}")
+    return t0, t1
+
+
+def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
+             t_transient: float = 0.0, n_exponents: int | None = None, method: str = "rk4",
+             dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
+             renorm_dt: float = 1.0, saltation: bool = True) -> LyapunovResult:
+    """The Lyapunov spectrum (first ``n_exponents``) of the orbit from ``y0``.
+
+    Parameters
+    ----------
+    kernel : str, module or Kernel
+        Any kernel following the contract (``pipsym.kernels.load``).
+    params : mapping, array or None
+        Parameters; built by the kernel's family (PIP: groups; else METADATA defaults
+        overridden by a mapping).
+    y0 : array_like, optional
+        Initial state (default: the family's default state).
+    t_end, t_transient : float
+        The orbit is integrated from 0 to ``t_transient`` (state only), then with the tangent
+        vectors to ``t_end``.
+    n_exponents : int, optional
+        k (default: all n).
+    method : {"rk4", "dopri5"} or another explicit method
+        RK4 with fixed ``dt`` (default: the family's step) or adaptive with ``rtol``/``atol``;
+        switches are located in both.
+    renorm_dt : float
+        Interval of the QR re-orthonormalizations.
+    saltation : bool
+        Apply saltation matrices at switches (switch off only to see that it matters).
+
+    Returns
+    -------
+    LyapunovResult
+    """
+    k = load(kernel)
+    family = family_of(k)
+    p = family.build_params(k, params)
+    k.check_params(p)
+    y = family.default_state(k, p) if y0 is None else k.check_state(y0)
+    t0, t1 = _window(t_end, t_transient)
+    fixed = method == "rk4" or dt is not None
+    if fixed and dt is None:
+        dt = family.default_dt(k, p)
+    if fixed:
+        family.check_step(k, p, dt)
+    kw = {"dt": dt} if fixed else {"rtol": rtol, "atol": atol}
+    if t0 > 0.0:
+        pre = integrate(k.module, y, p, (0.0, t0), method=method, max_samples=0,
+                        outputs=False, events=True, raise_on_failure=True,
+                        **({"adaptive": False} if fixed and method != "rk4" else {}), **kw)
+        y = pre.y_final
+    r = tangent(k.module, y, p, (t0, t1), method=method, n_vectors=n_exponents,
+                renorm_dt=renorm_dt, saltation=saltation, **kw)
+    if r.status < 0 or len(r.tau) == 0:
+        raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
+    span = float(np.sum(r.tau))
+    exps = np.sum(r.log_r, axis=0) / span
+    rates = r.log_r / float(np.mean(r.tau))  # mean(rates) = sum log R / sum tau exactly
+    if len(r.tau) >= 16:
+        _, err, indep = mean_and_stderr(rates)
+    else:
+        err, indep = np.full(len(exps), np.nan), np.zeros(len(exps), dtype=bool)
+    check = None
+    if r.phi.shape[1] == k.n_states:
+        check = (float(np.sum(r.log_sum) / (r.t - t0)),
+                 (r.trace_integral + r.log_det_saltation) / (r.t - t0))
+    t_run = t0 + np.cumsum(r.tau)
+    running = np.cumsum(r.log_r, axis=0) / (t_run - t0)[:, None]
+    return LyapunovResult(
+        exponents=exps, stderr=np.asarray(err, dtype=float), independent=np.asarray(indep),
+        t_running=t_run, running=running, log_r=r.log_r, tau=r.tau, trace_check=check,
+        t_transient=t0, t_end=t1, n_steps=r.n_steps, n_events=r.n_events,
+        n_saltations=r.n_saltations, n_grazing=r.n_grazing, method=method,
+        state_names=tuple(k.state_names),
+        params=dict(zip(k.param_names, (float(v) for v in p), strict=False)),
+        status=r.status, message=r.message,
+        options={"dt": dt, "rtol": None if fixed else rtol, "renorm_dt": renorm_dt,
+                 "saltation": saltation})

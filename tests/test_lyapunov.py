@@ -1,0 +1,101 @@
+"""Lyapunov spectra (pipsym.lyapunov) against literature values, exact values and an
+independent estimate; error bars from block averages."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from pipsym.dynamics.lyapunov import lyapunov
+from pipsym.integrate import integrate
+from tests.toy_kernels import coulomb_forced, damping_jump
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples" / "generated"
+
+
+@pytest.fixture(scope="module")
+def lorenz_rk4():
+    return lyapunov(EXAMPLES / "lorenz.py", t_end=4020.0, t_transient=20.0, method="rk4",
+                    dt=0.01)
+
+
+def test_lorenz_spectrum(lorenz_rk4):
+    """Lorenz (10, 28, 8/3): (0.9056, 0, -14.5723) (Sprott 2003) within 1 % / 0.01."""
+    lam = lorenz_rk4.exponents
+    assert lam[0] == pytest.approx(0.9056, rel=0.01)
+    assert abs(lam[1]) < 0.01
+    assert lam[2] == pytest.approx(-14.5723, rel=0.01)
+    assert np.all(lorenz_rk4.stderr < 0.02) and np.all(lorenz_rk4.stderr > 0)
+    # the trace identity: tr J = -(sigma + 1 + beta) everywhere
+    total, identity = lorenz_rk4.trace_check
+    assert identity == pytest.approx(-(10 + 1 + 8 / 3), rel=1e-9)
+    assert total == pytest.approx(identity, rel=2e-5)  # RK4's det error at dt = 0.01
+    # the running estimate ends at the result
+    assert np.allclose(lorenz_rk4.running[-1], lam)
+
+
+def test_rk4_and_dopri5_agree_within_the_stated_error(lorenz_rk4):
+    d = lyapunov(EXAMPLES / "lorenz.py", t_end=4020.0, t_transient=20.0, method="dopri5",
+                 rtol=1e-9, atol=1e-11)
+    err = np.hypot(d.stderr, lorenz_rk4.stderr)
+    assert np.all(np.abs(d.exponents - lorenz_rk4.exponents) < 4 * err + 1e-3), (
+        d.exponents, lorenz_rk4.exponents, err)
+
+
+def test_rossler_spectrum():
+    """Rossler (0.2, 0.2, 5.7): 0.0714, 0, -5.3943 (Sprott 2003)."""
+    r = lyapunov(EXAMPLES / "rossler.py", t_end=10100.0, t_transient=100.0, method="rk4",
+                 dt=0.02)
+    lam, se = r.exponents, r.stderr
+    assert abs(lam[0] - 0.0714) < max(4 * se[0], 0.004)
+    assert abs(lam[1]) < 0.002
+    assert lam[2] == pytest.approx(-5.3943, rel=0.005)
+
+
+def test_piecewise_linear_oscillator_exact_exponents():
+    """Damping jump at x = 0: both exponents equal log(mu) / period exactly."""
+    p = [0.1, 1.0]
+    r = lyapunov(damping_jump, p, [1.0, 0.0], t_end=200.0, method="rk4", dt=0.005)
+    exact = damping_jump.exact_exponent(*p)
+    assert r.n_saltations > 50
+    assert np.abs(r.exponents - exact).max() < 3e-3
+
+
+def test_saltation_matters_for_the_exponents():
+    """Forced Coulomb friction (det S != 1): with saltation the exponents equal the Floquet
+    exponents from central differences of a tightly integrated period map (independent of the
+    tangent code); without it they do not."""
+    P = coulomb_forced
+    p = np.array([0.05, 0.1, 1.0, 0.8])
+    T = 2 * math.pi / p[3]
+    t0 = 60.3 * T
+    y = integrate(P, [0.0, 0.0], p, (0.0, t0), method="dopri5", rtol=1e-12, atol=1e-14,
+                  max_samples=0).y_final
+
+    def period(y0):
+        return integrate(P, y0, p, (t0, t0 + T), method="dopri5", rtol=1e-13, atol=1e-15,
+                         max_samples=0).y_final
+
+    h = 1e-5
+    fd = np.column_stack([(period(y + h * e) - period(y - h * e)) / (2 * h) for e in np.eye(2)])
+    floquet = np.sort(np.log(np.abs(np.linalg.eigvals(fd))) / T)[::-1]
+    kw = dict(t_transient=t0, t_end=t0 + 40 * T, method="rk4", dt=T / 2000)
+    with_s = lyapunov(P, p, y, **kw)
+    without = lyapunov(P, p, y, saltation=False, **kw)
+    assert np.abs(with_s.exponents - floquet).max() < 2e-3
+    assert np.abs(without.exponents - floquet).max() > 0.01
+    assert with_s.exponents.sum() == pytest.approx(floquet.sum(), abs=1e-4)
+
+
+def test_to_xarray_and_arguments(lorenz_rk4):
+    ds = lorenz_rk4.to_xarray()
+    assert list(ds["exponent"].values) == list(lorenz_rk4.exponents)
+    assert ds["running"].shape == (len(lorenz_rk4.t_running), 3)
+    assert ds.attrs["method"] == "rk4"
+    with pytest.raises(ValueError, match="t_transient"):
+        lyapunov(EXAMPLES / "lorenz.py", t_end=10.0, t_transient=20.0, dt=0.01)
+    one = lyapunov(EXAMPLES / "lorenz.py", t_end=50.0, n_exponents=1, dt=0.01)
+    assert one.exponents.shape == (1,) and one.trace_check is None
