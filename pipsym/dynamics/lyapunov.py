@@ -33,7 +33,7 @@ from pipsym.integrate.tangent import tangent
 from pipsym.kernels import load
 from pipsym.plugins import family_of
 
-__all__ = ["LyapunovResult", "lyapunov"]
+__all__ = ["LyapunovResult", "lyapunov", "register_cli"]
 
 
 @dataclass
@@ -201,3 +201,55 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         status=r.status, message=r.message,
         options={"dt": dt, "rtol": None if fixed else rtol, "renorm_dt": renorm_dt,
                  "saltation": saltation})
+
+
+def _parse_params(items: list[str]) -> dict[str, float]:
+    out = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ValueError(f"--param {item!r}: use NAME=VALUE")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--param {item!r}: {value!r} is not a number") from None
+    return out
+
+
+def _cmd_lyapunov(args: Any) -> int:
+    params = _parse_params(args.param) or None
+    r = lyapunov(args.kernel, params, t_end=args.t_end, t_transient=args.t_transient,
+                 n_exponents=args.n_exponents, method=args.method, dt=args.dt, rtol=args.rtol,
+                 atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation)
+    print(f"Lyapunov exponents of {args.kernel} over t = {r.t_transient:g} .. {r.t_end:g} "
+          f"({r.method}, {r.n_steps} steps, {r.n_events} switches):")
+    for j, (lam, se, ok) in enumerate(zip(r.exponents, r.stderr, r.independent, strict=True)):
+        note = "" if ok else "  (blocks not shown independent: run longer)"
+        print(f"  lambda_{j + 1} = {lam:+.6f} +- {se:.2g}{note}")
+    if r.trace_check is not None:
+        print(f"  sum = {r.trace_check[0]:+.8g}; <tr J> + sum log|det S| / T = "
+              f"{r.trace_check[1]:+.8g}")
+    if args.out:
+        r.to_xarray().to_netcdf(args.out)
+        print(f"wrote {args.out}")
+    return 0
+
+
+def register_cli(sub: Any) -> None:
+    """Add ``pipsym lyapunov`` to the ``pipsym`` parser's subcommands."""
+    c = sub.add_parser("lyapunov", help="Lyapunov spectrum of an orbit (variational equations "
+                       "with saltation at switches, Benettin/QR)")
+    c.add_argument("kernel", help="a variant name (pip_viv ...) or a kernel module's path")
+    c.add_argument("--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="a parameter (repeatable); default: the kernel family's defaults")
+    c.add_argument("--t-end", type=float, required=True)
+    c.add_argument("--t-transient", type=float, default=0.0)
+    c.add_argument("--n-exponents", type=int, default=None)
+    c.add_argument("--method", default="rk4")
+    c.add_argument("--dt", type=float, default=None)
+    c.add_argument("--rtol", type=float, default=1e-8)
+    c.add_argument("--atol", type=float, default=1e-10)
+    c.add_argument("--renorm-dt", type=float, default=1.0)
+    c.add_argument("--no-saltation", action="store_true")
+    c.add_argument("--out", default=None, help="write the result as NetCDF")
+    c.set_defaults(func=_cmd_lyapunov)
