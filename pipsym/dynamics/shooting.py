@@ -37,16 +37,16 @@ multipliers without another evaluation).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from pipsym.dynamics.floquet import Floquet, floquet
-from pipsym.dynamics.flow import FlowMap, fd_step_size, flow_map
+from pipsym.dynamics.flow import FlowMap, event_extrema, fd_step_size, flow_map
 from pipsym.integrate import integrate
 from pipsym.kernels import Kernel, KernelError, load
+from pipsym.plugins import family_of, kernel_metadata
 
 __all__ = ["PeriodicOrbit", "ShootingError", "Shooter", "drive_of", "kernel_params", "shoot"]
 
@@ -55,47 +55,18 @@ class ShootingError(RuntimeError):
     """Newton's method did not find a periodic orbit (the message says why)."""
 
 
-def _metadata(k: Kernel) -> dict:
-    md = getattr(k.module, "METADATA", None)
-    return dict(md) if isinstance(md, Mapping) else {}
-
-
 def drive_of(kernel: Any) -> dict | None:
     """The kernel's METADATA["drive"] ({"frequency": name, "angle_states": [names]}) or None."""
-    drive = _metadata(load(kernel)).get("drive")
+    drive = kernel_metadata(load(kernel))["drive"]
     return dict(drive) if drive else None
 
 
 def kernel_params(kernel: Any, params: Any) -> np.ndarray:
-    """A parameter vector in PARAM_NAMES order.
-
-    An array is checked for its length; a mapping overrides METADATA["default_params"], and
-    names missing from both, unknown names and values outside METADATA["param_ranges"] are
-    errors naming them (the generic builder of the plug-in contract).
-    """
+    """The validated parameter vector: the kernel family's ``build_params`` (a full vector,
+    or a mapping by name over METADATA["default_params"]; errors name the parameter and its
+    allowed range)."""
     k = load(kernel)
-    if not isinstance(params, Mapping):
-        p = k.check_params(params)
-        if not np.all(np.isfinite(p)):
-            bad = [k.param_names[i] for i in np.flatnonzero(~np.isfinite(p))]
-            raise KernelError(f"{k.name}: non-finite parameters: {', '.join(bad)}")
-        return p
-    md = _metadata(k)
-    values = {**md.get("default_params", {}), **params}
-    unknown = sorted(set(params) - set(k.param_names))
-    if unknown:
-        raise KernelError(f"{k.name}: unknown parameters {', '.join(unknown)}; known: "
-                          f"{', '.join(k.param_names)}")
-    missing = [n for n in k.param_names if n not in values]
-    if missing:
-        raise KernelError(f"{k.name}: no value for the parameters {', '.join(missing)}")
-    for name, rng in md.get("param_ranges", {}).items():
-        lo = -math.inf if rng[0] is None else float(rng[0])
-        hi = math.inf if rng[1] is None else float(rng[1])
-        if name in values and not lo <= float(values[name]) <= hi:
-            raise KernelError(f"{k.name}: {name} = {values[name]!r} is outside its range "
-                              f"[{lo}, {hi}]")
-    return np.array([float(values[n]) for n in k.param_names])
+    return family_of(k).build_params(k, params)
 
 
 @dataclass
@@ -251,12 +222,18 @@ class Shooter:
         return h / max(math.ceil(h / self.dt - 1e-9), 1)
 
     def freeze_step(self, X: np.ndarray, p: np.ndarray) -> None:
-        """Choose the fixed finite-difference step from one adaptive run over the orbit."""
+        """Choose the fixed finite-difference step from one adaptive run over the orbit.
+
+        The adaptive run uses ``rtol / 100`` (and ``atol / 100``): a fixed grid from the 20 %
+        quantile of its steps makes the fixed-step orbit about as accurate as an adaptive run at
+        ``rtol`` (DOPRI5's error per step scales as h^5, so this costs ~2.5x the steps of an
+        adaptive run at ``rtol``).
+        """
         if self.tangent == "variational" or (self.tangent == "auto" and _variational()):
             return
         T = self.period(X, p)
-        self.dt = fd_step_size(self.kernel, self.split(X)[0], p, self.t0, T, rtol=self.rtol,
-                               atol=self.atol)
+        self.dt = fd_step_size(self.kernel, self.split(X)[0], p, self.t0, T,
+                               rtol=self.rtol / 100, atol=self.atol / 100)
 
     def set_phase_reference(self, X: np.ndarray, p: np.ndarray) -> None:
         y = self.split(X)[0].copy()
@@ -322,14 +299,37 @@ class Shooter:
         Y = self.split(X)
         f0 = self.kernel.eval_rhs(self.t0, Y[0], p) if self.autonomous else None
         fl = floquet(monodromy(phis), autonomous=self.autonomous, f0=f0)
-        gmin = np.min([f.event_min for f in flows], axis=0)
-        gmax = np.max([f.event_max for f in flows], axis=0)
+        gmin, gmax = self.event_extrema(X, p)
         return PeriodicOrbit(
             kernel=self.kernel, p=p.copy(), t0=self.t0, period=self.period(X, p),
             periods=self.periods, autonomous=self.autonomous, segments=Y.copy(), phis=phis,
             floquet=fl, shift=self.shift.copy(), event_min=gmin, event_max=gmax,
             n_events=int(sum(f.n_events for f in flows)), iterations=iterations,
             residual=residual, tangent=flows[0].tangent, info={"dt": self.dt})
+
+    def event_extrema(self, X: np.ndarray, p: np.ndarray, samples: int = 2000
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Minimum and maximum of each switching function along the orbit (grazing monitors).
+
+        Each segment is integrated from its own start (DOPRI5 at ``rtol``) and sampled on a
+        uniform grid of ``samples / m`` points by dense output; the sample extrema are refined
+        by parabolas (:func:`pipsym.dynamics.flow.event_extrema`), so the error is
+        O((T / samples)^3).
+        """
+        m_ev = len(self.kernel.event_names)
+        if m_ev == 0:
+            return np.empty(0), np.empty(0)
+        T = self.period(X, p)
+        h = T / self.segments
+        per = max(samples // self.segments, 16)
+        lo, hi = np.full(m_ev, np.inf), np.full(m_ev, -np.inf)
+        for k, y in enumerate(self.split(X)):
+            tk = self.t0 + k * h
+            r = integrate(self.kernel.module, y, p, (tk, tk + h), method="dopri5",
+                          rtol=self.rtol, atol=self.atol, dt_out=h / per, outputs=False)
+            gmin, gmax = event_extrema(self.kernel, r.t, r.y, p)
+            lo, hi = np.minimum(lo, gmin), np.maximum(hi, gmax)
+        return lo, hi
 
     def newton(self, X: np.ndarray, p: np.ndarray, *, tol: float = 1e-9, max_iter: int = 25
                ) -> tuple[np.ndarray, list[FlowMap], int, float]:
@@ -404,7 +404,7 @@ def shoot(kernel: Any, y0: Any, params: Any, *, period: float | None = None,
           autonomous: bool | None = None, periods: int = 1, segments: int = 1,
           t0: float = 0.0, tangent: str = "auto", method: str = "dopri5",
           rtol: float = 1e-10, atol: float = 1e-12, dt: float | None = None,
-          tol: float = 1e-9, max_iter: int = 25) -> PeriodicOrbit:
+          tol: float = 1e-11, max_iter: int = 25) -> PeriodicOrbit:
     """Find a periodic orbit near ``y0`` by (multiple) shooting.
 
     Parameters
