@@ -22,6 +22,8 @@ _LAZY = {
     "PlausibilityWarning": ("pipsym.validation", "PlausibilityWarning"),
     "run_sweep": ("pipsym.sweep", "run_sweep"),
     "open_sweep": ("pipsym.sweep", "open_sweep"),
+    "lyapunov": ("pipsym.dynamics.lyapunov", "lyapunov"),
+    "LyapunovResult": ("pipsym.dynamics.lyapunov", "LyapunovResult"),
 }
 _SUBMODULES = ("analysis", "integrate", "kernels", "pip", "plots", "plugins", "result", "sweep",
                "validation")

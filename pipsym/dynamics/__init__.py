@@ -5,6 +5,7 @@ A plain list of re-exports; each module documents its numerics.
 
 from pipsym.dynamics.floquet import Floquet, floquet
 from pipsym.dynamics.flow import FlowMap, flow_map
+from pipsym.dynamics.lyapunov import LyapunovResult, lyapunov
 from pipsym.dynamics.shooting import PeriodicOrbit, ShootingError, shoot
 from pipsym.dynamics.statistics import BlockEstimate, block_average, blocking, running_mean
 from pipsym.dynamics.two_trajectory import TwoTrajectoryResult, two_trajectory
@@ -14,6 +15,7 @@ __all__ = [
     "BlockEstimate",
     "FlowMap",
     "Floquet",
+    "LyapunovResult",
     "PeriodicOrbit",
     "ShootingError",
     "TwoTrajectoryResult",
@@ -22,6 +24,7 @@ __all__ = [
     "blocking",
     "floquet",
     "flow_map",
+    "lyapunov",
     "running_mean",
     "shoot",
     "two_trajectory",
