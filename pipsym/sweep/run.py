@@ -12,6 +12,7 @@ from typing import Any
 
 from ..validation import ParameterError
 from .executors import Dask, Futures, Serial, make_executor
+from .lockstep import check_lanes, run_lockstep
 from .plan import Line, SweepPlan
 from .point import run_chained, run_point, start_task, warmup
 from .progress import make_progress
@@ -121,6 +122,7 @@ def run_sweep(
     client: Any = None,
     progress: bool = True,
     overwrite: bool = False,
+    lanes: int | None = None,
 ):
     """Run (or resume) a sweep and return its results as an ``xarray.Dataset``.
 
@@ -144,6 +146,10 @@ def run_sweep(
         (:mod:`pipsym.sweep.progress`).
     overwrite : bool
         Replace an existing store instead of resuming it.
+    lanes : {4, 8, 16, 32}, optional
+        Opt-in: run the RK4 transients of up to ``lanes`` lines together, vectorized across
+        trajectories (:mod:`pipsym.sweep.lockstep`; local executors only). Equal to the default
+        to rounding, not bit for bit. None (default): one point per task.
 
     Returns
     -------
@@ -173,7 +179,7 @@ def run_sweep(
     st = MemoryStore(plan) if store is None else ZarrStore(plan, Path(store), overwrite)
     try:
         failures = _run(plan, st, n_workers=n_workers, executor=executor, scheduler=scheduler,
-                        client=client, progress=progress)
+                        client=client, progress=progress, lanes=lanes)
         if failures:
             warnings.warn(f"{len(failures)} sweep point(s) failed (stored with their status "
                           f"and message): {failures[0]}" + (" ..." if len(failures) > 1 else ""),
@@ -204,15 +210,21 @@ def _resume(plan: SweepPlan, st: MemoryStore | ZarrStore) -> tuple[list[Line], i
 
 def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, *, n_workers: int | None,
          executor: cf.Executor | None, scheduler: str | None, client: Any,
-         progress: bool) -> list[str]:
+         progress: bool, lanes: int | None = None) -> list[str]:
     """Run the points left; returns the failures (``where: message``)."""
+    if lanes is not None:
+        lanes = check_lanes(lanes)
+        if client is not None or scheduler is not None:
+            raise ParameterError("lanes: the lockstep executor runs on local executors only "
+                                 "(drop scheduler/client, or lanes)")
     active, n_skip = _resume(plan, st)
     if not active:
         return []
     variants = [plan.sweep.variant]
     if executor is None and client is None and scheduler is None:
         warmup(variants)  # compile once here; workers then load numba's cache
-    ex = make_executor(len(active), n_workers=n_workers, executor=executor,
+    n_tasks = len(active) if lanes is None else -(-len(active) // lanes)
+    ex = make_executor(n_tasks, n_workers=n_workers, executor=executor,
                        scheduler=scheduler, client=client, variants=variants)
     bar = make_progress(plan.n_points, n_skip, plan.sweep.name, progress, sys.stderr)
     failures: list[str] = []
@@ -229,6 +241,8 @@ def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, *, n_workers: int | None,
     try:
         if isinstance(ex, Dask):
             _run_dask(ex, plan, active, finish)
+        elif lanes is not None:
+            run_lockstep(ex, plan, active, finish, lanes)
         else:
             _run_local(ex, plan, active, finish)
     finally:
