@@ -221,12 +221,12 @@ for ax, res, title in ((axes[0], fwd, "forward whirl (off contact)"),
     ax.set_ylabel("Y / h")
     ax.set_title(title)
 axes[0].legend(loc="upper right", fontsize=8)
-axes[2].plot(fwd.t, fwd["dchi"] / W, label="forward")
-axes[2].plot(bwd.t, bwd["dchi"] / W, label="backward")
+for res, label in ((fwd, "forward"), (bwd, "backward")):
+    axes[2].plot(res.t - res.t[0], res["dchi"] / W, label=label)
 axes[2].axhline(-10.0 / gamma_b, color="grey", ls=":", label=r"$-R^*/\Gamma$")
-axes[2].set_xlim(0, 60)
+axes[2].set_xlim(0, 20)
 axes[2].set_ylim(-12, 3)
-axes[2].set_xlabel(r"$\tau$")
+axes[2].set_xlabel(r"$\tau$ in the observation window")
 axes[2].set_ylabel(r"whirl speed $\dot\chi / \Omega$")
 axes[2].legend(fontsize=8)
 plt.show()
@@ -266,21 +266,33 @@ for d in ("up", "down"):
     print(f"{d:4s}: in contact for Omega in [{on.min():.2f}, {on.max():.2f}]")
 
 # %% [markdown]
-# Off contact each point is the linear whirl (checked below to 0.5 %). Going up, contact
-# starts at the first grid point past $\Omega_1$; the rubbing whirl then *stays* on the stator
-# far beyond $\Omega_2$ (the friction-and-contact branch is stable there), while the sweep down
-# from high speed stays off contact until it meets $\Omega_2$: a hysteresis loop, the jump
-# phenomenon of rubbing rotors. Sweeping only one way would miss half of it.
+# Off contact each point is the linear whirl (checked below to 0.5 %). Going **up**, contact
+# starts at the first grid point past $\Omega_1$ as a forward rub; just past resonance the
+# whirl reverses into a backward whirl with intermittent contacts (mean whirl speed near
+# $-\Omega$), which stays on the stator far beyond $\Omega_2$; further up it jumps to a full
+# annular backward rub, the dry whip of §8.3 (with this soft stator, $\kappa = 50$, deep in
+# it), rolling: its whirl speed is $-R^*\Omega/\Gamma$. Going **down** from high speed the
+# rotor stays on the linear whirl off contact until it meets $\Omega_2$. A hysteresis loop: a
+# sweep one way only would miss half of it.
 
 # %%
 up, down = contact.sel(direction="up").values, contact.sel(direction="down").values
+whirl_ratio = ds["out_stats"].sel(output="dchi", stat="mean", seed=0) / ds["Omega"]
 assert omegas[up].min() == omegas[omegas >= om1].min()  # contact starts at Omega_1 going up
 assert omegas[down].max() == omegas[omegas <= om2].max()  # ... and ends at Omega_2 going down
 assert omegas[up].max() > om2 + 0.2  # the up branch rubs well beyond the linear band
+assert (whirl_ratio.sel(direction="up").values[up] < 0).any()  # ... whirling backward
 for d, in_contact in (("up", up), ("down", down)):
     off = ~in_contact
     got = gmax.sel(direction=d).values[off]
     np.testing.assert_allclose(got, linear_amplitude(omegas[off]), rtol=5e-3)
+last = ds.sel(direction="up", seed=0, Omega=omegas[-1])
+g_mean = float(last["out_stats"].sel(output="Gamma", stat="mean"))
+dchi_mean = float(last["out_stats"].sel(output="dchi", stat="mean"))
+assert float(last["out_stats"].sel(output="Gamma", stat="min")) > 1.0  # full annular rub
+assert abs(dchi_mean + 10.0 * omegas[-1] / g_mean) < 0.02 * abs(dchi_mean)  # rolling
+print(f"up, Omega = {omegas[-1]}: Gamma = {g_mean:.3f}, whirl speed {dchi_mean:.3f}, "
+      f"rolling -R* Omega / Gamma = {-10.0 * omegas[-1] / g_mean:.3f}")
 
 fig = pipsym.plots.sweep_lines(ds, "out_stats", state="Gamma", stat="max",
                                title="Jeffcott rotor with rub: continuation in Omega")
@@ -289,9 +301,14 @@ fine = np.linspace(omegas[0], omegas[-1], 400)
 ax.plot(fine, linear_amplitude(fine), "k:", lw=1, label="linear whirl (no stator)")
 ax.axhline(1.0, color="tab:red", lw=0.8, label="clearance")
 ax.axvspan(om1, om2, color="tab:red", alpha=0.08)
-ax.set_ylim(0, 1.6)
+ax.set_ylim(0, 3.3)
 ax.set_ylabel(r"max $\Gamma = r / h$")
 ax.legend(fontsize=7)
+plt.show()
+fig = pipsym.plots.sweep_lines(ds, "out_stats", state="dchi", stat="mean",
+                               title="mean whirl speed (absolute)")
+fig.axes[0].axhline(0.0, color="grey", lw=0.6)
+fig.axes[0].set_ylabel(r"mean whirl speed $\dot\chi$")
 plt.show()
 
 # %% [markdown]
