@@ -162,6 +162,7 @@ extra:
       - pipsym.pip.paper.reproduce
     Stability and chaos:
       - pipsym.dynamics
+      - pipsym.dynamics.lyapunov
       - pipsym.dynamics.flow
       - pipsym.dynamics.shooting
       - pipsym.dynamics.floquet
