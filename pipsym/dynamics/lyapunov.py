@@ -113,22 +113,23 @@ class LyapunovResult:
             coords={"index": idx, "t": self.t_running}, attrs=attrs)
 
 
-def _window(t_end: Any, t_transient: Any) -> tuple[float, float]:
+def _window(t_end: Any, t_transient: Any, t_start: float = 0.0) -> tuple[float, float]:
     try:
         t1, t0 = float(t_end), float(t_transient)
     except (TypeError, ValueError):
         raise ValueError(f"t_end = {t_end!r} and t_transient = {t_transient!r} must be numbers"
                          ) from None
-    if not (math.isfinite(t0) and math.isfinite(t1) and t0 >= 0.0 and t1 > t0):
-        raise ValueError(f"need finite 0 <= t_transient < t_end, got t_transient = {t0}, "
-                         f"t_end = {t1}")
+    if not (math.isfinite(t0) and math.isfinite(t1) and t0 >= t_start and t1 > t0):
+        raise ValueError(f"need finite {t_start:g} <= t_transient < t_end, got t_transient = "
+                         f"{t0}, t_end = {t1}")
     return t0, t1
 
 
 def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
              t_transient: float = 0.0, n_exponents: int | None = None, method: str = "rk4",
              dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
-             renorm_dt: float = 1.0, saltation: bool = True) -> LyapunovResult:
+             renorm_dt: float = 1.0, saltation: bool = True, t0: float = 0.0
+             ) -> LyapunovResult:
     """The Lyapunov spectrum (first ``n_exponents``) of the orbit from ``y0``.
 
     Parameters
@@ -152,6 +153,9 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         Interval of the QR re-orthonormalizations.
     saltation : bool
         Apply saltation matrices at switches (switch off only to see that it matters).
+    t0 : float
+        The time of ``y0`` (default 0; ``t_transient`` and ``t_end`` are absolute times, and a
+        ``t_transient`` before ``t0`` means no transient).
 
     Returns
     -------
@@ -162,15 +166,16 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
     p = family.build_params(k, params)
     k.check_params(p)
     y = family.default_state(k, p) if y0 is None else k.check_state(y0)
-    t0, t1 = _window(t_end, t_transient)
+    t_start = float(t0)
+    t0, t1 = _window(t_end, max(float(t_transient), t_start), t_start)
     fixed = method == "rk4" or dt is not None
     if fixed and dt is None:
         dt = family.default_dt(k, p)
     if fixed:
         family.check_step(k, p, dt)
     kw = {"dt": dt} if fixed else {"rtol": rtol, "atol": atol}
-    if t0 > 0.0:
-        pre = integrate(k.module, y, p, (0.0, t0), method=method, max_samples=0,
+    if t0 > t_start:
+        pre = integrate(k.module, y, p, (t_start, t0), method=method, max_samples=0,
                         outputs=False, events=True, raise_on_failure=True,
                         **({"adaptive": False} if fixed and method != "rk4" else {}), **kw)
         y = pre.y_final
