@@ -63,7 +63,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError) as err:  # clear message, no traceback
+    except (ValueError, OSError, RuntimeError) as err:  # clear message, no traceback
+        # ValueError: pipsym's ParameterError, StoreError, KernelError; OSError: files;
+        # RuntimeError: a lost Dask scheduler (SchedulerLostError), a failed paper case
         print(f"pipsym {args.command}: error: {err}", file=sys.stderr)
         return 2
 

@@ -83,6 +83,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--case", default="fig9")
     s.add_argument("--out", default="out")
     s.add_argument("--quick", action="store_true", help="shorter runs")
+    s.add_argument("--no-progress", action="store_true",
+                   help="accepted for symmetry: single runs show no progress bars")
     s.set_defaults(func=_cmd_simulate)
 
     f = sub.add_parser("figure", help="make one of the paper's figures (fig5 ... fig17, wake)")

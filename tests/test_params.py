@@ -593,3 +593,45 @@ def test_fuzz_rk4(data, variant, dt, fn):
         assert str(exc).startswith(("dt = ", "normal_force = "))
     else:
         assert 0 < dt <= dt_max
+
+
+# ------------------------------------------------------------------------------------------
+# plausibility: the paper's explored ranges (issue 13, item 6)
+# ------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(mu0=5.0), r"mu0 = 5 is outside the paper's explored range \(Table 1\) "
+                        r"0.01 <= mu0 <= 0.4"),
+        (dict(Ur=20.0), r"Ur = 20 is outside the paper's explored range \(Table 2\) 0 <= Ur <= 14"),
+        (dict(gap_ratio=8.0), r"gap_ratio = 8 is outside .*2.5 <= gap_ratio <= 5"),
+        (dict(drive=12.0), r"drive = 12 is outside .*0 <= drive <= 10"),
+    ],
+)
+def test_values_outside_the_explored_ranges_warn_and_strict_refuses(kwargs, match):
+    from pipsym.validation import PlausibilityError, PlausibilityWarning
+
+    with pytest.warns(PlausibilityWarning, match=match):
+        g = P.paper_groups("pip_viv", **kwargs)
+    assert np.all(np.isfinite(g.to_array()))  # admissible: it still builds
+    with pytest.raises(PlausibilityError, match=match):
+        P.paper_groups("pip_viv", strict=True, **kwargs)
+    if "Ur" in kwargs:
+        with pytest.raises(PlausibilityError, match="Ur = 20"):
+            P.single_riser_groups(kwargs["Ur"], strict=True)
+
+
+def test_explored_values_are_silent_and_impossible_ones_still_errors():
+    import warnings
+
+    from pipsym.validation import PlausibilityError
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        P.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04, strict=True)
+        P.paper_groups("pip_dry", Ur=0, mu0=0.02, drive=10.0, gap_ratio=2.5, strict=True)
+    with pytest.raises(ParameterError, match="mu0 = -0.1 is out of range") as err:
+        P.paper_groups("pip_viv", mu0=-0.1, strict=True)
+    assert not isinstance(err.value, PlausibilityError)

@@ -99,12 +99,15 @@ class Dask:
         return list(wait(handles, return_when="FIRST_COMPLETED").done)
 
     def cancel(self, handles: list) -> None:
-        if handles:
+        if handles and self.client.status == "running":
             self.client.cancel(handles)
 
     def close(self) -> None:
         if self.own:
-            self.client.close()
+            try:
+                self.client.close(timeout=5)
+            except Exception:  # noqa: BLE001 - a gone scheduler: nothing left to close
+                pass
 
 
 def make_executor(n_lines: int, *, n_workers: int | None,
@@ -118,7 +121,9 @@ def make_executor(n_lines: int, *, n_workers: int | None,
             own = True
         else:
             own = False
-        client.run(warmup, list(variants))  # compile / load the kernels on every worker
+        # compile / load the kernels on every worker (an optimization: a worker that fails or
+        # joins later compiles on its first task)
+        client.run(warmup, list(variants), on_error="return")
         return Dask(client, own)
     if executor is not None:
         return Futures(executor, own=False)

@@ -47,7 +47,8 @@ def _run_local(ex: Serial | Futures, plan: SweepPlan, active: list[Line],
 
 
 class SchedulerLostError(RuntimeError):
-    """The Dask scheduler went away during a sweep (the finished points are in the store)."""
+    """The Dask scheduler went away (or the cluster failed) during a sweep; the finished points
+    are in the store."""
 
 
 _DASK_LOST = ("closed", "closing", "failed")
@@ -76,6 +77,7 @@ def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable,
             futures[f] = (line, index)
             prev = f
     lost_since: float | None = None
+    idle_since: float | None = None
     try:
         while futures:
             try:
@@ -86,9 +88,12 @@ def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable,
                 raise _lost(ex, futures, err) from None
             for f in done:
                 line, index = futures.pop(f)
-                if f.status in ("cancelled", "lost"):
-                    raise _lost(ex, futures, f"a task was {f.status}")
-                finish(line, index, f.result())
+                try:  # run_point never raises: an error here is the cluster's
+                    res = f.result()
+                except Exception as err:  # noqa: BLE001 - named in the SchedulerLostError
+                    futures[f] = (line, index)
+                    raise _lost(ex, futures, f"{type(err).__name__}: {err}") from None
+                finish(line, index, res)
                 f.release()
             if ex.client.status in _DASK_LOST or (not done and ex.client.status != "running"):
                 lost_since = lost_since or time.monotonic()
@@ -96,6 +101,9 @@ def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable,
                     raise _lost(ex, futures, f"client status {ex.client.status!r}")
             else:
                 lost_since = None
+            idle_since = _check_workers(ex, bool(done), idle_since, 3 * grace)
+    except SchedulerLostError:
+        raise  # nothing to cancel on a gone scheduler
     except BaseException:
         try:
             ex.cancel(list(futures))
@@ -104,12 +112,36 @@ def _run_dask(ex: Dask, plan: SweepPlan, active: list[Line], finish: Callable,
         raise
 
 
+def _check_workers(ex: Dask, progressed: bool, idle_since: float | None, limit: float
+                   ) -> float | None:
+    """Raise if the scheduler has had no worker for ``limit`` seconds (the sweep would wait
+    forever); returns when the idle spell began."""
+    if progressed:
+        return None
+    now = time.monotonic()
+    if idle_since is None:
+        return now
+    if now - idle_since > limit:
+        try:
+            n = len(ex.client.scheduler_info().get("workers", {}))
+        except Exception:  # noqa: BLE001 - no answer: the status check handles it
+            return now
+        if n == 0:
+            addr = getattr(getattr(ex.client, "scheduler", None), "address", None) or "?"
+            raise SchedulerLostError(
+                f"the Dask scheduler {addr} has had no workers for {limit:.0f} s; the finished "
+                "points are in the store: start workers (dask worker ...) and rerun to resume")
+        return now
+    return idle_since
+
+
 def _lost(ex: Dask, futures: dict, why: Any) -> SchedulerLostError:
     addr = getattr(getattr(ex.client, "scheduler", None), "address", None) or "?"
     return SchedulerLostError(
-        f"the Dask scheduler {addr} is gone ({why}); {len(futures)} point(s) were not finished. "
-        "Every finished point is in the store: start a scheduler again and rerun the same "
-        "command (or run_sweep call) to resume.")
+        f"the Dask cluster at {addr} failed, its scheduler is gone or unreachable ({why}); "
+        f"{len(futures)} point(s) were not finished. Every finished point is in the store: "
+        "start the scheduler (and workers) again and rerun the same command (or run_sweep "
+        "call) to resume.")
 
 
 def run_sweep(
