@@ -122,3 +122,9 @@ def test_bad_arguments_name_the_parameter():
         tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0), renorm_dt=-1.0)
     with pytest.raises(ValueError, match="events_jac"):
         tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0))  # harmonic has no events_jac
+    from pipsym.integrate import METHODS
+
+    implicit = [name for name, m in METHODS.items() if m.packed().shape[0] != m.stages + 4]
+    for name in implicit:  # e.g. rodas4: its step is not an explicit RK stage loop
+        with pytest.raises(ValueError, match="explicit"):
+            tangent(bouncer, [0.0, 1.0], BOUNCER_P, (0.0, 1.0), method=name)
