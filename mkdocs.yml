@@ -122,6 +122,7 @@ extra:
       - pipsym.integrate.config
       - pipsym.integrate.raw
       - pipsym.integrate.validate
+      - pipsym.lanes
       - pipsym.result
       - pipsym.plugins
       - pipsym.validation
@@ -133,6 +134,7 @@ extra:
       - pipsym.sweep.point
       - pipsym.sweep.store
       - pipsym.sweep.executors
+      - pipsym.sweep.lockstep
       - pipsym.sweep.run
       - pipsym.sweep.cli
       - pipsym.sweep.kernel_ref
