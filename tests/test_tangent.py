@@ -98,11 +98,12 @@ def test_trace_identity_on_a_pip_run_with_contact():
     fam = family_of(k)
     p = fam.build_params(k, pip.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04))
     y0 = fam.default_state(k, p)
-    r = tangent(k.module, y0, p, (0.0, 10.0), method="dopri5", rtol=1e-10, atol=1e-12,
+    r = tangent(k.module, y0, p, (0.0, 10.0), method="dopri5", rtol=1e-11, atol=1e-13,
                 renorm_dt=0.05)
     assert r.status == 0 and r.n_saltations > 10 and r.n_grazing == 0
     total = r.log_sum.sum()
-    assert total == pytest.approx(r.trace_integral + r.log_det_saltation, rel=2e-6)
+    # measured 7e-8 (7e-7 at rtol = 1e-10: the gap is DOPRI5's quadrature error of int tr J)
+    assert total == pytest.approx(r.trace_integral + r.log_det_saltation, rel=1e-6)
 
 
 def test_harmonic_transition_matrix_is_the_rotation():
