@@ -320,41 +320,53 @@ plt.show()
 # $\lambda_1 < 0$ for a stable periodic whirl (off contact it is $-\zeta$, the damping rate of
 # the linear rotor), $\lambda_1 \approx 0$ for a quasi-periodic one, $\lambda_1 > 0$ for chaos.
 #
-# Here $\lambda_1$ comes from `pipsym.dynamics.two_trajectory`: a reference and a perturbed
-# trajectory, the separation renormalized to $d_0$ every `renorm_dt`, the exponent the mean
-# log growth rate, its error bar from blocking the correlated per-interval rates. Each cell
-# starts on the stator ($\Gamma = 1.05$, whirling forward at the spin speed) with
-# $e^* = 0.2$; the mean whirl speed of a short run from the final state labels the regime
-# (F: forward, B: backward whirl). The row $\Omega = 0.5$ is the check: the rotor falls off
-# the stator into the linear whirl, whose exponents are both $-\zeta$.
+# `pipsym.lyapunov` computes it by variational integration: the tangent vector is carried by
+# the exact derivative of each DOPRI5 step, jumps by the saltation matrix at every located
+# contact or stick-slip switch (from the kernel's `events_jac` and `events_dt`), and is
+# renormalized every `renorm_dt` (Benettin); the error bar comes from blocking the correlated
+# per-interval rates. Each cell starts on the stator ($\Gamma = 1.05$, whirling forward at the
+# spin speed) with $e^* = 0.2$; the mean whirl speed just after the transient labels the regime
+# (F: forward, B: backward whirl). Two checks: the row $\Omega = 0.5$, where the rotor falls off
+# the stator into the linear whirl, whose exponents are both $-\zeta$; and a second, independent
+# estimator, `pipsym.dynamics.two_trajectory` (a reference and a perturbed trajectory, no
+# Jacobian, no saltation), at the chaotic cells.
 
 # %%
 from pipsym.dynamics import two_trajectory  # noqa: E402
 
-map_omegas = np.array([0.5, 2.0, 2.5, 3.0, 3.5])
+map_omegas = np.array([0.5, 1.5, 2.0, 2.5, 3.0, 3.5])
 map_mus = np.array([0.02, 0.05, 0.1])
 lam = np.empty((map_omegas.size, map_mus.size))
 err = np.empty_like(lam)
 whirl = np.empty_like(lam)
+T_TR, T_END = 100.0, 500.0
 t0 = time.monotonic()
 for i, om in enumerate(map_omegas):
     for j, mu_ in enumerate(map_mus):
-        cell = {"Omega": om, "e_star": 0.2, "mu0": mu_}
-        est = two_trajectory(kern, cell, y0=[1.05, 0.0, 0.0, 1.05 * om], t_end=500.0,
-                             t_transient=100.0, renorm_dt=2.0, rtol=1e-8, atol=1e-10)
-        lam[i, j], err[i, j] = est.lambda1, est.stderr
-        tail = pipsym.simulate(kern, cell, y0=est.y_final, t_start=est.t_final,
-                               t_end=est.t_final + 30.0, method="dopri5", rtol=1e-8,
-                               atol=1e-10)
-        whirl[i, j] = tail.mean("dchi") / om
+        cell, start = {"Omega": om, "e_star": 0.2, "mu0": mu_}, [1.05, 0.0, 0.0, 1.05 * om]
+        est = pipsym.lyapunov(kern, cell, y0=start, t_end=T_END, t_transient=T_TR,
+                              n_exponents=1, method="dopri5", rtol=1e-8, atol=1e-10,
+                              renorm_dt=2.0)
+        lam[i, j], err[i, j] = est.lambda1, est.stderr[0]
+        head = pipsym.simulate(kern, cell, y0=start, t_end=T_TR + 30.0, t_transient=T_TR,
+                               method="dopri5", rtol=1e-8, atol=1e-10)
+        whirl[i, j] = head.mean("dchi") / om
 print(f"{lam.size} exponents in {time.monotonic() - t0:.1f} s")
 for i, om in enumerate(map_omegas):
     print(f"Omega = {om:3.1f}: " + "   ".join(
         f"{lam[i, j]:+.3f} +- {err[i, j]:.3f} ({'F' if whirl[i, j] > 0 else 'B'})"
         for j in range(map_mus.size)))
-assert np.all(np.abs(lam[0] + 0.05) < 3 * err[0] + 2e-3)  # off contact: lambda1 = -zeta
+assert np.all(np.abs(lam[0] + 0.05) < 3 * err[0] + 1e-3)  # off contact: lambda1 = -zeta
 chaotic = lam > 3 * err
 assert chaotic.any(), "no cell with a significantly positive exponent"
+for i, j in zip(*np.nonzero(chaotic), strict=True):
+    om, mu_ = map_omegas[i], map_mus[j]
+    check = two_trajectory(kern, {"Omega": om, "e_star": 0.2, "mu0": mu_},
+                           y0=[1.05, 0.0, 0.0, 1.05 * om], t_end=T_END, t_transient=T_TR,
+                           renorm_dt=2.0, rtol=1e-8, atol=1e-10)
+    print(f"Omega = {om}, mu0 = {mu_}: variational {lam[i, j]:.3f} +- {err[i, j]:.3f}, "
+          f"two-trajectory {check.lambda1:.3f} +- {check.stderr:.3f}")
+    assert abs(check.lambda1 - lam[i, j]) < 3 * np.hypot(check.stderr, err[i, j])
 
 fig, ax = plt.subplots(figsize=(6, 4), constrained_layout=True)
 lim = np.abs(lam).max()
@@ -373,13 +385,14 @@ ax.set_title(r"$\lambda_1$ of the rubbing rotor, $e^* = 0.2$")
 plt.show()
 
 # %% [markdown]
-# What the map shows: with little friction the rotor stays on a forward whirl that touches the
-# stator now and then, weakly stable ($\lambda_1$ slightly negative, approaching 0 as the
-# speed grows); with more friction it falls into dry whip, a backward whirl that, modulated by
-# the imbalance, is quasi-periodic ($\lambda_1 \approx 0$ within its error bar); between the
-# two, where forward rubbing and backward whirl compete, it is chaotic ($\lambda_1 > 0$ by
-# several error bars). The error bars are those of a 400-unit window: a finer map needs longer
-# runs, which is what `pipsym.sweep` with a process pool or Dask is for.
+# What the map shows: with little friction the rotor stays on a forward whirl, stable
+# ($\lambda_1 < 0$, from $-\zeta$ off contact towards 0 as the speed grows); with more
+# friction it falls into dry whip, a backward whirl that, modulated by the imbalance, is
+# quasi-periodic ($\lambda_1 \approx 0$ within its error bar); at some cells in between, where
+# forward rubbing and backward whirl compete, it is chaotic ($\lambda_1 > 0$ by several error
+# bars, and the two estimators agree). The error bars are those of a 400-unit window: a finer
+# map needs longer runs and more cells, which is what `pipsym.sweep` with a process pool or
+# Dask is for.
 
 # %% [markdown]
 # ## 8.6 The same rotor from `sympy.physics.mechanics`
