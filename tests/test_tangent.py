@@ -13,7 +13,7 @@ import pytest
 
 from pipsym.integrate import integrate
 from pipsym.integrate.tangent import flow_map, tangent
-from tests.toy_kernels import bouncer, coulomb_forced, harmonic
+from tests.toy_kernels import bouncer, coulomb_forced, harmonic, slip
 
 BOUNCER_P = np.array([0.5, 400.0, 2.0])  # wall at x = 0.5, stiffness 400, damping 2
 COULOMB_P = np.array([0.05, 0.1, 1.0, 0.8])
@@ -86,6 +86,26 @@ def test_transition_matrix_over_a_period_with_friction_switches():
     # Liouville with saltation: log det phi = int tr J + sum log|det S|
     ld = math.log(abs(np.linalg.det(fm.phi)))
     assert ld == pytest.approx(fm.trace_integral + fm.log_det_saltation, rel=1e-7)
+
+
+def test_a_switch_where_only_the_jacobian_jumps_has_the_identity_saltation():
+    """Regularised friction (slip.py): the right-hand side is continuous at the edge of the
+    stick band |v_rel| = v_st, only J jumps. The edges are located (J changes at the right
+    time), S = I, and the transition matrix equals the differences of the period map."""
+    p = np.array([0.4, 0.01, 0.2, 1.0])
+    y0 = np.array([0.0, 0.0])
+    kw = dict(rtol=1e-12, atol=1e-14)
+    fm = flow_map(slip, y0, p, 0.0, 12.0, **kw)
+    assert fm.n_saltations >= 2 and abs(fm.log_det_saltation) < 1e-9
+    plain = flow_map(slip, y0, p, 0.0, 12.0, saltation=False, **kw)
+    assert np.abs(fm.phi - plain.phi).max() < 1e-9 * np.abs(fm.phi).max()
+
+    def run(y):
+        return integrate(slip, y, p, (0.0, 12.0), method="dopri5", max_samples=0,
+                         **kw).y_final
+
+    fd = _central(run, y0, 1e-6)
+    assert np.abs(fm.phi - fd).max() < 1e-5 * np.abs(fd).max()
 
 
 def test_trace_identity_on_a_pip_run_with_contact():

@@ -52,6 +52,17 @@ def events(t, y, p, out):
 
 
 @numba.njit(cache=True)
+def events_jac(t, y, p, out):
+    out[0, 0] = 0.0
+    out[0, 1] = -1.0 if p[2] - y[1] > 0.0 else 1.0
+
+
+@numba.njit(cache=True)
+def events_dt(t, y, p, out):
+    out[0] = 0.0
+
+
+@numba.njit(cache=True)
 def outputs(t, y, p, out):
     vr = p[2] - y[1]
     out[0] = vr
