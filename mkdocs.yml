@@ -95,12 +95,7 @@ nav:
       # every benchmarks/results/*.md follows, added by docs/hooks/site.py
   - Notebooks:
       - notebooks/index.md
-      - notebooks/01_derivation.ipynb
-      - notebooks/02_forces.ipynb
-      - notebooks/03_nondimensionalization.ipynb
-      - notebooks/04_codegen.ipynb
-      - notebooks/05_simulations.ipynb
-      - notebooks/06_sweeps.ipynb
+      # every executed notebooks/NN_*.ipynb follows, added by docs/hooks/site.py
       - notebooks/08_your_own_model.ipynb
   # "API reference" is appended by docs/hooks/site.py from extra.api_reference below.
   - Changelog: changelog.md
@@ -111,6 +106,7 @@ extra:
     Runtime:
       - pipsym
       - pipsym.kernels
+      - pipsym.lanes
       - pipsym.integrate
       - pipsym.integrate.api
       - pipsym.integrate.methods
@@ -134,6 +130,7 @@ extra:
       - pipsym.sweep.point
       - pipsym.sweep.store
       - pipsym.sweep.executors
+      - pipsym.sweep.lockstep
       - pipsym.sweep.lockstep
       - pipsym.sweep.run
       - pipsym.sweep.cli

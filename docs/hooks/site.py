@@ -12,7 +12,7 @@ Loaded by ``mkdocs.yml`` (``hooks: [docs/hooks/site.py]``); nothing here is part
   from their stored outputs by mkdocs-jupyter: nothing is executed at build time), the notebooks'
   README (as ``notebooks/index.md``) and the figures and tables of ``benchmarks/results/`` are
   added to the site under the same paths, so they are never copied into ``docs/`` by hand; each
-  table of results gets a navigation entry under "Benchmarks", titled by its first heading.
+  notebook and each table of results gets a navigation entry ("Notebooks", "Benchmarks").
 - **MathJax.** Markdown pages write math with ``pymdownx.arithmatex`` in its generic mode
   (``\\(...\\)`` in HTML-escaped text: its script-tag mode would leave ``&amp;`` inside
   the TeX of aligned equations); notebook pages carry nbconvert's MathJax 2 loader. Every
@@ -104,21 +104,31 @@ def _title(path: Path) -> str:
     return first.lstrip("#").strip() if first.startswith("#") else path.stem
 
 
-def _add_benchmark_tables(nav: list) -> None:
-    """Append every ``benchmarks/results/*.md`` to the "Benchmarks" section, titled by its H1."""
+def _notebooks() -> list[Path]:
+    return sorted((ROOT / "notebooks").glob(NOTEBOOK_GLOB))
+
+
+def _extend_section(nav: list, section: str, entries: list) -> None:
     for item in nav:
-        if isinstance(item, dict) and isinstance(item.get("Benchmarks"), list):
-            item["Benchmarks"] += [{_title(p): p.relative_to(ROOT).as_posix()}
-                                   for p in _benchmark_tables()]
+        if isinstance(item, dict) and isinstance(item.get(section), list):
+            item[section] += entries
             return
+
+
+def _add_outside_pages(nav: list) -> None:
+    """Append every ``benchmarks/results/*.md`` (titled by its H1) to "Benchmarks" and every
+    executed notebook (titled by mkdocs-jupyter from its first heading) to "Notebooks"."""
+    _extend_section(nav, "Benchmarks", [{_title(p): p.relative_to(ROOT).as_posix()}
+                                        for p in _benchmark_tables()])
+    _extend_section(nav, "Notebooks", [p.relative_to(ROOT).as_posix() for p in _notebooks()])
 
 
 @event_priority(100)  # before mkdocstrings reads its paths
 def on_config(config):
-    """Add the "API reference" section (from ``extra.api_reference``) and the benchmark tables
-    to the navigation."""
+    """Add the "API reference" section (from ``extra.api_reference``), the benchmark tables and
+    the notebooks to the navigation."""
     _api_source_tree()
-    _add_benchmark_tables(config["nav"])
+    _add_outside_pages(config["nav"])
     sections = _api_pages(config)
     if not sections:
         return config
@@ -141,7 +151,7 @@ def on_files(files: Files, config) -> Files:
         raise ValueError("docs/api/index.md is missing (the API reference overview)")
 
     notebooks = ROOT / "notebooks"
-    outside = sorted(notebooks.glob(NOTEBOOK_GLOB))
+    outside = _notebooks()
     outside += sorted((ROOT / "benchmarks" / "results").glob("*.png"))
     outside += _benchmark_tables()
     for path in outside:
