@@ -69,9 +69,8 @@ def _panel_speed(ax, speed) -> None:
     ax.set_yticks(np.arange(len(keys)) + 0.4 - width / 2)
     ax.set_yticklabels([speed["cases"][cases[0]][k]["label"] for k in keys], fontsize=6)
     ax.invert_yaxis()
-    for x, lab in ((1.1, "1.1"), (1.3, "1.3")):
-        ax.axvline(x, color="0.5", lw=0.7, ls="--")
-        ax.text(x, -0.7, lab, fontsize=6, ha="center")
+    ax.axvline(1.1, color="0.4", lw=0.7, ls="--", label="target 1.1 (bare loop)")
+    ax.axvline(1.3, color="0.6", lw=0.7, ls=":", label="target 1.3 (simulate, sweep point)")
     ax.set_xlabel("CPU time per RK4 step / C anchor")
     ax.set_title("(a) per RK4 step, ratio to C (gcc -O3)", fontsize=8)
     ax.legend(fontsize=6, loc="lower right")
