@@ -129,6 +129,32 @@ def build_jobs(P, Y0, dt, t0, steps: int, tuned: bool) -> tuple[dict, dict]:
     return jobs, info
 
 
+def bench_sweep(n_points: int, periods: float, repeats: int) -> dict:
+    """The Fig. 8 sweep's points as a grid (each point its own line, from the default state):
+    ``run_sweep`` in this process, default executor against ``lanes=16``, round-robin; CPU
+    seconds per point and per step (the points' own ``clock`` step counts)."""
+    from pipsym import sweep as S
+
+    drives = np.round(np.linspace(0.05, 10.0, n_points), 6)
+    sweep = S.grid("pip_viv", {"drive": drives.tolist()}, fixed={"Ur": 6.0, "mu0": 0.2},
+                   start="default", run=S.RunConfig(transient=periods, window=periods))
+    out: dict = {}
+
+    def run(lanes):
+        ds = S.run_sweep(sweep, progress=False, n_workers=1, lanes=lanes)
+        out[lanes] = float(ds["clock"].sel(clock_field="n_steps").sum())
+        return ds
+
+    run(None), run(16)  # warm (compile or load the caches)
+    times = median_times({"scalar": lambda: run(None), "lanes": lambda: run(16)}, repeats)
+    rows = {k: {"cpu_s": t["cpu"][0], "cpu_s_min": t["cpu"][1], "wall_s": t["wall"][0],
+                "cpu_s_per_point": t["cpu"][0] / n_points,
+                "ns_per_step": 1e9 * t["cpu"][0] / out[None if k == "scalar" else 16]}
+            for k, t in times.items()}
+    return {"points": n_points, "periods": periods, "steps": out[None], "rows": rows,
+            "speedup": rows["scalar"]["cpu_s"] / rows["lanes"]["cpu_s"]}
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5 000 steps, median of 3")
@@ -149,6 +175,7 @@ def main(argv: list[str] | None = None) -> int:
     jobs["scalar"] = lambda: np.array([rk4_loop(pip_viv.rhs, t0, y, p, dt, steps)
                                        for y, p in zip(Y0, P, strict=True)])
     reference = jobs["scalar"]()
+    sweep = bench_sweep(16 if args.quick else 32, 5.0 if args.quick else 30.0, repeats)
     lane_jobs, info = build_jobs(P, Y0, dt, t0, steps, tuned=False)
     import llvmlite.binding as llvm
 
@@ -191,12 +218,18 @@ def main(argv: list[str] | None = None) -> int:
               f"{(r['throughput_over_c'] or float('nan')):>6.2f} "
               f"{packed:>17} "
               f"{(str(r['bitwise_equal_lanes']) + '/' + str(N_TRAJ)) if 'asm' in r else '':>8}")
+    print(f"\nFig. 8 sweep points as a grid ({sweep['points']} drive speeds, {sweep['periods']:g}"
+          f" riser periods of transient and window, 2x transient first), in-process:")
+    for key, r in sweep["rows"].items():
+        print(f"  run_sweep({'lanes=16' if key == 'lanes' else 'default'}): {r['cpu_s']:.2f} s"
+              f" CPU ({r['cpu_s_per_point']:.3f} s per point, {r['ns_per_step']:.0f} ns/step)")
+    print(f"  lanes=16 speed-up: {sweep['speedup']:.2f}x")
     print(f"best lockstep row: {best}, {rows[best]['throughput_over_scalar']:.2f}x scalar "
           f"(keep rule >= 1.5x): {'KEEP' if keep else 'REMOVE'}")
     result = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "machine": machine,
               "steps": steps, "repeats": repeats, "trajectories": N_TRAJ, "dt": dt, "t0": t0,
               "drives": drives.tolist(), "tuned_llvm_options": list(TUNED_LLVM_OPTIONS),
-              "rows": rows, "best": best, "keep": keep}
+              "rows": rows, "best": best, "keep": keep, "sweep": sweep}
     if not args.quick:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(json.dumps(result, indent=2) + "\n")
