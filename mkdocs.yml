@@ -118,7 +118,6 @@ extra:
       - pipsym.integrate.config
       - pipsym.integrate.raw
       - pipsym.integrate.validate
-      - pipsym.lanes
       - pipsym.result
       - pipsym.plugins
       - pipsym.validation
@@ -130,7 +129,6 @@ extra:
       - pipsym.sweep.point
       - pipsym.sweep.store
       - pipsym.sweep.executors
-      - pipsym.sweep.lockstep
       - pipsym.sweep.lockstep
       - pipsym.sweep.run
       - pipsym.sweep.cli
