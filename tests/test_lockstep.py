@@ -47,10 +47,10 @@ def _fig8_inputs() -> tuple[np.ndarray, np.ndarray, float]:
     return P, Y, pip.default_dt(groups[0])
 
 
-@pytest.mark.parametrize("lanes", [4, 16])
-def test_lane_rhs_is_the_scalar_rhs_bit_for_bit(lanes):
-    """Free flight, slip and stick states (random, and the whirl states in contact): every lane
-    of the lane kernel equals the generated scalar rhs exactly."""
+def test_lane_rhs_is_the_scalar_rhs_bit_for_bit():
+    """Free flight, slip and stick states (random, and the whirl states in contact), a full and
+    a padded block: every lane of the lane kernel equals the generated scalar rhs exactly."""
+    lanes = 16
     P, Y, _ = _fig8_inputs()
     rng = np.random.default_rng(1)
     Y = np.vstack([Y, Y + rng.normal(0.0, 0.02, Y.shape)])[: 2 * lanes]
@@ -104,18 +104,19 @@ def _grid(drives) -> S.Sweep:
 
 
 def test_sweep_lanes_match_the_scalar_sweep(monkeypatch):
-    """A grid sweep of 8 drive speeds with lanes=8: each point's stored numbers equal, bit for
-    bit, the scalar path with the same hand-off (scalar RK4 of the transient, then
-    ``run_point`` of the window from there), the lockstep ran (once, 8 lanes) and its steps are
-    counted; against the default executor (no hand-off: the fixed grid is not restarted) the
-    statuses and step counts agree (the trajectories separate from rounding differences at the
-    hand-off, as after any rounding perturbation of this nonsmooth system)."""
+    """A grid sweep of 8 drive speeds with lanes=16 (one padded block): each point's stored
+    numbers equal, bit for bit, the scalar path with the same hand-off (scalar RK4 of the
+    transient, then ``run_point`` of the window from there), the lockstep ran (once, 8 points)
+    and its steps are counted; against the default executor (no hand-off: the fixed grid is not
+    restarted) the statuses and step counts agree (the trajectories separate from rounding
+    differences at the hand-off, as after any rounding perturbation of this nonsmooth
+    system)."""
     calls = []
     real = lockstep.run_lanes
     monkeypatch.setattr(lockstep, "run_lanes",
                         lambda *a, **k: calls.append(len(a[1])) or real(*a, **k))
     sweep = _grid(np.linspace(0.5, 8.0, 8))
-    got = S.run_sweep(sweep, progress=False, n_workers=1, lanes=8)
+    got = S.run_sweep(sweep, progress=False, n_workers=1, lanes=16)
     assert calls == [8]
     plan = S.SweepPlan(sweep)
     for line in plan.lines:
