@@ -101,6 +101,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--scheduler", default=None, help="Dask scheduler address (tcp://...)")
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.set_defaults(func=_cmd_reproduce)
+    from .dynamics.lyapunov import register_cli as register_lyapunov
+
+    register_lyapunov(sub)
     try:
         from .sweep import register_cli
     except ImportError:
