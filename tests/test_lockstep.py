@@ -140,3 +140,28 @@ def test_sweep_lanes_errors():
         S.run_sweep(sweep, progress=False, n_workers=1, lanes=3)
     with pytest.raises(ParameterError, match="local executors only"):
         S.run_sweep(sweep, progress=False, scheduler="tcp://127.0.0.1:1", lanes=16)
+
+
+def test_batch_reruns_a_blown_up_lane_on_the_scalar_path(monkeypatch):
+    """A lane that ends its transient non-finite or beyond the runaway bound is rerun whole on
+    the scalar path: its result is exactly the default executor's; the others are handed off."""
+    real = lockstep.run_lanes
+
+    def blow_up(*args, **kwargs):
+        y = real(*args, **kwargs)
+        y[0, 0], y[1, 3] = np.nan, 1e13
+        return y
+
+    monkeypatch.setattr(lockstep, "run_lanes", blow_up)
+    plan = S.SweepPlan(_grid(np.linspace(0.5, 8.0, 8)))
+    tasks = [S.start_task(None, plan.spec(line, 0)[1]) for line in plan.lines]
+    got = lockstep.run_batch((tasks, 16))
+    for k in (0, 1):
+        ref = S.run_point(tasks[k])
+        assert np.array_equal(got[k]["y_stats"], ref["y_stats"])
+        assert got[k]["clock"][2] == ref["clock"][2]
+    task = tasks[2]
+    n = lockstep._handoff_steps(task["t0"], task["t_obs"], task["dt"])
+    y_h = _scalar_rk4(KERNEL.rhs, task["t0"], task["y0"], task["p"], task["dt"], n)
+    ref = S.run_point(dict(task, y0=y_h, t0=task["t0"] + n * task["dt"]))
+    assert np.array_equal(got[2]["y_stats"], ref["y_stats"])

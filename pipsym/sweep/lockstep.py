@@ -18,8 +18,9 @@ What differs from the default executors:
 * **Where it pays.** Only points that run side by side: grid and multi-start sweeps (every
   point its own line) and continuations with several lines (directions, seeds, other axes).
   The Fig. 8 continuation has two lines (up and down): nothing to gain there. A group of fewer
-  than ``lanes // 2`` compatible points, a non-RK4 method and a lane that leaves the finite
-  numbers run the whole point on the scalar path.
+  than ``lanes // 2`` compatible points, a non-RK4 method and a lane that ends its transient
+  beyond ``integrate``'s runaway bound (or not finite) run the whole point on the scalar path,
+  so a blow-up is stored with the default executors' status and message.
 * **Accounting.** ``clock`` counts the lockstep steps too (its first field stays the point's
   start time) and ``elapsed`` adds the point's share of the batch's lockstep time.
 
@@ -28,6 +29,7 @@ Local executors only (in-process or processes); Dask keeps its chained one-point
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -35,6 +37,7 @@ from typing import Any
 
 import numpy as np
 
+from ..integrate import integrate
 from ..lanes import LANE_COUNTS, run_lanes
 from ..validation import ParameterError
 from .kernel_ref import cached_kernel
@@ -42,6 +45,9 @@ from .plan import Line, SweepPlan
 from .point import run_point, start_task
 
 __all__ = ["check_lanes", "run_batch", "run_lockstep"]
+
+_RUNAWAY = inspect.signature(integrate).parameters["runaway"].default
+"""integrate's bound on |y| (a lane beyond it at the hand-off reruns on the scalar path)."""
 
 
 def check_lanes(lanes: Any) -> int:
@@ -79,7 +85,8 @@ def _lockstep(tasks: list[dict], idx: list[int], lanes: int) -> dict[int, tuple[
                   np.array([tasks[i]["p"] for i in idx]), t0, dt, n, lanes)
     out = {}
     for row, i in enumerate(idx):
-        if np.all(np.isfinite(y[row])):
+        bound = tasks[i]["options"].get("runaway", _RUNAWAY)
+        if np.all(np.abs(y[row]) <= (np.inf if bound is None else bound)):  # False for NaN
             out[i] = (dict(tasks[i], y0=y[row], t0=t0 + n * dt), n)
     return out
 
