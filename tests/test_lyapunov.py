@@ -99,3 +99,16 @@ def test_to_xarray_and_arguments(lorenz_rk4):
         lyapunov(EXAMPLES / "lorenz.py", t_end=10.0, t_transient=20.0, dt=0.01)
     one = lyapunov(EXAMPLES / "lorenz.py", t_end=50.0, n_exponents=1, dt=0.01)
     assert one.exponents.shape == (1,) and one.trace_check is None
+
+
+def test_cli_command(capsys, tmp_path):
+    from pipsym.cli import main
+
+    out = tmp_path / "lyap.nc"
+    assert main(["lyapunov", str(EXAMPLES / "lorenz.py"), "--t-end", "20", "--dt", "0.01",
+                 "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "lambda_1 = +" in text and "lambda_3 = -" in text and out.is_file()
+    assert main(["lyapunov", str(EXAMPLES / "lorenz.py"), "--t-end", "5",
+                 "--param", "nope=1"]) == 2
+    assert "nope" in capsys.readouterr().err
