@@ -50,7 +50,9 @@ from .validation import ParameterError
 __all__ = ["LANE_COUNTS", "lane_block", "lane_module", "lanes_source", "run_lanes"]
 
 LANE_COUNTS = (4, 8, 16, 32)
-"""Lane counts a lane kernel can be built for (16 is the default of the sweep executor)."""
+"""Lane counts a lane kernel can be built for. LLVM vectorizes the lane loop from 16 on (below,
+its tiny constant trip count forbids the runtime alias checks of ``out`` against ``y`` and
+``p``): 16 is the sweep executor's choice (``benchmarks/bench_lockstep.py``)."""
 
 _ARRAYS = ("y", "p", "out")
 _CACHE: dict[tuple[str, int], ModuleType] = {}
