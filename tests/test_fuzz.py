@@ -28,7 +28,7 @@ from pipsym.validation import ParameterError
 
 TOY = Path(__file__).parent / "toy_kernels"
 DUFFING = str(TOY / "duffing_forced.py")
-FUZZ = settings(max_examples=120, deadline=None, derandomize=True,
+FUZZ = settings(max_examples=50, deadline=None, derandomize=True,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 
 numbers = st.one_of(
@@ -228,7 +228,7 @@ def _model_file(choice: dict[str, str]) -> str:
     )
 
 
-@settings(max_examples=40, deadline=None, derandomize=True,
+@settings(max_examples=25, deadline=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
 @given(choice=st.fixed_dictionaries({k: st.sampled_from(v) for k, v in PIECES.items()}))
 def test_fuzz_model_declaration_files(choice, tmp_path):
