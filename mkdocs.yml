@@ -114,6 +114,7 @@ extra:
       - pipsym.integrate.events
       - pipsym.integrate.observers
       - pipsym.integrate.tangent
+      - pipsym.integrate.tangent_loop
       - pipsym.integrate.driver
       - pipsym.integrate.config
       - pipsym.integrate.raw
