@@ -473,6 +473,19 @@ class Model:
                                                if self._scale else ""))
 
 
+def _where(err: BaseException, path: Path) -> str:
+    """``line N: `` of the innermost frame of ``err`` inside the model file, if any."""
+    if isinstance(err, SyntaxError) and err.lineno:
+        return f"line {err.lineno}: "
+    line = None
+    tb = err.__traceback__
+    while tb is not None:
+        if Path(tb.tb_frame.f_code.co_filename) == path:
+            line = tb.tb_lineno
+        tb = tb.tb_next
+    return f"line {line}: " if line else ""
+
+
 def load_model(source: str | Path | Model | ModelDefinition | Any) -> ModelDefinition:
     """A ModelDefinition from a model file, a :class:`Model`, or a definition.
 
@@ -492,10 +505,15 @@ def load_model(source: str | Path | Model | ModelDefinition | Any) -> ModelDefin
         raise ModelError(f"cannot load a model from {path}")
     module = importlib.util.module_from_spec(spec)
     sys.modules[name] = module
-    spec.loader.exec_module(module)
-    obj = getattr(module, "model", None)
-    if obj is None and callable(getattr(module, "build", None)):
-        obj = module.build()
+    try:
+        spec.loader.exec_module(module)
+        obj = getattr(module, "model", None)
+        if obj is None and callable(getattr(module, "build", None)):
+            obj = module.build()
+    except ModelError:
+        raise
+    except Exception as err:  # the user's Python: name the file and line, not a traceback
+        raise ModelError(f"{path}: {_where(err, path)}{type(err).__name__}: {err}") from err
     if not isinstance(obj, (Model, ModelDefinition)):
         raise ModelError(f"{path}: a model file must bind `model` (a pipsym.derive.Model) or "
                          f"define build() returning one")

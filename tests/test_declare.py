@@ -199,3 +199,20 @@ def test_second_order_state_by_its_rate_and_a_bad_file_on_the_command_line(tmp_p
                    "x, dx = model.coordinate('x')\nmodel.U = x**2\n")
     assert main(["derive", "--model", str(bad), "--out", str(tmp_path / "k")]) == 2
     assert "coordinate x is missing from T" in capsys.readouterr().err
+
+
+def test_plain_python_errors_in_a_model_file_are_model_errors(tmp_path):
+    """A typo in the user's own Python (NameError, SyntaxError, an exception in build()) comes
+    back as a ModelError naming the file and the line, never as a bare traceback."""
+    from pipsym.derive.declare import load_model
+
+    cases = {
+        "name.py": ("import sympy\nx = undefined_name\n", "line 2: NameError"),
+        "syntax.py": ("def f(:\n", "line 1: SyntaxError"),
+        "build.py": ("def build():\n    return 1 / 0\n", "line 2: ZeroDivisionError"),
+    }
+    for fname, (text, message) in cases.items():
+        path = tmp_path / fname
+        path.write_text(text)
+        with pytest.raises(ModelError, match=message):
+            load_model(path)
