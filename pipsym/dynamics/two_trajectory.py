@@ -28,10 +28,15 @@ to O(d0) plus the integration noise.
 Choosing d0 and tau
 -------------------
 - d0 must be small enough that the separation stays in the linear regime over one interval,
-  d0 exp(lambda_1 tau) << the attractor's size, and large enough that the integration error,
-  which differs between the two runs by about rtol |y| (the adaptive step sequences differ a
-  little), stays small against it: d0 ~ 1e-7 with rtol ~ 1e-10 gives ~1e-3 relative noise per
-  interval, which averages out. Fixed-step RK4 *without* event location is unsuitable across
+  d0 exp(lambda_1 tau) << the attractor's size, and large enough that the integration noise,
+  which differs between the two runs (the adaptive step sequences differ a little, and each
+  located switch adds the noise floor below), stays small against it. Measured on the PIP in
+  region II (Omega_0 = 2.5 Omega_ld, tau = 0.5, DOPRI5 rtol 1e-10), interval by interval along
+  one reference against the tangent map: d0 = 1e-9 and 1e-8 are visibly noisy at intervals with
+  many switches (growth rates off by up to 100 %), d0 = 1e-7 in a few intervals, d0 = 1e-6 and
+  1e-5 agree with the tangent map to ~1e-4, and d0 = 1e-5 starts to feel the nonlinearity. The
+  default is therefore d0 = 1e-6 (the mean rate over 100 intervals then agrees with the
+  variational one to 4e-4 relative). Fixed-step RK4 *without* event location is unsuitable across
   switches of a discontinuous vector field: when one trajectory's stage lands on the other side
   of the surface, the step maps differ by h |f+ - f-| >> d0 and a single such step spoils the
   estimate. Use ``method="dopri5"`` (located switches) for models with contact.
@@ -187,7 +192,7 @@ def two_trajectory(
     t_transient: float = 0.0,
     t0: float = 0.0,
     renorm_dt: float = 1.0,
-    d0: float = 1e-7,
+    d0: float = 1e-6,
     method: str = "dopri5",
     dt: float | None = None,
     rtol: float = 1e-10,
@@ -211,7 +216,8 @@ def two_trajectory(
     t_end : float
         End of the measurement window (absolute time), > t_transient.
     t_transient : float
-        The reference trajectory alone runs from t0 to here first (absolute time, >= t0).
+        The reference trajectory alone runs from t0 to here first (absolute time; before t0:
+        no transient).
     t0 : float
         Start time.
     renorm_dt : float
@@ -245,7 +251,7 @@ def two_trajectory(
     p = family.build_params(k, params)
     y = k.check_state(family.default_state(k, p) if y0 is None else y0).copy()
     t_start = float(t0)
-    t_tr = _float("t_transient", t_transient, t_start, inclusive=True)
+    t_tr = max(_float("t_transient", t_transient, -math.inf), t_start)
     t_stop = _float("t_end", t_end, t_tr)
     tau = _float("renorm_dt", renorm_dt, 0.0)
     dist0 = _float("d0", d0, 0.0)
