@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..dynamics.chaos import chaos_task
 from ..plugins import drive_frequency, kernel_metadata
 from ..validation import ParameterError
 from .spec import Sweep
@@ -185,6 +186,7 @@ class SweepPlan:
             "y_init": np.asarray(self._initial_state(p, line.entropy), dtype=float),
             "first": r.first * T, "transient": r.transient * T, "window": r.window * T,
             "p_prev": np.array(p_prev), "restart": r.restart_on_failure,
+            "chaos": chaos_task(r.chaos, T),
         }
         return index, spec
 
@@ -198,4 +200,5 @@ class SweepPlan:
             "drive_frequency": 0.0, "drive_angles": (), "options": {},
             "y_init": np.full(self.kernel.n_states, np.nan), "first": 0.0, "transient": 0.0,
             "window": 0.0, "p_prev": np.array(p), "restart": True,
+            "chaos": chaos_task(r.chaos, 1.0),
         }

@@ -25,6 +25,7 @@ from typing import Any
 import numpy as np
 
 from .. import analysis
+from ..dynamics.chaos import chaos_fill, chaos_reductions
 from ..integrate import integrate
 from ..plugins import family_of
 from ..validation import ParameterError
@@ -123,6 +124,7 @@ def failed_result(kernel: Any, task: Mapping[str, Any], status: int, message: st
     }
     for name, (_, shape, dtype, fill) in family_of(kernel).reduction_layout(kernel).items():
         res[name] = np.full(shape, fill, dtype=dtype)
+    res.update(chaos_fill(task.get("chaos")))
     res["elapsed"] = time.perf_counter() - t_start
     res["cpu"] = time.thread_time() - c_start
     return res
@@ -157,6 +159,7 @@ def _reduce(kernel: Any, task: Mapping[str, Any], raw: Any, t_start: float, c_st
         "peaks": peaks,
     }
     res.update(family_of(kernel).reductions(kernel, raw, np.asarray(task["p"])))
+    res.update(chaos_reductions(kernel, task, raw))
     res["elapsed"] = time.perf_counter() - t_start
     res["cpu"] = time.thread_time() - c_start  # not stored: CPU seconds of this point
     return res

@@ -18,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from ..dynamics.chaos import check_chaos
 from ..integrate import METHODS
 from ..kernels import Kernel
 from ..plugins import Family, family_of, kernel_metadata
@@ -76,6 +77,10 @@ class RunConfig:
         condition instead of the failed state.
     options : dict
         Further keywords for :func:`pipsym.integrate.integrate` (``rtol``, ``atol``, ...).
+    chaos : dict, optional
+        Chaos measures per point over the window: ``{"lyapunov": k, "zero_one": state, ...}``
+        (the first k Lyapunov exponents and the 0-1 test K; keys and numerics in
+        :mod:`pipsym.dynamics.chaos`). None: none.
     """
 
     transient: float = 30.0
@@ -95,6 +100,7 @@ class RunConfig:
     n_peaks: int = 3
     restart_on_failure: bool = True
     options: Mapping[str, Any] = field(default_factory=dict)
+    chaos: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         check_real("transient", self.transient, low=0.0)
@@ -115,6 +121,7 @@ class RunConfig:
         if self.spectra is not None:
             object.__setattr__(self, "spectra", tuple(str(s) for s in self.spectra))
         object.__setattr__(self, "options", dict(self.options))
+        object.__setattr__(self, "chaos", check_chaos(self.chaos))
         bad = [k for k in self.options if k in _RESERVED_OPTIONS]
         if bad:
             raise ParameterError(f"options {', '.join(bad)} are set by the sweep (use the "
@@ -132,6 +139,8 @@ class RunConfig:
         d = dataclasses.asdict(self)
         d["spectra"] = None if self.spectra is None else list(self.spectra)
         d["options"] = dict(self.options)
+        if d["chaos"] is None:  # absent: definitions (and store keys) without it unchanged
+            d.pop("chaos")
         return d
 
 

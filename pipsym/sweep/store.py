@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from ..dynamics.chaos import chaos_coords, chaos_layout
 from ..plugins import get_family
 from .lock import StoreError, StoreLock
 from .plan import SweepPlan
@@ -69,6 +70,7 @@ def layout(plan: SweepPlan) -> dict[str, tuple[tuple[str, ...], tuple[int, ...],
     if n_ang:
         lay["angle_rate"] = (("angle",), (n_ang,), "f8", np.nan)
     lay.update(plan.family.reduction_layout(k))
+    lay.update(chaos_layout(r.chaos))
     if r.max_poincare > 0:
         lay["poincare"] = (("sample", "state"), (r.max_poincare, n), "f8", np.nan)
     if ns:
@@ -85,6 +87,7 @@ def _inner_coords(plan: SweepPlan) -> dict[str, Any]:
         "stat": np.array(["min", "max", "mean"]),
         "state": np.array(k.state_names),
         "param": np.array(k.param_names),
+        **chaos_coords(r.chaos),
     }
     if k.output_names:
         c["output"] = np.array(k.output_names)
