@@ -23,6 +23,7 @@ from ...plots import save_figure
 from ...sweep import Sweep, run_sweep
 from ...validation import ParameterError
 from . import cases as C
+from . import chaos_figures as X
 from . import claims as K
 from . import sweep_plots as SP
 from . import sweeps as W
@@ -146,6 +147,10 @@ _ENTRIES = (
                 K.claims_fig16, W.fig16_sweeps),
     PaperFigure("wake", "wake-model investigation: lock-in over Ur for model options",
                 _plot_wake, sweeps=W.wake_figure_sweeps),
+    PaperFigure("lyap8", "lambda_1 and the 0-1 test along the Fig. 8 sweep (not in the paper)",
+                X.plot_lyap8_files, sweeps=X.lyap8_sweeps),
+    PaperFigure("lyap_map", "lambda_1 over (Omega_0, mu0) at Ur = 6 (not in the paper)",
+                X.plot_lyap_map_files, sweeps=X.lyap_map_sweeps),
     _case_entry("fig7", C.plot_orbits_case),
     _case_entry("fig9", C.plot_whirl_case, lambda runs: {"C5": C.claims_c5(runs[0])}),
     _case_entry("fig10", C.plot_whirl_case, lambda runs: {"C6": C.claims_c6(runs[0])}),
