@@ -457,7 +457,7 @@ def test_unknown_figure_is_a_clear_error(tmp_path):
         for quick in (True, False):
             for s in entry.sweeps(quick).values():
                 assert isinstance(s, S.Sweep) and s.name.endswith("_quick") == quick
-    assert kinds == {"sweeps": 7, "case": 7}
+    assert kinds == {"sweeps": 9, "case": 7}
 
 
 def test_report_tolerates_failing_cases(monkeypatch, tmp_path):
