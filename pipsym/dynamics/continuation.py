@@ -216,8 +216,14 @@ class _Continuer:
         t /= math.sqrt(float(np.sum(self.w * t * t)))
         return t if float(np.sum(self.w * t * t_ref)) >= 0 else -t
 
-    def correct(self, Z_pred: np.ndarray, t: np.ndarray, DG: np.ndarray | None):
-        """Chord/Newton corrector in the hyperplane through Z_pred normal to t."""
+    def correct(self, Z_pred: np.ndarray, t: np.ndarray, DG: np.ndarray | None,
+                bound: float = math.inf):
+        """Chord/Newton corrector in the hyperplane through Z_pred normal to t.
+
+        An iterate farther than ``bound`` (weighted norm) from the predictor ends it with a
+        ShootingError: the corrector is diverging (typically across a grazing, where the
+        period map is not smooth), and following it would integrate far-off states.
+        """
         Z = Z_pred.copy()
         wt = self.w * t
         lu = None if DG is None else sla.lu_factor(np.vstack([DG, wt[None, :]]))
@@ -233,6 +239,8 @@ class _Continuer:
             size = float(np.max(np.abs(dZ)))
             if not np.all(np.isfinite(Z)):
                 raise ShootingError("corrector diverged (non-finite iterate)")
+            if math.sqrt(float(np.sum(self.w * (Z - Z_pred) ** 2))) > bound:
+                raise ShootingError("corrector left the step's neighbourhood (diverging)")
             rate = size / prev if prev < math.inf else 1.0
             # converged: the update, or the a-posteriori error of a contracting iteration
             if size <= self.tol * scale or (rate < 0.5 and
@@ -260,7 +268,7 @@ class _Continuer:
     def step(self, a: BranchPoint, Za: np.ndarray, ds: float, DG: np.ndarray | None):
         if self.sh.autonomous:
             self.sh.set_phase_reference(Za[:-1], self.params(Za[-1]))
-        Zb, it = self.correct(Za + ds * a.tangent, a.tangent, DG)
+        Zb, it = self.correct(Za + ds * a.tangent, a.tangent, DG, bound=max(abs(ds), 1e-6))
         b, DGb = self.point(Zb, a.tangent, a.s + ds, it)
         return b, Zb, DGb, it
 
@@ -357,6 +365,16 @@ def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, flo
         try:
             b, Zb, DGb, it = eng.step(a, Z, ds, DG_next)
         except ShootingError as err:
+            graze = _approach_grazing(eng, branch.points, Z, ds) if locate else None
+            if graze is not None:
+                pt, detail = graze
+                branch.points.append(pt)
+                branch.special.append(SpecialPoint("grazing", len(branch.points) - 1, pt.value,
+                                                   detail))
+                message = (f"grazing at {param} = {pt.value:.8g} ({detail}); beyond it the "
+                           f"corrector fails ({err}): the orbit enters the switching surface "
+                           "and the period map is not smooth there")
+                break
             ds *= 0.5
             DG_next = None
             if ds < ds_min:
@@ -381,6 +399,53 @@ def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, flo
             sh.freeze_step(Z[:-1], eng.params(Z[-1]))
     branch.message = message
     return branch
+
+
+def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray, ds: float
+                      ) -> tuple[BranchPoint, str] | None:
+    """After a failed step: locate a grazing ahead of the last point from its own side.
+
+    When an extremum of a switching function approaches zero over the last two points and
+    its linear extrapolation reaches zero within the failed step, the zero is found by
+    one-sided secant steps from the last point (every accepted orbit stays on the side of the
+    surface it came from, where the period map is smooth). Returns (point, detail) or None.
+    """
+    if len(points) < 2:
+        return None
+    a, prev = points[-1], points[-2]
+    for i in range(len(a.orbit.event_min)):
+        for side in (0, 1):
+            ga, gp = _psi(a, "grazing", (i, side)), _psi(prev, "grazing", (i, side))
+            if not (np.isfinite(ga) and np.isfinite(gp)) or np.sign(ga) != np.sign(gp) or \
+                    abs(ga) >= abs(gp) or a.s == prev.s:
+                continue
+            s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
+            slope = (ga - gp) / (a.s - prev.s)
+            sigma = -ga / slope
+            if not 0 < sigma <= ds:
+                continue
+            best = None
+            for _ in range(10):
+                try:
+                    pt, _, _, _ = eng.step(a, Za, sigma, None)
+                except ShootingError:
+                    sigma = s_lo + 0.5 * (sigma - s_lo)
+                    continue
+                g = _psi(pt, "grazing", (i, side))
+                if np.sign(g) != np.sign(ga):  # crossed: step back
+                    sigma = s_lo + 0.5 * (sigma - s_lo)
+                    continue
+                best = (pt, g)
+                if abs(g) <= eng.locate_tol:
+                    break
+                slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
+                s_lo, g_lo = sigma, g
+                sigma = s_lo - g / slope * (1 + 1e-6)
+            if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
+                name = eng.sh.kernel.event_names[i]
+                best[0].label = "grazing"
+                return best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}"
+    return None
 
 
 def _locate_all(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds: float):

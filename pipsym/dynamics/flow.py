@@ -180,7 +180,7 @@ def _run(k: Kernel, y0: np.ndarray, p: np.ndarray, t0: float, T: float, dt: floa
 def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str = "dopri5",
              rtol: float = 1e-10, atol: float = 1e-12, dt: float | None = None,
              saltation: bool = True, tangent: str = "auto",
-             fd_rel_step: float = _FD_REL_STEP) -> FlowMap:
+             fd_rel_step: float = _FD_REL_STEP, max_steps: int = 200_000) -> FlowMap:
     """The flow over ``[t0, t0 + T]`` from ``y0`` and its transition matrix.
 
     Parameters
@@ -208,6 +208,9 @@ def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str =
         How ``phi`` is computed (module notes).
     fd_rel_step : float
         Relative finite-difference step: ``h_j = fd_rel_step * (1 + |y0_j|)``.
+    max_steps : int
+        Step limit of the variational run (a stiff stick phase or chattering ends the run with
+        status -1 instead of running for minutes).
 
     Returns
     -------
@@ -227,10 +230,10 @@ def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str =
         raise ValueError(f"t0 = {t0!r} must be finite")
     how = _resolve_tangent(tangent)
     if how == "variational":
-        from pipsym.integrate.tangent import flow_map as variational
+        from pipsym.integrate.tangent import tangent as variational
 
-        fm = variational(k, y0a, pa, t0, T, method=method, rtol=rtol, atol=atol, dt=dt,
-                         saltation=saltation)
+        fm = variational(k, y0a, pa, (t0, t0 + T), method=method, rtol=rtol, atol=atol, dt=dt,
+                         saltation=saltation, max_steps=max_steps)
         return _as_flowmap(fm)
     if dt is None:
         dt = fd_step_size(k, y0a, pa, t0, T, rtol=rtol, atol=atol)

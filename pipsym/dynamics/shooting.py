@@ -253,7 +253,8 @@ class Shooter:
             else:
                 fm = _flow_only(self.kernel, y, p, tk, h, self._seg_dt(h), self.rtol,
                                 self.atol)
-            if fm.status < 0:
+            if fm.status < 0 or not np.all(np.isfinite(fm.y)) or (
+                    jacobian and not np.all(np.isfinite(fm.phi))):
                 raise ShootingError(f"the flow over segment {k} failed: {fm.message}")
             out.append(fm)
         return out
