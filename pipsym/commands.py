@@ -104,6 +104,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     from .dynamics.lyapunov import register_cli as register_lyapunov
 
     register_lyapunov(sub)
+    from .dynamics.periodic import register_cli as register_continue
+
+    register_continue(sub)
     try:
         from .sweep import register_cli
     except ImportError:
