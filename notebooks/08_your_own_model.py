@@ -391,8 +391,9 @@ plt.show()
 # quasi-periodic ($\lambda_1 \approx 0$ within its error bar); at some cells in between, where
 # forward rubbing and backward whirl compete, it is chaotic ($\lambda_1 > 0$ by several error
 # bars, and the two estimators agree). The error bars are those of a 400-unit window: a finer
-# map needs longer runs and more cells, which is what `pipsym.sweep` with a process pool or
-# Dask is for.
+# map needs longer runs and more cells, which is what `pipsym.sweep` is for: with
+# `RunConfig(chaos={"lyapunov": 1})` every point of a `sweep.grid` stores its $\lambda_1$ and
+# error bar (variables `lyapunov`, `lyapunov_stderr`), on a process pool or a Dask cluster.
 
 # %% [markdown]
 # ## 8.6 The same rotor from `sympy.physics.mechanics`
