@@ -162,19 +162,28 @@ def _jitcode_lyap(name: str, k: int) -> tuple[object, float]:
 
 def run_jitcode(name: str, p, y0, *, k: int, transient: float, T: float, renorm: float,
                 method: str = "dopri5", rtol: float = RTOL, atol: float = ATOL) -> dict:
-    """jitcode_lyap: exponents = time average of its local exponents after the transient."""
+    """jitcode_lyap: exponents = time average of its local exponents after the transient.
+
+    Like pipsym and lyapynov, the tangent vectors start as the first k unit vectors at the end
+    of the transient (jitcode_lyap's own start is random directions at t = 0): on the riser's
+    limit cycle two exponents nearly coincide, and the finite-time values depend on the start.
+    """
+    from jitcode import jitcode
+
     ode, build = _jitcode_lyap(name, k)
     ode.set_parameters(*np.asarray(p, dtype=float))
-    n_tr = int(round(transient / renorm))
     n = int(round(T / renorm))
+    y = np.asarray(y0, dtype=float)
     start = time.perf_counter()
     ode.set_integrator(method, rtol=rtol, atol=atol)
-    ode.set_initial_value(np.asarray(y0, dtype=float), 0.0)
+    ode.set_initial_value(y, 0.0)
+    if transient > 0:
+        y = np.array(ode.integrate(transient)[0])
+    jitcode.set_initial_value(ode, np.hstack([y, np.eye(len(y))[:k].ravel()]), transient)
     acc = np.zeros(k)
-    for i in range(1, n_tr + n + 1):
-        _, lyaps, _ = ode.integrate(i * renorm)
-        if i > n_tr:
-            acc += lyaps * renorm
+    for i in range(1, n + 1):
+        _, lyaps, _ = ode.integrate(transient + i * renorm)
+        acc += lyaps * renorm
     wall = time.perf_counter() - start
     return {"exponents": (acc / (n * renorm)).tolist(), "wall": wall, "build": build,
             "settings": f"{method} rtol {rtol:g} atol {atol:g}"}
