@@ -91,7 +91,7 @@ nav:
       - Overview: reproduction.md
       - Report (full run): figures/report.md
   - Benchmarks:
-      - Overview: benchmarks.md
+      - Overview: benchmarks/README.md
       # every benchmarks/results/*.md follows, added by docs/hooks/site.py
   - Notebooks:
       - notebooks/index.md

@@ -8,7 +8,8 @@ Loaded by ``mkdocs.yml`` (``hooks: [docs/hooks/site.py]``); nothing here is part
   of module names. For each module a page ``api/<module>.md`` holding the mkdocstrings
   directive ``::: <module>`` is generated in memory, and an "API reference" section is added to
   the navigation (before the changelog). A new module is one line in ``mkdocs.yml``.
-- **Files from outside ``docs/``.** The executed notebooks (``notebooks/NN_*.ipynb``, rendered
+- **Files from outside ``docs/``.** The benchmarks' README (the "Benchmarks" page, its relative
+  links to ``results/`` intact), the executed notebooks (``notebooks/NN_*.ipynb``, rendered
   from their stored outputs by mkdocs-jupyter: nothing is executed at build time), the notebooks'
   README (as ``notebooks/index.md``) and the figures and tables of ``benchmarks/results/`` are
   added to the site under the same paths, so they are never copied into ``docs/`` by hand; each
@@ -151,7 +152,7 @@ def on_files(files: Files, config) -> Files:
         raise ValueError("docs/api/index.md is missing (the API reference overview)")
 
     notebooks = ROOT / "notebooks"
-    outside = _notebooks()
+    outside = _notebooks() + [ROOT / "benchmarks" / "README.md"]
     outside += sorted((ROOT / "benchmarks" / "results").glob("*.png"))
     outside += _benchmark_tables()
     for path in outside:
