@@ -12,10 +12,11 @@ y_new = y + h sum_i b_i f(t + c_i h, Y_i), Y_i = y + h sum_j a_ij f(Y_j), has th
 
 the method's own stages applied to Phi at the step's own stage states Y_i (rebuilt from the
 stage derivatives, bit-identical to the ones the trial used). This is what
-:func:`tangent_step` computes: the tangent map is the derivative of the computed map, not of
-the exact flow, so it is exact to rounding whatever the step (lyapynov instead freezes J over
-an RK4 step: first order only). The step size is treated as fixed (the error controller's
-dependence on y is not differentiated: it changes h, not the map's derivative at fixed h).
+:func:`~pipsym.integrate.tangent_loop.tangent_step` computes: the tangent map is the derivative
+of the computed map, not of the exact flow, so it is exact to rounding whatever the step
+(lyapynov instead freezes J over an RK4 step: first order only). The step size is treated as
+fixed (the error controller's dependence on y is not differentiated: it changes h, not the
+map's derivative at fixed h).
 
 *Switches: the saltation matrix.* A located switch leaves the state on the old side within
 ~1e-13 (in time) of the surface g(t, y) = 0; the nudge (an Euler step of length d ~ 1e-13)
