@@ -155,14 +155,17 @@ extra:
       - pipsym.pip.paper.figures
       - pipsym.pip.paper.sweeps
       - pipsym.pip.paper.sweep_plots
+      - pipsym.pip.paper.chaos_figures
       - pipsym.pip.paper.cases
       - pipsym.pip.paper.claims
       - pipsym.pip.paper.reproduce
     Stability and chaos:
       - pipsym.dynamics
       - pipsym.dynamics.lyapunov
+      - pipsym.dynamics.chaos
       - pipsym.dynamics.flow
       - pipsym.dynamics.shooting
+      - pipsym.dynamics.periodic
       - pipsym.dynamics.floquet
       - pipsym.dynamics.continuation
       - pipsym.dynamics.branches
