@@ -39,6 +39,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 DEFAULT_PAGES = ("model/", "notebooks/01_derivation/", "notebooks/05_simulations/",
+                 "notebooks/07_stability_and_chaos/", "stability/",
                  "reproduction/")
 MARKER = "pipsym-browser-check"
 BROWSERS = ("chromium", "chromium-browser", "google-chrome")
