@@ -315,7 +315,7 @@ def test_sigkill_and_resume_equals_uninterrupted(reference, tmp_path, workers):
     proc = subprocess.Popen([sys.executable, str(script)], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     n_total = reference["done"].size
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 300  # a cold numba cache compiles the driver first
     try:
         while time.monotonic() < deadline and proc.poll() is None:
             if _done_count(store) >= 2:
