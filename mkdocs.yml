@@ -96,7 +96,6 @@ nav:
   - Notebooks:
       - notebooks/index.md
       # every executed notebooks/NN_*.ipynb follows, added by docs/hooks/site.py
-      - notebooks/08_your_own_model.ipynb
   # "API reference" is appended by docs/hooks/site.py from extra.api_reference below.
   - Changelog: changelog.md
 

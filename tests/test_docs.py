@@ -74,6 +74,17 @@ def test_api_navigation_is_built_from_the_list():
     assert "::: pipsym.kernels" in hooks._api_page_text("pipsym.kernels")
 
 
+def test_notebooks_and_benchmark_tables_join_the_nav_once():
+    first = hooks._notebooks()[0].relative_to(ROOT).as_posix()
+    nav = [{"Notebooks": ["notebooks/index.md", first]}, {"Benchmarks": ["b.md"]}]
+    hooks._add_outside_pages(nav)
+    pages = nav[0]["Notebooks"]
+    assert pages.count(first) == 1  # listed by hand already: not added twice
+    assert len(pages) == 1 + len(hooks._notebooks())
+    tables = [next(iter(e.values())) for e in nav[1]["Benchmarks"][1:]]
+    assert tables == [p.relative_to(ROOT).as_posix() for p in hooks._benchmark_tables()]
+
+
 def test_api_source_tree_maps_the_package_dirs():
     tree = hooks._api_source_tree()
     assert (tree / "derive" / "lagrange.py").resolve() == ROOT / "derive" / "lagrange.py"

@@ -109,10 +109,16 @@ def _notebooks() -> list[Path]:
     return sorted((ROOT / "notebooks").glob(NOTEBOOK_GLOB))
 
 
+def _nav_path(entry) -> str:
+    return next(iter(entry.values())) if isinstance(entry, dict) else entry
+
+
 def _extend_section(nav: list, section: str, entries: list) -> None:
+    """Append ``entries`` to the nav section ``section``, skipping pages already listed."""
     for item in nav:
         if isinstance(item, dict) and isinstance(item.get(section), list):
-            item[section] += entries
+            listed = {_nav_path(e) for e in item[section]}
+            item[section] += [e for e in entries if _nav_path(e) not in listed]
             return
 
 
