@@ -125,8 +125,12 @@ def _extend_section(nav: list, section: str, entries: list) -> None:
 def _add_outside_pages(nav: list) -> None:
     """Append every ``benchmarks/results/*.md`` (titled by its H1) to "Benchmarks" and every
     executed notebook (titled by mkdocs-jupyter from its first heading) to "Notebooks"."""
-    _extend_section(nav, "Benchmarks", [{_title(p): p.relative_to(ROOT).as_posix()}
-                                        for p in _benchmark_tables()])
+    tables = _benchmark_tables()
+    titles = [_title(p) for p in tables]
+    titles = [f"{t} ({p.stem})" if titles.count(t) > 1 else t
+              for t, p in zip(titles, tables, strict=True)]  # tell equal headings apart
+    _extend_section(nav, "Benchmarks", [{t: p.relative_to(ROOT).as_posix()}
+                                        for t, p in zip(titles, tables, strict=True)])
     _extend_section(nav, "Notebooks", [p.relative_to(ROOT).as_posix() for p in _notebooks()])
 
 
