@@ -105,6 +105,17 @@ def test_report_links_to_missing_data_become_names():
     assert hooks.on_page_markdown(text, other, {}, files) == text
 
 
+def test_reproduction_page_shows_every_committed_figure():
+    page = SimpleNamespace(file=SimpleNamespace(src_uri="reproduction.md"))
+    text = (ROOT / "docs" / "reproduction.md").read_text(encoding="utf-8")
+    out = hooks.on_page_markdown(text, page, {}, SimpleNamespace())
+    for png in (ROOT / "docs" / "figures").glob("*.png"):
+        assert f"](figures/{png.name})" in out, png.name
+    shown_by_hand = "![x](figures/fig8.png)"
+    out = hooks.on_page_markdown(shown_by_hand, page, {}, SimpleNamespace())
+    assert out.count("figures/fig8.png") == 1 and "figures/fig5.png" in out
+
+
 def test_math_pages_get_mathjax_and_notebook_loaders_are_redirected(monkeypatch):
     monkeypatch.setattr(hooks, "_mathjax_source", lambda: Path("/usr/share/javascript/mathjax"))
     page = SimpleNamespace(url="notebooks/01_derivation/", file=None)

@@ -175,13 +175,33 @@ def on_files(files: Files, config) -> Files:
     return files
 
 
+REPRODUCTION_PAGE = "reproduction.md"
+
+
+def _figures_not_shown(markdown: str) -> list[str]:
+    """The committed figures of the full run (``docs/figures/*.png``) the markdown does not show."""
+    return [p.name for p in sorted((ROOT / "docs" / "figures").glob("*.png"))
+            if f"figures/{p.name}" not in markdown]
+
+
 def on_page_markdown(markdown: str, page, config, files: Files) -> str:
-    """In the committed reproduction report, show links to run data that is not kept as names.
+    """The reproduction page shows every figure of the run; the report names data it lacks.
+
+    Figures that ``reproduction.md`` does not place itself (a figure added to the run later)
+    are appended to it, so that the page always shows every figure in ``docs/figures/``.
+
+    In the committed reproduction report, links to run data that is not kept become names.
 
     ``pipsym reproduce`` links each figure's NetCDF data (``figN.nc``, a few MB each) from
     ``report.md``; ``docs/figures/`` keeps the figures and the report of a full run but not the
     data, so those links would be broken. They become the file names, in code style.
     """
+    if page.file.src_uri == REPRODUCTION_PAGE:
+        missing = _figures_not_shown(markdown)
+        if missing:
+            markdown += "\n## More figures of the run\n\n" + "\n".join(
+                f"![{name}](figures/{name})" for name in missing) + "\n"
+        return markdown
     if not page.file.src_uri.startswith("figures/"):
         return markdown
 
