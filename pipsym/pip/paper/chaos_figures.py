@@ -92,6 +92,10 @@ def plot_lyap8(ds: Any) -> Any:
     ax[1].set_title(r"(b) largest Lyapunov exponent over the window (variational, DOPRI5)",
                     fontsize=9)
     ax[1].legend(fontsize=7)
+    if not np.any(np.isfinite(ds["zero_one_K"].values)):
+        ax[2].text(0.5, 0.5, "K needs >= 100 samples at a quarter riser period: windows of "
+                   ">= 25 riser periods (the full sweep)", transform=ax[2].transAxes,
+                   ha="center", fontsize=8, color="0.4")
     ax[2].set_ylim(-0.1, 1.1)
     ax[2].set_ylabel("0-1 test K")
     ax[2].set_title(r"(c) 0-1 test of $x_r$ sampled every quarter riser period", fontsize=9)
