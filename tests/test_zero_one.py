@@ -76,3 +76,34 @@ def test_bad_input_is_named():
         zero_one_test(np.arange(200.0), c_range=(0.0, 4.0))
     with pytest.raises(ValueError, match="n_cut"):
         zero_one_test(np.arange(200.0), n_cut=150)
+
+
+def test_chaos_reductions_in_a_sweep():
+    """RunConfig(chaos=...): per-point lambda_1, lambda_2 and K on the Lorenz system: chaotic at
+    rho = 28 (lambda_1 = 0.9056, K ~ 1), a stable periodic orbit at rho = 160 (lambda_1 = 0,
+    lambda_2 < 0, K ~ 0)."""
+    from pipsym.sweep import RunConfig, continuation, run_sweep
+
+    chaos = {"lyapunov": 2, "zero_one": "x", "zero_one_spacing": 0.25, "renorm_dt": 0.5}
+    s = continuation(lorenz.__file__, "rho", [28.0, 160.0], directions=("up",),
+                     run=RunConfig(transient=20, window=120, method="rk4", dt=0.005,
+                                   samples_per_period=8, chaos=chaos))
+    ds = run_sweep(s, n_workers=1, progress=False).squeeze()
+    lam = ds["lyapunov"].values
+    assert list(ds["exponent"].values) == [1, 2] and np.all(ds["status"].values == 0)
+    assert abs(lam[0, 0] - 0.9056) < 0.15 and abs(lam[1, 0]) < 0.05 and lam[1, 1] < -0.5
+    K = ds["zero_one_K"].values
+    assert K[0] > 0.9 and abs(K[1]) < 0.2
+
+
+def test_bad_chaos_configuration_is_named():
+    from pipsym.sweep import RunConfig
+    from pipsym.validation import ParameterError
+
+    with pytest.raises(ParameterError, match="lyapunov"):
+        RunConfig(chaos={"lyapunov": -1})
+    with pytest.raises(ParameterError, match="unknown key"):
+        RunConfig(chaos={"lyapunov": 1, "lambda": 2})
+    with pytest.raises(ParameterError, match="renorm_dt"):
+        RunConfig(chaos={"lyapunov": 1, "renorm_dt": 0.0})
+    assert RunConfig(chaos={"lyapunov": 0}).chaos is None

@@ -179,6 +179,7 @@ def chaos_reductions(kernel: Any, task: Mapping[str, Any], raw: Any) -> dict[str
     if not cfg or raw.status < 0:
         return out
     state = cfg.get("zero_one")
+    check_chaos(cfg, kernel.state_names)  # a clear error for an unknown zero_one state
     if state is not None and raw.y.shape[0]:
         spacing = float(cfg.get("zero_one_spacing", 0.25)) * float(cfg.get("unit", 1.0))
         step = max(1, round(spacing / float(task["dt_out"])))
