@@ -188,3 +188,36 @@ def test_bad_input_gets_clear_errors():
         shoot(load(harmonic), [1.0, 0.0], [1.0], autonomous=False)
     with pytest.raises(ShootingError, match="Newton did not converge|segment"):
         shoot(van_der_pol, [2.0, 0.0], {"mu": 1.0}, period=2.0, max_iter=3)
+
+
+def test_pip_dry_off_contact_whirl_multipliers_match_fd_monodromy_of_a_long_run():
+    from pipsym.dynamics import find_orbit
+
+    params = {"Ur": 0.0, "mu0": 0.02, "drive": 0.3}
+    # (rtol 1e-12: the variational run controls the error of the state only; the riser is at
+    # rest off contact, so its tangent block is integrated with the drill string's steps)
+    orb = find_orbit("pip_dry", params, builder="paper", transient=20, segments=2, rtol=1e-12,
+                     atol=1e-14)
+    k = orb.kernel
+    ipsi = k.state_names.index("psi")
+    assert orb.shift[ipsi] == pytest.approx(2 * math.pi) and np.sum(orb.shift != 0) == 1
+    assert orb.event_max[k.event_names.index("Delta")] < -0.01  # off contact: Gamma < R_0
+    assert orb.n_events == 0 and orb.stable
+    # independent: a long forward run from the family's default state settles on the orbit;
+    # central differences of its period map give the monodromy
+    from pipsym.plugins import family_of
+
+    y = family_of(k).default_state(k, orb.p)
+    n = 300
+    r = integrate(k.module, y, orb.p, (0.0, n * orb.period), method="dopri5", rtol=1e-11,
+                  atol=1e-13, max_samples=0, outputs=False)
+    y_end = r.y_final.copy()
+    y_end[ipsi] -= n * 2 * math.pi
+    np.testing.assert_allclose(y_end, orb.y0, atol=1e-7)
+    fd = _period_map_fd(k.module, y_end, orb.p, 0.0, orb.period, h=1e-5)
+    np.testing.assert_allclose(orb.monodromy, fd, atol=1e-6)
+    # (the multipliers come in nearly double pairs: the rotor is almost axisymmetric, so
+    # they are sensitive to perturbations of the matrix like its square root)
+    mu_fd = np.sort_complex(np.linalg.eigvals(fd))
+    np.testing.assert_allclose(np.sort_complex(orb.multipliers), mu_fd, atol=1e-4)
+    assert orb.floquet.max_modulus == pytest.approx(np.max(np.abs(mu_fd)), abs=1e-4)

@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 import scipy.linalg as sla
 
+from pipsym.dynamics.flow import MAX_STEPS
 from pipsym.dynamics.shooting import PeriodicOrbit, Shooter, ShootingError, monodromy
 from pipsym.kernels import KernelError
 
@@ -275,7 +276,9 @@ class _Continuer:
 
 def orbit_extrema(orbit: PeriodicOrbit) -> dict[str, np.ndarray]:
     """State and output extrema and means over one period (one DOPRI5 run, rtol 1e-9)."""
-    r = orbit.trajectory(n_points=200, rtol=1e-9, atol=1e-11)
+    r = orbit.trajectory(n_points=200, rtol=1e-9, atol=1e-11, max_steps=MAX_STEPS)
+    if not r.success:
+        raise ShootingError(f"the measuring run of the orbit failed: {r.message}")
     return {"y_min": r.y_min, "y_max": r.y_max, "out_min": r.out_min, "out_max": r.out_max,
             "out_mean": r.out_mean}
 
@@ -413,38 +416,39 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
     if len(points) < 2:
         return None
     a, prev = points[-1], points[-2]
+    candidates = []  # (extrapolated sigma, event, side): the nearest zero is reached first
     for i in range(len(a.orbit.event_min)):
         for side in (0, 1):
             ga, gp = _psi(a, "grazing", (i, side)), _psi(prev, "grazing", (i, side))
             if not (np.isfinite(ga) and np.isfinite(gp)) or np.sign(ga) != np.sign(gp) or \
                     abs(ga) >= abs(gp) or a.s == prev.s:
                 continue
-            s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
             slope = (ga - gp) / (a.s - prev.s)
-            sigma = -ga / slope
-            if not 0 < sigma <= ds:
+            if 0 < -ga / slope <= ds:
+                candidates.append((-ga / slope, i, side, ga, slope))
+    for sigma, i, side, ga, slope in sorted(candidates):
+        s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
+        best = None
+        for _ in range(10):
+            try:
+                pt, _, _, _ = eng.step(a, Za, sigma, None)
+            except ShootingError:
+                sigma = s_lo + 0.5 * (sigma - s_lo)
                 continue
-            best = None
-            for _ in range(10):
-                try:
-                    pt, _, _, _ = eng.step(a, Za, sigma, None)
-                except ShootingError:
-                    sigma = s_lo + 0.5 * (sigma - s_lo)
-                    continue
-                g = _psi(pt, "grazing", (i, side))
-                if np.sign(g) != np.sign(ga):  # crossed: step back
-                    sigma = s_lo + 0.5 * (sigma - s_lo)
-                    continue
-                best = (pt, g)
-                if abs(g) <= eng.locate_tol:
-                    break
-                slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
-                s_lo, g_lo = sigma, g
-                sigma = s_lo - g / slope * (1 + 1e-6)
-            if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
-                name = eng.sh.kernel.event_names[i]
-                best[0].label = "grazing"
-                return best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}"
+            g = _psi(pt, "grazing", (i, side))
+            if np.sign(g) != np.sign(ga):  # crossed: step back
+                sigma = s_lo + 0.5 * (sigma - s_lo)
+                continue
+            best = (pt, g)
+            if abs(g) <= eng.locate_tol:
+                break
+            slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
+            s_lo, g_lo = sigma, g
+            sigma = s_lo - g / slope * (1 + 1e-6)
+        if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
+            name = eng.sh.kernel.event_names[i]
+            best[0].label = "grazing"
+            return best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}"
     return None
 
 

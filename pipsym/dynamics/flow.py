@@ -47,6 +47,9 @@ __all__ = ["TANGENTS", "FlowMap", "event_extrema", "flow_map", "fd_step_size", "
 
 TANGENTS = ("auto", "variational", "fd")
 _FD_REL_STEP = 1e-5  # ~ eps^(1/3) scaled up a little: the fixed-step map is smooth to ~1e-14
+MAX_STEPS = 200_000
+"""Step limit of every run here: a stiff stick phase or chattering in contact ends a run with a
+failure (which shooting and continuation handle) instead of running for minutes."""
 
 
 @dataclass
@@ -161,7 +164,7 @@ def fd_step_size(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, rtol: flo
     """
     k = load(kernel)
     res = integrate(k.module, y0, p, (t0, t0 + T), method="dopri5", rtol=rtol, atol=atol,
-                    outputs=False, raise_on_failure=True)
+                    outputs=False, raise_on_failure=True, max_steps=MAX_STEPS)
     h = np.diff(res.t)
     h = h[h > 1e-6 * np.max(h)] if h.size else h
     if h.size == 0:
@@ -174,13 +177,13 @@ def _run(k: Kernel, y0: np.ndarray, p: np.ndarray, t0: float, T: float, dt: floa
          rtol: float, atol: float, samples: bool):
     fixed = dict(adaptive=False, dt=dt) if dt is not None else dict(rtol=rtol, atol=atol)
     return integrate(k.module, y0, p, (t0, t0 + T), method="dopri5", outputs=False,
-                     max_samples=None if samples else 0, **fixed)
+                     max_samples=None if samples else 0, max_steps=MAX_STEPS, **fixed)
 
 
 def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str = "dopri5",
              rtol: float = 1e-10, atol: float = 1e-12, dt: float | None = None,
              saltation: bool = True, tangent: str = "auto",
-             fd_rel_step: float = _FD_REL_STEP, max_steps: int = 200_000) -> FlowMap:
+             fd_rel_step: float = _FD_REL_STEP, max_steps: int = MAX_STEPS) -> FlowMap:
     """The flow over ``[t0, t0 + T]`` from ``y0`` and its transition matrix.
 
     Parameters

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from pipsym.dynamics.floquet import Floquet, floquet
-from pipsym.dynamics.flow import FlowMap, event_extrema, fd_step_size, flow_map
+from pipsym.dynamics.flow import MAX_STEPS, FlowMap, event_extrema, fd_step_size, flow_map
 from pipsym.integrate import integrate
 from pipsym.kernels import Kernel, KernelError, load
 from pipsym.plugins import family_of, kernel_metadata
@@ -327,7 +327,8 @@ class Shooter:
         for k, y in enumerate(self.split(X)):
             tk = self.t0 + k * h
             r = integrate(self.kernel.module, y, p, (tk, tk + h), method="dopri5",
-                          rtol=self.rtol, atol=self.atol, dt_out=h / per, outputs=False)
+                          rtol=self.rtol, atol=self.atol, dt_out=h / per, outputs=False,
+                          max_steps=MAX_STEPS)
             gmin, gmax = event_extrema(self.kernel, r.t, r.y, p)
             lo, hi = np.minimum(lo, gmin), np.maximum(hi, gmax)
         return lo, hi
@@ -380,7 +381,7 @@ def _flow_only(k: Kernel, y: np.ndarray, p: np.ndarray, t0: float, T: float,
     """The final state only (no transition matrix): one integration."""
     fixed = dict(adaptive=False, dt=dt) if dt is not None else dict(rtol=rtol, atol=atol)
     r = integrate(k.module, y, p, (t0, t0 + T), method="dopri5", outputs=False, max_samples=0,
-                  **fixed)
+                  max_steps=MAX_STEPS, **fixed)
     m = len(k.event_names)
     return FlowMap(y=r.y_final.copy(), phi=np.full((k.n_states,) * 2, np.nan),
                    event_min=np.full(m, np.nan), event_max=np.full(m, np.nan),
