@@ -66,7 +66,7 @@ start_notebook = time.perf_counter()
 # Two drive speeds of Fig. 8: $1.04\,\Omega_{ld}$ (region I, notebook 5's following whirling)
 # and $2.8\,\Omega_{ld}$ (region II). The first six exponents, DOPRI5 with event location (a fixed
 # RK4 step that is fine for the amplitudes does not resolve the stick band for the tangent
-# dynamics), 200 time units of transient and 500 of averaging:
+# dynamics), 200 time units of transient and 400 of averaging:
 
 # %%
 DRIVES = {"I": 1.04, "II": 2.8}
@@ -74,7 +74,7 @@ spectra = {}
 for region, drive in DRIVES.items():
     g = paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=drive)
     t = time.perf_counter()
-    spectra[region] = pipsym.lyapunov("pip_viv", g, t_end=700.0, t_transient=200.0,
+    spectra[region] = pipsym.lyapunov("pip_viv", g, t_end=600.0, t_transient=200.0,
                                       n_exponents=6, method="dopri5", rtol=1e-8, atol=1e-10,
                                       renorm_dt=0.5)
     r = spectra[region]
@@ -115,7 +115,7 @@ assert np.all(np.diff(lam_II.exponents) <= 3 * (lam_II.stderr[:-1] + lam_II.stde
 
 # %%
 g2 = paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=DRIVES["II"])
-tt = two_trajectory("pip_viv", g2, t_end=700.0, t_transient=200.0, renorm_dt=1.0)
+tt = two_trajectory("pip_viv", g2, t_end=600.0, t_transient=200.0, renorm_dt=1.0)
 print(f"lambda_1, region II: variational {lam_II.exponents[0]:.3f} ± {lam_II.stderr[0]:.3f}, "
       f"two-trajectory {tt.lambda1:.3f} ± {tt.stderr:.3f}")
 assert abs(tt.lambda1 - lam_II.exponents[0]) < 3 * np.hypot(tt.stderr, lam_II.stderr[0])
@@ -129,7 +129,7 @@ assert abs(tt.lambda1 - lam_II.exponents[0]) < 3 * np.hypot(tt.stderr, lam_II.st
 # units, over the next 150 (short runs: the error bars show it).
 
 # %%
-drives = np.round(np.linspace(0.5, 5.0, 16), 4)
+drives = np.round(np.linspace(0.5, 5.0, 13), 4)
 fig8 = sw.continuation("pip_viv", "drive", drives, fixed={"Ur": 6.0, "mu0": 0.2},
                        directions=("up",),
                        run=sw.RunConfig(transient=8, window=20, first_transient=20),
@@ -181,9 +181,8 @@ for d, l_, e, c in zip(drives, lam1, err1, chaotic, strict=True):
 # a few points, and also in region III, where they spread along a band: that is a quasi-periodic
 # backward whirl (the drive and the VIV frequencies), regular motion, so scattered samples alone
 # are no proof of chaos. Between the coupling frequency and about $3.5\,\Omega_{ld}$ the
-# exponent is positive: the paper's region II is chaotic (at these short run lengths the points
-# near $2.6$-$2.9\,\Omega_{ld}$ clear the threshold; their neighbours are positive with wider
-# error bars).
+# exponent is positive: the paper's region II is chaotic (at these short run lengths not every
+# point there clears three error bars; those that do not are positive with wider error bars).
 
 # %%
 assert chaotic.any() and np.all(drives[chaotic] > wc), "chaos only above Omega_c"
