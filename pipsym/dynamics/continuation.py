@@ -410,8 +410,9 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
 
     When an extremum of a switching function approaches zero over the last two points and
     its linear extrapolation reaches zero within the failed step, the zero is found by
-    one-sided secant steps from the last point (every accepted orbit stays on the side of the
-    surface it came from, where the period map is smooth). Returns (point, detail) or None.
+    secant steps from the last point on its own side of the surface (where the period map is
+    smooth); once an orbit just across is found, the bracketed zero is located as usual
+    (:func:`_locate`). Returns (point, detail) or None.
     """
     if len(points) < 2:
         return None
@@ -436,9 +437,10 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
                 sigma = s_lo + 0.5 * (sigma - s_lo)
                 continue
             g = _psi(pt, "grazing", (i, side))
-            if np.sign(g) != np.sign(ga):  # crossed: step back
-                sigma = s_lo + 0.5 * (sigma - s_lo)
-                continue
+            if np.sign(g) != np.sign(ga):  # an orbit across: the zero is bracketed
+                pt, g, _ = _locate(eng, a, Za, pt, sigma, "grazing", (i, side))
+                best = (pt, g)
+                break
             best = (pt, g)
             if abs(g) <= eng.locate_tol:
                 break
