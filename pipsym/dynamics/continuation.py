@@ -122,8 +122,14 @@ class Branch:
         return branch_dataset(self)
 
     def to_zarr(self, path: str) -> None:
-        """Write :meth:`to_xarray` to a Zarr store."""
-        self.to_xarray().to_zarr(str(path), mode="w")
+        """Write :meth:`to_xarray` to a Zarr store (fixed-width string coordinates such as
+        ``label`` have no Zarr v3 specification yet; zarr's warning about it is silenced, as
+        in the sweep stores)."""
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self.to_xarray().to_zarr(str(path), mode="w")
 
 
 # --------------------------------------------------------------------------------------------
