@@ -209,3 +209,24 @@ def test_bad_continuation_input_names_the_problem(duffing_branch):
         continue_orbit(orb, "Omega", ds=1.0, ds_max=0.1)
     with pytest.raises(ValueError, match="not a located smooth period doubling"):
         switch_period_doubling(duffing_branch, 0)
+
+
+def test_pipsym_continue_command_writes_the_branch(tmp_path, capsys):
+    import shutil
+    from pathlib import Path
+
+    from pipsym.cli import main
+
+    src = Path(duffing.__file__)
+    model = tmp_path / "duffing_cli.py"
+    shutil.copy(src, model)  # a user's kernel file (its own numba cache)
+    out = tmp_path / "branch.zarr"
+    rc = main(["continue", str(model), "--in", "Omega", "--to", "1.3", "--param", "c=0.05",
+               "--param", "F=0.1", "--param", "Omega=0.8", "--ds", "0.05",
+               "--out", str(out)])
+    assert rc == 0
+    text = capsys.readouterr().out
+    assert text.count("fold") == 2
+    ds = open_branch(out)
+    assert ds.attrs["param"] == "Omega" and ds.attrs["p_c"] == 0.05
+    assert int(np.sum(~ds["stable"].values)) > 0
