@@ -144,3 +144,21 @@ def test_runaway_ends_the_run_with_a_message():
     assert np.all(np.isfinite(r.y))
     with pytest.raises(pipsym.integrate.SimulationError):
         pipsym.simulate("pip_viv", g, t_end=50, runaway=0.5, raise_on_failure=True)
+
+
+def test_single_riser_default_step_does_not_blow_up():
+    """The single riser has no contact: its RK4 stability limit alone (~0.75 at Ur = 6) let the
+    self-excited wake blow up. The default step also resolves the fastest free mode (50 steps
+    per period), so default runs and a default continuation in Ur finish everywhere."""
+    from pipsym.pip.steps import STEPS_PER_PERIOD, default_dt
+    from pipsym.sweep import continuation, run_sweep
+
+    for Ur in (2.0, 6.0, 12.0):
+        g = single_riser_groups(Ur)
+        assert default_dt(g) <= 2 * np.pi / STEPS_PER_PERIOD / min(1.0, 1 / g.Omega_lr) + 1e-15
+        res = pipsym.simulate("riser_viv", g, t_end=200.0)
+        assert res.success, res.message
+        assert 1.5 < np.abs(res["q"][res.t > 100]).max() < 20.0  # a bounded wake limit cycle
+    ds = run_sweep(continuation("riser_viv", "Ur", [3.0, 6.0, 9.0], directions=("up",)),
+                   n_workers=1, progress=False)
+    assert (ds["status"].values >= 0).all(), ds["message"].values

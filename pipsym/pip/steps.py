@@ -216,7 +216,26 @@ DEFAULT_STEP_FRACTION = 0.3
 ``benchmarks/bench_work_precision.py``)."""
 
 
+STEPS_PER_PERIOD = 50
+"""Accuracy floor of the default RK4 step: at least this many steps per period of the fastest
+free linear mode (the wake oscillator's frequency 1 in flow, Omega_ld, Omega_td, Omega_lr; the
+contact spring is a stability limit, not a mode to resolve)."""
+
+
 def default_dt(groups: Groups) -> float:
-    """RK4 step: 30 % of the stability limit of the stiffest (contact) mode."""
-    return DEFAULT_STEP_FRACTION * max_stable_rk4_step(groups)
+    """RK4 step: 30 % of the stability limit of the stiffest mode, and at least
+    :data:`STEPS_PER_PERIOD` steps per period of the fastest mode.
+
+    In the PIP variants the contact mode's stability limit is far below the accuracy floor and
+    sets the step. The single riser (``riser_viv``) has no contact: its stability limit alone
+    (about 0.75 at Ur = 6) gives 8 steps per wake period, where the nonlinear van der Pol
+    damping eps (q^2 - 1) of the self-excited wake drives RK4 unstable (a blow-up within 20 time
+    units); the accuracy floor (2 pi / 50 = 0.126 at Ur >= 5) prevents it.
+    """
+    g = groups
+    omegas = [1.0] if "eps" in g.as_dict() else []  # the wake oscillator's frequency (flow)
+    omegas += [g[k] for k in ("Omega_ld", "Omega_td", "Omega_lr")
+               if k in g.as_dict()]
+    accuracy = 2.0 * math.pi / (STEPS_PER_PERIOD * max(omegas))
+    return min(DEFAULT_STEP_FRACTION * max_stable_rk4_step(g), accuracy)
 
