@@ -33,7 +33,11 @@ def main(argv: list[str]) -> Path:
     warnings.simplefilter("ignore")
     fig_name, sweep_path, *branch_paths = argv
     sw = xr.open_zarr(sweep_path)
-    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if fig_name == "fig5":
+        fig, (ax, ax_f) = plt.subplots(1, 2, figsize=(13, 4.5))
+    else:
+        fig, ax = plt.subplots(figsize=(8, 4.5))
+        ax_f = None
     for i, path in enumerate(branch_paths):
         ds = open_branch(path).load()
         if fig_name == "fig5":
@@ -57,10 +61,18 @@ def main(argv: list[str]) -> Path:
             xlabel, ylabel = "Ur", r"max $y_r$ ($d_{or}$)"
         plot_branch(ds, "y", ax=ax, color=COLORS[i % len(COLORS)], label=Path(path).stem,
                     sweep=sweep, sweep_label="sweep points")
+        if ax_f is not None and float(ds["out_max"].sel(output="f_n").max()) > 0:
+            ds["f_n_max"] = ds["out_max"].sel(output="f_n")
+            plot_branch(ds, "f_n_max", ax=ax_f, color=COLORS[i % len(COLORS)],
+                        label=Path(path).stem)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
-    if fig_name == "fig5":
+    if ax_f is not None:
         ax.set_yscale("log")
+        ax_f.set_xlabel(xlabel)
+        ax_f.set_ylabel(r"max $f_n$ (synchronous whirl in contact)")
+        ax_f.axvline(1.8425, color="k", ls=":", lw=0.8)
+        ax_f.text(1.8425, 0.02, r" $\Omega_c$", transform=ax_f.get_xaxis_transform())
     RESULTS.mkdir(exist_ok=True)
     out = RESULTS / f"continuation_{fig_name}.png"
     fig.savefig(out, dpi=150, bbox_inches="tight")
