@@ -8,7 +8,6 @@ docs_dir: docs
 site_dir: site
 strict: true
 exclude_docs: |
-  STATUS.md
   hooks/
   check_browser.py
   figures/*.nc
