@@ -1,5 +1,10 @@
 """Validation helpers of the integrator's public API: the kernel contract and argument checks
-whose errors name the argument, its value and the allowed range."""
+whose errors name the argument, its value and the allowed range.
+
+The scalar checks are the runtime's one set, :mod:`pipsym.validation` (their errors are
+:class:`~pipsym.validation.ParameterError`, a ``ValueError``); this module adds only what is
+particular to the integrator: the kernel contract and state/event indices.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +16,7 @@ import numba
 import numpy as np
 from numba import types
 
+from ..validation import ParameterError, check_int, check_real
 from .driver import JAC_ARGS, KERNEL_ARGS
 
 _CHECKED_FUNCS: dict[int, Any] = {}
@@ -62,32 +68,25 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
 def index_of(spec: Any, names: Sequence[str], what: str) -> int:
     if isinstance(spec, str):
         if spec not in names:
-            raise ValueError(f"unknown {what} {spec!r}; known: {', '.join(names)}")
+            raise ParameterError(f"unknown {what} {spec!r}; known: {', '.join(names)}")
         return list(names).index(spec)
     if isinstance(spec, bool) or not isinstance(spec, int | np.integer):
-        raise ValueError(f"{what} must be a name or an index, got {spec!r}")
+        raise ParameterError(f"{what} must be a name or an index, got {spec!r}")
     i = int(spec)
     if not 0 <= i < len(names):
-        raise ValueError(f"{what} index {i} out of range 0..{len(names) - 1}")
+        raise ParameterError(f"{what} index {i} out of range 0..{len(names) - 1}")
     return i
 
 
 def pos_float(name: str, value: Any, *, allow_zero: bool = False, allow_inf: bool = False
-               ) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a number, got {value!r}") from None
-    ok = (v >= 0.0 if allow_zero else v > 0.0) and (math.isfinite(v) or (allow_inf and v > 0))
-    if not ok:
-        rng = "[0, inf)" if allow_zero else "(0, inf)"
-        if allow_inf:
-            rng = rng.replace(")", "]")
-        raise ValueError(f"{name} = {value!r} is out of range: allowed {rng}")
-    return v
+              ) -> float:
+    """A real > 0 (>= 0 with ``allow_zero``; +inf allowed with ``allow_inf``), as float."""
+    if allow_inf and isinstance(value, float | int | np.floating | np.integer) \
+            and not isinstance(value, bool) and value == math.inf:
+        return math.inf
+    return check_real(name, value, low=0.0, low_inclusive=allow_zero, high_inclusive=False)
 
 
 def count(name: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-        raise ValueError(f"{name} must be a non-negative integer, got {value!r}")
-    return int(value)
+    """A non-negative integer (not a bool), as int."""
+    return check_int(name, value, 0)
