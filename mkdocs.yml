@@ -166,6 +166,7 @@ extra:
       - pipsym.dynamics.periodic
       - pipsym.dynamics.floquet
       - pipsym.dynamics.continuation
+      - pipsym.dynamics.special_points
       - pipsym.dynamics.branches
       - pipsym.dynamics.two_trajectory
       - pipsym.dynamics.zero_one
@@ -173,6 +174,7 @@ extra:
     Derive (build time):
       - pipsym.derive
       - pipsym.derive.declare
+      - pipsym.derive.modelfile
       - pipsym.derive.mechanics
       - pipsym.derive.lagrange
       - pipsym.derive.scaling

@@ -101,7 +101,7 @@ def _kernel_inputs(case: dict) -> tuple[object, np.ndarray, np.ndarray]:
 def _symbolic(name: str):
     """derive's first-order system behind the kernel of case ``name``."""
     from pipsym.derive import first_order
-    from pipsym.derive.declare import load_model
+    from pipsym.derive.modelfile import load_model
     from pipsym.derive.models.variants import build_variant
 
     case = CASES[name]

@@ -14,10 +14,11 @@ Layers, each usable alone:
 * :mod:`.emit` -- the numba printer, CSE and module writer; :mod:`.build` -- regenerate/check.
 """
 
-from .declare import Model, Param, derive_model, load_model
+from .declare import Model, Param
 from .emit import kernel_source, load_kernel, write_kernel
 from .lagrange import LagrangeSystem, lagrange
 from .model import FirstOrderSystem, ModelDefinition, ModelError, first_order
+from .modelfile import derive_model, load_model
 from .models import pip, variants
 from .models.pip import ModelOptions, build_pip_model
 from .models.variants import VARIANTS, build_variant

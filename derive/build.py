@@ -21,8 +21,8 @@ from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from .declare import load_model
 from .emit import generator_hash, kernel_source, read_stamp
+from .modelfile import load_model
 from .models.variants import build_variant, variant_names
 
 __all__ = ["GENERATED_DIR", "MODEL_FOLDERS", "check_all", "check_files", "derive_all",

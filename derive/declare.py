@@ -31,27 +31,24 @@ What a model may declare:
 A ``sympy.physics.mechanics`` ``LagrangesMethod`` or ``KanesMethod`` can stand in for the
 energies: :meth:`Model.mechanics`.
 
-:func:`derive_model` derives a model file (or object) into a stamped kernel module.
+:mod:`.modelfile` loads a model file (:func:`~pipsym.derive.modelfile.load_model`) and derives
+it into a stamped kernel module (:func:`~pipsym.derive.modelfile.derive_model`).
 """
 
 from __future__ import annotations
 
-import importlib.util
 import re
-import sys
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import sympy as sp
 
-from .emit import write_kernel
 from .lagrange import LagrangeSystem, lagrange
 from .model import AuxiliaryODE, FirstOrderODE, ModelDefinition, ModelError, Quantity
 from .scaling import Scaling
 
-__all__ = ["Model", "Param", "derive_model", "load_model"]
+__all__ = ["Model", "Param"]
 
 _REAL = {"real": True}
 _NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -471,60 +468,3 @@ class Model:
                     f"{self.name}: unknown parameter {', '.join(extra)} in {field}: declare it "
                     f"with parameters(...)" + (" or give it a replacement in scale(...)"
                                                if self._scale else ""))
-
-
-def _where(err: BaseException, path: Path) -> str:
-    """``line N: `` of the innermost frame of ``err`` inside the model file, if any."""
-    if isinstance(err, SyntaxError) and err.lineno:
-        return f"line {err.lineno}: "
-    line = None
-    tb = err.__traceback__
-    while tb is not None:
-        if Path(tb.tb_frame.f_code.co_filename) == path:
-            line = tb.tb_lineno
-        tb = tb.tb_next
-    return f"line {line}: " if line else ""
-
-
-def load_model(source: str | Path | Model | ModelDefinition | Any) -> ModelDefinition:
-    """A ModelDefinition from a model file, a :class:`Model`, or a definition.
-
-    A model file is Python that binds ``model`` (a :class:`Model` or ModelDefinition) or defines
-    ``build()`` returning one.
-    """
-    if isinstance(source, ModelDefinition):
-        return source
-    if isinstance(source, Model):
-        return source.build()
-    path = Path(source)
-    if not path.is_file():
-        raise ModelError(f"no model file at {path}")
-    name = f"pipsym_user_models.{path.stem}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    if spec is None or spec.loader is None:
-        raise ModelError(f"cannot load a model from {path}")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[name] = module
-    try:
-        spec.loader.exec_module(module)
-        obj = getattr(module, "model", None)
-        if obj is None and callable(getattr(module, "build", None)):
-            obj = module.build()
-    except ModelError:
-        raise
-    except Exception as err:  # the user's Python: name the file and line, not a traceback
-        raise ModelError(f"{path}: {_where(err, path)}{type(err).__name__}: {err}") from err
-    if not isinstance(obj, (Model, ModelDefinition)):
-        raise ModelError(f"{path}: a model file must bind `model` (a pipsym.derive.Model) or "
-                         f"define build() returning one")
-    if isinstance(obj, Model) and not obj.source:
-        obj.source = path.name
-    return load_model(obj)
-
-
-def derive_model(source: str | Path | Model | ModelDefinition, out: str | Path) -> Path:
-    """Derive a model (file, :class:`Model` or definition) into ``<out>/<name>.py``.
-
-    The kernel is stamped like the shipped ones and loads with ``pipsym.load(path)``.
-    """
-    return write_kernel(load_model(source), out)

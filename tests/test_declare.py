@@ -204,7 +204,7 @@ def test_second_order_state_by_its_rate_and_a_bad_file_on_the_command_line(tmp_p
 def test_plain_python_errors_in_a_model_file_are_model_errors(tmp_path):
     """A typo in the user's own Python (NameError, SyntaxError, an exception in build()) comes
     back as a ModelError naming the file and the line, never as a bare traceback."""
-    from pipsym.derive.declare import load_model
+    from pipsym.derive.modelfile import load_model
 
     cases = {
         "name.py": ("import sympy\nx = undefined_name\n", "line 2: NameError"),

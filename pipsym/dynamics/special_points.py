@@ -1,0 +1,188 @@
+"""Special points along a branch of periodic orbits: their test functions and their location.
+
+:func:`pipsym.dynamics.continuation.continue_orbit` evaluates, at every accepted point, one
+continuous test function per kind of special point and locates a sign change between two
+points by a secant/bisection on the arclength (a corrector solve at each trial arclength):
+
+- fold: the parameter component of the branch tangent;
+- PD, BP, NS: the Floquet test functions of :meth:`pipsym.dynamics.floquet.Floquet.test_functions`
+  (a multiplier crossing -1, +1, or a complex pair crossing the unit circle);
+- grazing: the minimum (or maximum) of a switching function along the orbit crossing zero.
+  Newton on the period map is singular at grazing (the map is not smooth there), so a
+  grazing is *approached* from the smooth side (:func:`_approach_grazing`) rather than
+  crossed.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from pipsym.dynamics.shooting import ShootingError
+
+if TYPE_CHECKING:  # annotations only (no import cycle at run time)
+    from pipsym.dynamics.continuation import BranchPoint, _Continuer
+
+def _nearest_real(mu: np.ndarray, target: float) -> float:
+    real = mu[np.abs(np.imag(mu)) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)]
+    if real.size == 0:
+        return math.nan
+    return float(np.real(real[np.argmin(np.abs(real - target))]) - target)
+
+
+def _psi(pt: BranchPoint, kind: str, which: tuple[int, int] | None = None) -> float:
+    """The continuous test function of ``kind`` at one point (module notes)."""
+    if kind == "fold":
+        return float(pt.tangent[-1])
+    if kind == "grazing":
+        i, side = which  # type: ignore[misc]
+        return float((pt.orbit.event_min if side == 0 else pt.orbit.event_max)[i])
+    return pt.orbit.floquet.test_functions()[{"PD": "pd", "BP": "bp", "NS": "ns"}[kind]]
+
+
+def _changes(a: BranchPoint, b: BranchPoint) -> list[tuple[str, Any]]:
+    """The special points bracketed by a and b: (kind, which) pairs."""
+    found: list[tuple[str, Any]] = []
+    fold = np.sign(a.tangent[-1]) != np.sign(b.tangent[-1])
+    if fold:
+        found.append(("fold", None))
+    ta, tb = a.orbit.floquet.test_functions(), b.orbit.floquet.test_functions()
+    if np.sign(ta["pd"]) != np.sign(tb["pd"]):
+        found.append(("PD", None))
+    if np.sign(ta["bp"]) != np.sign(tb["bp"]) and not fold:
+        found.append(("BP", None))
+    if np.sign(ta["ns"]) != np.sign(tb["ns"]) and ta["n_ns"] != tb["n_ns"]:
+        found.append(("NS", None))
+    for i in range(len(a.orbit.event_min)):
+        for side, arr in ((0, "event_min"), (1, "event_max")):
+            ga, gb = getattr(a.orbit, arr)[i], getattr(b.orbit, arr)[i]
+            if np.isfinite(ga) and np.isfinite(gb) and np.sign(ga) != np.sign(gb):
+                found.append(("grazing", (i, side)))
+    return found
+
+
+def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray, ds: float
+                      ) -> tuple[BranchPoint, str] | None:
+    """After a failed step: locate a grazing ahead of the last point from its own side.
+
+    When an extremum of a switching function approaches zero over the last two points and
+    its linear extrapolation reaches zero within the failed step, the zero is found by
+    secant steps from the last point on its own side of the surface (where the period map is
+    smooth); once an orbit just across is found, the bracketed zero is located as usual
+    (:func:`_locate`). Returns (point, detail) or None.
+    """
+    if len(points) < 2:
+        return None
+    a, prev = points[-1], points[-2]
+    candidates = []  # (extrapolated sigma, event, side): the nearest zero is reached first
+    for i in range(len(a.orbit.event_min)):
+        for side in (0, 1):
+            ga, gp = _psi(a, "grazing", (i, side)), _psi(prev, "grazing", (i, side))
+            if not (np.isfinite(ga) and np.isfinite(gp)) or np.sign(ga) != np.sign(gp) or \
+                    abs(ga) >= abs(gp) or a.s == prev.s:
+                continue
+            slope = (ga - gp) / (a.s - prev.s)
+            if 0 < -ga / slope <= ds:
+                candidates.append((-ga / slope, i, side, ga, slope))
+    for sigma, i, side, ga, slope in sorted(candidates):
+        s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
+        best = None
+        for _ in range(10):
+            try:
+                pt, _, _, _ = eng.step(a, Za, sigma, None)
+            except ShootingError:
+                sigma = s_lo + 0.5 * (sigma - s_lo)
+                continue
+            g = _psi(pt, "grazing", (i, side))
+            if np.sign(g) != np.sign(ga):  # an orbit across: the zero is bracketed
+                pt, g, _ = _locate(eng, a, Za, pt, sigma, "grazing", (i, side))
+                best = (pt, g)
+                break
+            best = (pt, g)
+            if abs(g) <= eng.locate_tol:
+                break
+            slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
+            s_lo, g_lo = sigma, g
+            sigma = s_lo - g / slope * (1 + 1e-6)
+        if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
+            name = eng.sh.kernel.event_names[i]
+            best[0].label = "grazing"
+            return best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}"
+    return None
+
+
+def _locate_all(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds: float):
+    """Locate every special point between a and b; returns (point, kind, detail) sorted by s.
+
+    A located point whose test function did not come close to zero marks a *nonsmooth*
+    transition (the test function jumps, typically at a grazing where the multipliers change
+    discontinuously); it is kept with ``detail`` starting "nonsmooth". A detection whose
+    location failed (no corrected point inside the bracket) is reported at b.
+    """
+    found = []
+    for kind, which in _changes(a, b):
+        pt, psi, ok = _locate(eng, a, Za, b, ds, kind, which)
+        mu = pt.orbit.floquet.nontrivial
+        if kind == "grazing":
+            name = eng.sh.kernel.event_names[which[0]]
+            detail = f"{'min' if which[1] == 0 else 'max'} of {name} = {psi:.3g}"
+        elif kind == "fold":
+            detail = f"mu nearest 1: {_nearest_real(mu, 1.0) + 1:.8g}"
+        elif kind == "PD":
+            detail = f"mu nearest -1: {_nearest_real(mu, -1.0) - 1:.8g}"
+        else:
+            detail = "multipliers: " + ", ".join(f"{m:.6g}" for m in mu[:4])
+        if not ok:
+            detail = f"nonsmooth (test function {kind} jumps, |psi| = {abs(psi):.2g}); " + detail
+        if pt is b:
+            found.append((None, kind, "not located; detected before this point. " + detail))
+            continue
+        pt.label = kind
+        found.append((pt, kind, detail))
+    return sorted(found, key=lambda f: math.inf if f[0] is None else f[0].s)
+
+
+def _locate(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds: float,
+            kind: str, which: Any) -> tuple[BranchPoint, float, bool]:
+    """Illinois iteration on the arclength from a for the zero of the test function.
+
+    Returns (point, its test function, converged): converged means |psi| below the tolerance
+    (a smooth crossing); a bracket shrunk below 1e-6 ds without that is a jump.
+    """
+    fa, fb = _psi(a, kind, which), _psi(b, kind, which)
+    sa, sb = 0.0, ds
+    best, fbest = b, fb
+    tol = eng.locate_tol * (10.0 if kind == "fold" else 1.0)
+    side = 0
+    failures = 0
+    for _ in range(16):
+        sm = sb - fb * (sb - sa) / (fb - fa) if fb != fa else 0.5 * (sa + sb)
+        if not (min(sa, sb) < sm < max(sa, sb)) or not np.isfinite(sm):
+            sm = 0.5 * (sa + sb)
+        try:
+            pt, _, _, _ = eng.step(a, Za, sm, None)
+        except ShootingError:  # no corrected orbit there (near a grazing): shrink towards a
+            failures += 1
+            if failures > 3:
+                break
+            sb, side = sm, 0
+            continue
+        fm = _psi(pt, kind, which)
+        best, fbest = pt, fm
+        if abs(fm) <= tol:
+            return pt, fm, True
+        if abs(sb - sa) < 1e-6 * ds:
+            break
+        if np.sign(fm) == np.sign(fb):
+            sb, fb = sm, fm
+            if side == 1:
+                fa *= 0.5
+            side = 1
+        else:
+            sa, fa = sm, fm
+            if side == -1:
+                fb *= 0.5
+            side = -1
+    return best, fbest, False
