@@ -198,7 +198,7 @@ def test_fuzz_figure_and_case_names(name, tmp_path):
 # model declaration files
 # ---------------------------------------------------------------------------------------------
 
-derive = pytest.importorskip("pipsym.derive.declare")
+derive = pytest.importorskip("pipsym.derive.modelfile")
 
 PIECES = {
     "T": ["dx**2 / 2", "sp.Matrix([dx, x])", "0", "sp.Symbol('dy')**2", "x * dx**2 / 2",

@@ -16,7 +16,9 @@ import numba
 import numpy as np
 from numba import types
 
-from ..validation import ParameterError, check_int, check_real
+# absolute import: tests/test_compile_cache.py runs a copy of this package under another name
+from pipsym.validation import ParameterError, check_int, check_real
+
 from .driver import JAC_ARGS, KERNEL_ARGS
 
 _CHECKED_FUNCS: dict[int, Any] = {}
