@@ -52,6 +52,11 @@ class KernelPrinter(PythonCodePrinter):
     def __init__(self) -> None:
         super().__init__({"fully_qualified_modules": True, "standard": "python3"})
 
+    def load(self, array: str, index: int) -> str:
+        """The element ``index`` of a kernel argument ``array`` (``y`` or ``p``); the lane
+        printer of :mod:`derive.emit_lanes` indexes a block of lanes instead."""
+        return f"{array}[{index}]"
+
     def _print_sign(self, expr: sp.sign) -> str:
         x = self._print(expr.args[0])
         return f"(1.0 if ({x}) > 0 else (-1.0 if ({x}) < 0 else 0.0))"
@@ -138,10 +143,10 @@ def _function_body(
         lines.append(f"{tau.name} = t")
     for i, s in enumerate(states):
         if s in used:
-            lines.append(f"{s.name} = y[{i}]")
+            lines.append(f"{s.name} = {printer.load('y', i)}")
     for i, s in enumerate(params):
         if s in used:
-            lines.append(f"{s.name} = p[{i}]")
+            lines.append(f"{s.name} = {printer.load('p', i)}")
     for sym, e in replacements:
         lines.append(f"{sym.name} = {printer.doprint(e)}")
     for target, e in zip(targets, reduced, strict=True):
