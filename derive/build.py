@@ -1,7 +1,7 @@
 """Regenerate the committed kernels from their model definitions, or check that they are fresh.
 
 Three sets of kernels are committed, each stamped with the hashes of its definition and of the
-generator:
+generator, each with its lane module in ``lanes/`` (:mod:`derive.emit_lanes`):
 
 * ``generated/`` -- the registered PIP variants (:mod:`derive.models.variants`), emitted in
   parallel worker processes (SymPy is single-threaded);
@@ -21,7 +21,8 @@ from collections.abc import Iterable
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-from .emit import generator_hash, kernel_source, read_stamp
+from .emit import generator_hash, read_stamp
+from .emit_lanes import LANES_DIR, lanes_path, lanes_stale, render_sources
 from .modelfile import load_model
 from .models.variants import build_variant, variant_names
 
@@ -36,12 +37,13 @@ _ROOT = GENERATED_DIR.parent
 MODEL_FOLDERS = tuple((_ROOT / d, _ROOT / d / "generated") for d in ("examples", "tests/models"))
 
 
-def _render(name: str) -> tuple[str, str]:
-    return name, kernel_source(build_variant(name))
+def _render(name: str) -> tuple[str, tuple[str, str]]:
+    return name, render_sources(build_variant(name))
 
 
-def render_all(names: Iterable[str] | None = None, jobs: int | None = None) -> dict[str, str]:
-    """Source text of each variant's kernel module, by name."""
+def render_all(names: Iterable[str] | None = None,
+               jobs: int | None = None) -> dict[str, tuple[str, str]]:
+    """Source texts of each variant's kernel module and lane module, by name."""
     names = list(names) if names is not None else variant_names()
     for n in names:  # fail fast, before starting workers, on an unknown name
         if n not in variant_names():
@@ -61,12 +63,22 @@ def model_files(folder: str | Path) -> list[Path]:
     return sorted(p for p in Path(folder).glob("*.py") if not p.name.startswith("_"))
 
 
-def _write(out: Path, name: str, src: str, verbose: bool) -> Path:
+def _write(out: Path, name: str, sources: tuple[str, str], verbose: bool) -> list[Path]:
+    """Write a kernel module and its lane module (``lanes/<name>.py``)."""
     path = out / f"{name}.py"
-    path.write_text(src, encoding="utf-8")
-    if verbose:
-        print(f"wrote {path} ({len(src.splitlines())} lines)")
-    return path
+    paths = [path, lanes_path(path)]
+    paths[1].parent.mkdir(exist_ok=True)
+    for target, src in zip(paths, sources, strict=True):
+        target.write_text(src, encoding="utf-8")
+        if verbose:
+            print(f"wrote {target} ({len(src.splitlines())} lines)")
+    return paths
+
+
+def _differs(path: Path, sources: tuple[str, str]) -> bool:
+    """Whether the kernel at ``path`` or its lane module differs from ``sources``."""
+    return any(not p.is_file() or p.read_text(encoding="utf-8") != src
+               for p, src in zip((path, lanes_path(path)), sources, strict=True))
 
 
 def derive_files(models: Iterable[str | Path], out_dir: str | Path,
@@ -77,7 +89,7 @@ def derive_files(models: Iterable[str | Path], out_dir: str | Path,
     written = []
     for source in models:
         model = load_model(source)
-        written.append(_write(out, model.name, kernel_source(model), verbose))
+        written += _write(out, model.name, render_sources(model), verbose)
     return written
 
 
@@ -92,8 +104,13 @@ def derive_all(out_dir: str | Path | None = None, names: Iterable[str] | None = 
     init = out / "__init__.py"
     if not init.exists():
         init.write_text('"""Generated kernel modules (do not edit; run `pipsym derive`)."""\n')
+    lanes_init = out / LANES_DIR / "__init__.py"
+    if not lanes_init.exists():
+        lanes_init.parent.mkdir(exist_ok=True)
+        lanes_init.write_text('"""Generated lane modules (do not edit; run `pipsym derive`)."""\n')
     start = time.perf_counter()
-    written = [_write(out, name, src, verbose) for name, src in render_all(names, jobs).items()]
+    written = [p for name, src in render_all(names, jobs).items()
+               for p in _write(out, name, src, verbose)]
     if out_dir is None and names is None:
         for folder, kernels in MODEL_FOLDERS:
             if folder.is_dir():
@@ -114,12 +131,13 @@ def _stale(path: Path, fingerprint: str, gen: str) -> str | None:
         return f"{path} (the generator changed)"
     if stamp["body"] != stamp["actual_body"]:
         return f"{path} (edited by hand)"
-    return None
+    return lanes_stale(path, fingerprint)
 
 
 def _strays(out: Path, names: Iterable[str]) -> list[str]:
     known = {f"{n}.py" for n in names} | {"__init__.py"}
-    return [f"{p} (no model defines it)" for p in sorted(out.glob("*.py")) if p.name not in known]
+    return [f"{p} (no model defines it)" for folder in (out, out / LANES_DIR)
+            for p in sorted(folder.glob("*.py")) if p.name not in known]
 
 
 def check_files(models: Iterable[str | Path], out_dir: str | Path, full: bool = False,
@@ -132,7 +150,7 @@ def check_files(models: Iterable[str | Path], out_dir: str | Path, full: bool = 
         names.append(model.name)
         path = out / f"{model.name}.py"
         reason = _stale(path, model.fingerprint(), gen)
-        if reason is None and full and path.read_text(encoding="utf-8") != kernel_source(model):
+        if reason is None and full and _differs(path, render_sources(model)):
             reason = f"{path} (differs from a fresh derivation)"
         if reason:
             stale.append(reason)
@@ -156,7 +174,7 @@ def check_all(out_dir: str | Path | None = None, jobs: int | None = None,
     if full and not stale:
         for name, src in render_all(None, jobs).items():
             path = out / f"{name}.py"
-            if path.read_text(encoding="utf-8") != src:
+            if _differs(path, src):
                 stale.append(f"{path} (differs from a fresh derivation)")
     stale += _strays(out, variant_names())
     if out_dir is None:
