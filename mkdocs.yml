@@ -180,6 +180,7 @@ extra:
       - pipsym.derive.scaling
       - pipsym.derive.model
       - pipsym.derive.emit
+      - pipsym.derive.emit_lanes
       - pipsym.derive.build
       - pipsym.derive.models
       - pipsym.derive.models.pip
