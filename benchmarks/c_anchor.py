@@ -69,7 +69,8 @@ def _c_printer():
     class AnchorPrinter(C99CodePrinter):
         """C99 with the numba printer's literals and special forms (same IEEE operations)."""
 
-        # The numba printer's number literals, verbatim: repr() of the same double.
+        # The numba printer's loads of y[i] and p[k] and number literals, verbatim.
+        load = KernelPrinter.load
         _print_Rational = KernelPrinter._print_Rational
         _print_Integer = KernelPrinter._print_Integer
         _print_Float = KernelPrinter._print_Float

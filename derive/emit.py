@@ -111,6 +111,80 @@ def _reserved(name: str) -> bool:
     return name in _RESERVED or re.fullmatch(r"c\d+", name) is not None
 
 
+def _local_names(
+    exprs: list[sp.Expr], states: tuple[sp.Symbol, ...], params: tuple[sp.Symbol, ...]
+) -> tuple[list[sp.Expr], tuple[sp.Symbol, ...], tuple[sp.Symbol, ...]]:
+    """Rename the states and parameters whose names would shadow the function's arguments,
+    ``math``, a CSE temporary ``c<k>`` or a Python keyword (a trailing underscore)."""
+    rename = {s: sp.Symbol(f"{s.name}_", **s.assumptions0)
+              for s in (*states, *params) if _reserved(s.name)}
+    if not rename:
+        return [sp.sympify(e) for e in exprs], states, params
+    return ([sp.sympify(e).xreplace(rename) for e in exprs],
+            tuple(rename.get(s, s) for s in states), tuple(rename.get(s, s) for s in params))
+
+
+def _sincos_pairs(exprs: list[sp.Expr]) -> list[sp.Expr]:
+    """``sin(a)`` and ``cos(a)`` for every argument ``a`` whose sine and cosine both occur.
+
+    Passed to :func:`sympy.cse` as extra expressions, they become temporaries of their own
+    (an occurrence inside one larger expression would otherwise stay inline), which
+    :func:`_pair_sincos` then puts side by side.
+    """
+    atoms = set().union(*(e.atoms(sp.sin, sp.cos) for e in exprs)) if exprs else set()
+    args = {f.args[0] for f in atoms if isinstance(f, sp.sin)} & \
+        {f.args[0] for f in atoms if isinstance(f, sp.cos)}
+    return [f(a) for a in sorted(args, key=sp.default_sort_key) for f in (sp.sin, sp.cos)]
+
+
+def _pair_sincos(replacements: list[tuple[sp.Symbol, sp.Expr]]) -> list[tuple[sp.Symbol, sp.Expr]]:
+    """Move each ``cos(a)`` temporary next to its ``sin(a)`` (or the other way round).
+
+    LLVM fuses ``sin(a)`` and ``cos(a)`` into one libm ``sincos`` call -- as gcc does for the
+    C anchor -- only when both calls sit in one basic block; the branches of a Piecewise
+    between them split blocks. The later of the two moves up to just after the earlier one:
+    its argument is defined there, so the order stays valid and every value is unchanged.
+    """
+    out = list(replacements)
+    for sine in [e for _, e in out if isinstance(e, sp.sin)]:
+        where = [i for i, (_, e) in enumerate(out) if e in (sine, sp.cos(sine.args[0]))]
+        if len(where) == 2:
+            out.insert(where[0] + 1, out.pop(where[1]))
+    return out
+
+
+def _cse(exprs: list[sp.Expr], start: int = 0) -> tuple[list[tuple[sp.Symbol, sp.Expr]],
+                                                        list[sp.Expr]]:
+    """``sympy.cse`` with the emitter's options and the sine/cosine pairing (temporaries
+    ``c<start>``, ``c<start+1>``, ...)."""
+    extra = _sincos_pairs(exprs)
+    replacements, reduced = sp.cse(
+        exprs + extra, symbols=sp.numbered_symbols("c", start=start), order="canonical"
+    )
+    return _pair_sincos(replacements), reduced[:len(exprs)]
+
+
+def _unpack_lines(used: set, states: tuple[sp.Symbol, ...], params: tuple[sp.Symbol, ...],
+                  tau: sp.Symbol, printer: KernelPrinter) -> list[str]:
+    """Local names for the time, the states and the parameters the body uses (read through
+    ``printer.load``)."""
+    lines = []
+    if tau in used and tau.name != "t":
+        lines.append(f"{tau.name} = t")
+    lines += [f"{s.name} = {printer.load('y', i)}" for i, s in enumerate(states) if s in used]
+    lines += [f"{s.name} = {printer.load('p', i)}" for i, s in enumerate(params) if s in used]
+    return lines
+
+
+def _free(pairs) -> set:
+    """The free symbols of the expressions of ``(name, expr)`` pairs."""
+    return set().union(set(), *(sp.sympify(e).free_symbols for _, e in pairs))
+
+
+def _print_lines(pairs, printer: KernelPrinter) -> list[str]:
+    return [f"{getattr(target, 'name', target)} = {printer.doprint(e)}" for target, e in pairs]
+
+
 def _function_body(
     exprs: list[sp.Expr],
     targets: list[str],
@@ -124,33 +198,49 @@ def _function_body(
     A state or parameter whose name would shadow the function's arguments, ``math``, a CSE
     temporary ``c<k>`` or a Python keyword gets a trailing underscore as its local name.
     """
-    rename = {s: sp.Symbol(f"{s.name}_", **s.assumptions0)
-              for s in (*states, *params) if _reserved(s.name)}
-    if rename:
-        exprs = [sp.sympify(e).xreplace(rename) for e in exprs]
-        states = tuple(rename.get(s, s) for s in states)
-        params = tuple(rename.get(s, s) for s in params)
-    replacements, reduced = sp.cse(
-        exprs, symbols=sp.numbered_symbols("c"), order="canonical"
-    )
-    used = set()
-    for _, e in replacements:
-        used |= e.free_symbols
-    for e in reduced:
-        used |= sp.sympify(e).free_symbols
-    lines = []
-    if tau in used and tau.name != "t":
-        lines.append(f"{tau.name} = t")
-    for i, s in enumerate(states):
-        if s in used:
-            lines.append(f"{s.name} = {printer.load('y', i)}")
-    for i, s in enumerate(params):
-        if s in used:
-            lines.append(f"{s.name} = {printer.load('p', i)}")
+    exprs, states, params = _local_names(exprs, states, params)
+    replacements, reduced = _cse(exprs)
+    pairs = [*replacements, *zip(targets, reduced, strict=True)]
+    lines = _unpack_lines(_free(pairs), states, params, tau, printer) + _print_lines(pairs, printer)
+    return textwrap.indent("\n".join(lines), "    ")
+
+
+def _full_expressions(replacements: list[tuple[sp.Symbol, sp.Expr]]) -> dict[sp.Expr, sp.Symbol]:
+    """Each CSE temporary's expression in the original symbols, mapped to the temporary."""
+    full: dict[sp.Symbol, sp.Expr] = {}
     for sym, e in replacements:
-        lines.append(f"{sym.name} = {printer.doprint(e)}")
-    for target, e in zip(targets, reduced, strict=True):
-        lines.append(f"{target} = {printer.doprint(e)}")
+        full[sym] = e.xreplace(full)
+    return {e: sym for sym, e in full.items()}
+
+
+def _fused_body(
+    f_exprs: list[sp.Expr],
+    f_targets: list[str],
+    g_exprs: list[sp.Expr],
+    g_targets: list[str],
+    states: tuple[sp.Symbol, ...],
+    params: tuple[sp.Symbol, ...],
+    tau: sp.Symbol,
+    printer: KernelPrinter,
+) -> str:
+    """Two expression sets in one body, the second reusing the first one's temporaries.
+
+    The first set (the rhs) is printed exactly as :func:`_function_body` prints it alone, so
+    its values are bit for bit those of the stand-alone function. In the second set (the
+    outputs) every subexpression that is also a temporary of the first is replaced by that
+    temporary (the same IEEE operations, computed once); the rest gets its own CSE, with
+    temporaries numbered on.
+    """
+    f_exprs, states_, params_ = _local_names(f_exprs, states, params)
+    g_exprs, _, _ = _local_names(g_exprs, states, params)
+    replacements, reduced = _cse(f_exprs)
+    shared = _full_expressions(replacements)
+    g_replacements, g_reduced = _cse([e.xreplace(shared) for e in g_exprs],
+                                     start=len(replacements))
+    pairs = [*replacements, *zip(f_targets, reduced, strict=True), *g_replacements,
+             *zip(g_targets, g_reduced, strict=True)]
+    used = _free(pairs)
+    lines = _unpack_lines(used, states_, params_, tau, printer) + _print_lines(pairs, printer)
     return textwrap.indent("\n".join(lines), "    ")
 
 
@@ -211,8 +301,11 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
 
     Besides ``rhs``, ``jac``, ``events`` and ``outputs`` the module carries ``events_jac``
     (d g_i / d y_j) and ``events_dt`` (d g_i / d tau), the switching-function gradients of the
-    saltation matrix ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)``, and ``METADATA``
-    (plain literals the runtime reads instead of inferring anything from names).
+    saltation matrix ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)``,
+    ``rhs_outputs(t, y, p, dy, out)`` (the rhs and the outputs at one point, sharing the
+    rhs' temporaries: for observers that need both where they sample; see
+    :func:`_fused_body`) and ``METADATA`` (plain literals the runtime reads instead of
+    inferring anything from names).
     """
     fo = system or first_order(model)
     printer = KernelPrinter()
@@ -223,8 +316,10 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     jac_body = _matrix_body(jac_entries, args)
     n_ev = len(fo.events)
     ev_body = _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args)
-    out_body = _assignments(list(fo.outputs), [f"out[{i}]" for i in range(len(fo.outputs))],
-                            args)
+    out_targets = [f"out[{i}]" for i in range(len(fo.outputs))]
+    out_body = _assignments(list(fo.outputs), out_targets, args)
+    fused_body = _fused_body(list(fo.f), [f"dy[{i}]" for i in range(n)], list(fo.outputs),
+                             out_targets, *args)
     if n_ev:
         ev_jac_body = _matrix_body(_nonzeros(fo.event_jacobian()), args)
         dt = [_drop_dirac(e) for e in fo.event_dt()]
@@ -251,6 +346,7 @@ N_STATES = {n}
 N_PARAMS = {len(fo.params)}
 N_OUTPUTS = {len(fo.outputs)}
 N_EVENTS = {n_ev}
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = {len(jac_entries)}
 METADATA = {metadata}
 
@@ -289,6 +385,12 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
 {out_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+{fused_body}
 '''
     return header.replace("{body_hash}", body_hash(body)) + body
 

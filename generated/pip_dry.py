@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             9cddfe4af0c233507c74306a2fe762a3b80529600f523f36b3c8dab9abd5b11d
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             a4bef357fc106456462cfb1f85b8d35e5d66a5f7fc2beaf036d6ce4d0d39fa49
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -61,6 +61,7 @@ N_STATES = 10
 N_PARAMS = 18
 N_OUTPUTS = 9
 N_EVENTS = 2
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 53
 METADATA = {'family': 'pip',
  'param_set': 'pip_dry',
@@ -132,6 +133,7 @@ def rhs(t, y, p, out):
     c23 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c19*(-c14*c17 + c3)) if c21 else (c19*(-c17*c22 + c3)) if c20 else (c2))
     c24 = -c23
     c25 = math.sin(psi)
+    c34 = math.cos(psi)
     c26 = c25*e_star
     c27 = (Omega_ld*Omega_ld)
     c28 = 2.0*Omega_ld*(zeta_ld + zeta_lf1)
@@ -140,7 +142,6 @@ def rhs(t, y, p, out):
     c31 = c16*c9
     c32 = -c25*c30*e_star + c31
     c33 = 2.0*Omega_ld*dy_r*zeta_lf1 - c27*y_d - c28*dy_d + ((-c14*c29 - c32) if c21 else (-c22*c29 - c32) if c20 else (c26*c30))
-    c34 = math.cos(psi)
     c35 = 2.0*(e_star*e_star)
     c36 = c25*c34*c35
     c37 = c1 + c35
@@ -250,6 +251,7 @@ def jac(t, y, p, out):
     c49 = c39*c44*c48
     c50 = ((c44*(-c17*c28 - c34*c40)) if c46 else (-c34*c49) if c45 else (0.0))
     c51 = math.sin(psi)
+    c66 = math.cos(psi)
     c52 = c51*e_star
     c53 = (Omega_ld*Omega_ld)
     c54 = c25*c29
@@ -264,7 +266,6 @@ def jac(t, y, p, out):
     c63 = c29*c3
     c64 = c34*c63
     c65 = -c53 + ((c38*c64 + c55 + c57*c60 - c58 - c59 + c61*c62) if c46 else (Omega_rb*c12*c25*c3*c47*c9*mu0 + Omega_rb*c3*c34*c47*c7*mu0 - c54 - c58 - c59) if c45 else (0.0))
-    c66 = math.cos(psi)
     c67 = (c66*c66)
     c68 = (e_star*e_star)
     c69 = 2.0*c68
@@ -609,3 +610,107 @@ def outputs(t, y, p, out):
     out[6] = ((Omega_rb*(Omega_rb*c5 + 2.0*c11*zeta_rb)) if c14 else (0.0))
     out[7] = ((1.0) if c14 else (0.0))
     out[8] = ((c13*mu0/v_st) if (v_st - abs(c12 - c7*c9) >= 0.0) else (mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    tau = t
+    x_d = y[0]
+    y_d = y[1]
+    psi = y[2]
+    x_r = y[3]
+    y_r = y[4]
+    dx_d = y[5]
+    dy_d = y[6]
+    dpsi = y[7]
+    dx_r = y[8]
+    dy_r = y[9]
+    Omega_ld = p[0]
+    Omega_td = p[1]
+    Omega_lr = p[2]
+    Omega_rb = p[3]
+    Omega_0 = p[4]
+    zeta_ld = p[5]
+    zeta_td = p[6]
+    zeta_lr = p[7]
+    zeta_lf1 = p[8]
+    zeta_lf2 = p[9]
+    zeta_rb = p[10]
+    mu0 = p[11]
+    v_st = p[12]
+    e_star = p[13]
+    R_id = p[14]
+    R_od = p[15]
+    R_0 = p[16]
+    eta_m = p[17]
+    c0 = 2.0*zeta_td
+    c1 = (R_id*R_id) + (R_od*R_od)
+    c2 = Omega_0*Omega_td*(Omega_td*tau + c0)
+    c3 = ((0.5))*c1*c2
+    c4 = dx_d - dx_r
+    c5 = y_d - y_r
+    c6 = x_d - x_r
+    c7 = math.sqrt((c5*c5) + (c6*c6))
+    c8 = (1.0/(c7))
+    c9 = c5*c8
+    c10 = dy_d - dy_r
+    c11 = c6*c8
+    c12 = R_od*dpsi + c10*c11
+    c13 = c12 - c4*c9
+    c14 = c13*mu0/v_st
+    c15 = R_0 - c7
+    c16 = Omega_rb*(-Omega_rb*c15 + 2.0*c8*zeta_rb*(c10*c5 + c4*c6))
+    c17 = R_od*c16
+    c18 = (1.0/(c1))
+    c19 = 2.0*c18
+    c20 = (c15 <= 0.0)
+    c21 = c20 and (v_st - abs(c12 - c4*c9) >= 0.0)
+    c22 = mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))
+    c23 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c19*(-c14*c17 + c3)) if c21 else (c19*(-c17*c22 + c3)) if c20 else (c2))
+    c24 = -c23
+    c25 = math.sin(psi)
+    c34 = math.cos(psi)
+    c26 = c25*e_star
+    c27 = (Omega_ld*Omega_ld)
+    c28 = 2.0*Omega_ld*(zeta_ld + zeta_lf1)
+    c29 = c11*c16
+    c30 = (dpsi*dpsi)
+    c31 = c16*c9
+    c32 = -c25*c30*e_star + c31
+    c33 = 2.0*Omega_ld*dy_r*zeta_lf1 - c27*y_d - c28*dy_d + ((-c14*c29 - c32) if c21 else (-c22*c29 - c32) if c20 else (c26*c30))
+    c35 = 2.0*(e_star*e_star)
+    c36 = c25*c34*c35
+    c37 = c1 + c35
+    c38 = c34*e_star
+    c39 = c30*c38
+    c40 = -c29 + c39
+    c41 = 2.0*Omega_ld*dx_r*zeta_lf1 - c27*x_d - c28*dx_d + ((c14*c31 + c40) if c21 else (c22*c31 + c40) if c20 else (c39))
+    c42 = c18*c41
+    c43 = (Omega_lr*Omega_lr)
+    c44 = 2.0*Omega_lr*(zeta_lf2 + zeta_lr)
+    c45 = -x_d + x_r
+    c46 = c16*c8*eta_m
+    dy[0] = dx_d
+    dy[1] = dy_d
+    dy[2] = dpsi
+    dy[3] = dx_r
+    dy[4] = dy_r
+    dy[5] = -c18*c33*c36 + c24*c26 + c42*(-(c34*c34)*c35 + c37)
+    dy[6] = c18*c33*(-(c25*c25)*c35 + c37) - c24*c38 - c36*c42
+    dy[7] = 2.0*c18*c25*c41*e_star - c19*c33*c38 - c23
+    dy[8] = 2.0*Omega_lr*dx_d*zeta_lf2 - c43*x_r - c44*dx_r + ((c46*(-c14*c5 - c45)) if c21 else (c46*(-c22*c5 - c45)) if c20 else (0.0))
+    dy[9] = 2.0*Omega_lr*dy_d*zeta_lf2 - c43*y_r - c44*dy_r + ((c46*(c14*c6 + c5)) if c21 else (c46*(c22*c6 + c5)) if c20 else (0.0))
+    c47 = -R_0 + c7
+    c48 = c10*c6
+    c49 = c8*(c10*c5 + c4*c6)
+    c50 = R_od*dpsi + c48*c8 + c5*c8*(-dx_d + dx_r)
+    out[0] = c7
+    out[1] = c47
+    out[2] = math.atan2(c9, c11)
+    out[3] = (-c4*c5 + c48)/((c5*c5) + (c6*c6))
+    out[4] = c49
+    out[5] = c50
+    out[6] = ((Omega_rb*(Omega_rb*c47 + 2.0*c49*zeta_rb)) if c20 else (0.0))
+    out[7] = ((1.0) if c20 else (0.0))
+    out[8] = ((c50*mu0/v_st) if (v_st - abs(c13) >= 0.0) else (mu0*(1.0 if (c50) > 0 else (-1.0 if (c50) < 0 else 0.0))))

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=True.
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             3724d9640aa6ccc10365673e585cc85188b9e085a5c4ad1890a4b117ac2e9928
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             bacd7b69f7a859bd1ad3b365e357c2f73790047e5213e7d5065e420bbc4048e6
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e14'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': True, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -73,6 +73,7 @@ N_STATES = 12
 N_PARAMS = 27
 N_OUTPUTS = 9
 N_EVENTS = 3
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 67
 METADATA = {'family': 'pip',
  'param_set': 'pip_viv',
@@ -160,6 +161,7 @@ def rhs(t, y, p, out):
     c27 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c20*(-c13*c18 + c3)) if c24 else (c2) if c22 else (c20*(-c13*c25 + c3)) if c26 else (c2))
     c28 = -c27
     c29 = math.sin(psi)
+    c40 = math.cos(psi)
     c30 = c29*e_star
     c31 = (Omega_ld*Omega_ld)
     c32 = Omega_ld*(zeta_ld + zeta_lf1)
@@ -170,7 +172,6 @@ def rhs(t, y, p, out):
     c37 = -c29*c35*e_star + c36
     c38 = c25*c33
     c39 = 2.0*Omega_ld*dy_r*zeta_lf1 - c31*y_d - 2.0*c32*dy_d + ((-c34 - c37) if c24 else (-c37 - c38) if c26 else (c30*c35))
-    c40 = math.cos(psi)
     c41 = 2.0*(e_star*e_star)
     c42 = c29*c40*c41
     c43 = c1 + c41
@@ -313,6 +314,7 @@ def jac(t, y, p, out):
     c51 = c44 and c46
     c52 = ((c43*(-c17*c27 - c31*c39)) if c47 else (0.0) if c45 else (-c39*c50) if c51 else (0.0))
     c53 = math.sin(psi)
+    c70 = math.cos(psi)
     c54 = c53*e_star
     c55 = (Omega_ld*Omega_ld)
     c56 = c23*c32
@@ -329,7 +331,6 @@ def jac(t, y, p, out):
     c67 = c31*c62 + c31*c66 + c57 - c60 - c61 + c63*c64
     c68 = -Omega_rb*c12*c23*c3*c48*c9*mu0 - Omega_rb*c3*c37*c48*c7*mu0 + c56 + c60 + c61
     c69 = -c55 + ((c67) if c47 else (-c68) if c51 else (0.0))
-    c70 = math.cos(psi)
     c71 = (c70*c70)
     c72 = (e_star*e_star)
     c73 = 2.0*c72
@@ -801,3 +802,145 @@ def outputs(t, y, p, out):
     out[6] = ((Omega_rb*c14) if c15 and (c14 >= 0.0) else (0.0))
     out[7] = ((1.0) if c15 else (0.0))
     out[8] = ((c13*mu0/v_st) if (v_st - abs(c12 - c7*c9) >= 0.0) else (mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    tau = t
+    x_d = y[0]
+    y_d = y[1]
+    psi = y[2]
+    x_r = y[3]
+    y_r = y[4]
+    q = y[5]
+    dx_d = y[6]
+    dy_d = y[7]
+    dpsi = y[8]
+    dx_r = y[9]
+    dy_r = y[10]
+    dq = y[11]
+    Omega_ld = p[0]
+    Omega_td = p[1]
+    Omega_lr = p[2]
+    Omega_rb = p[3]
+    Omega_0 = p[4]
+    zeta_ld = p[5]
+    zeta_td = p[6]
+    zeta_lr = p[7]
+    zeta_lf1 = p[8]
+    zeta_lf2 = p[9]
+    zeta_rb = p[10]
+    mu0 = p[11]
+    v_st = p[12]
+    e_star = p[13]
+    R_id = p[14]
+    R_od = p[15]
+    R_0 = p[16]
+    eta_m = p[17]
+    St = p[18]
+    C_L0 = p[19]
+    C_D0 = p[20]
+    alpha = p[21]
+    eps = p[22]
+    kappa = p[23]
+    A = p[24]
+    m_star = p[25]
+    C_a = p[26]
+    c0 = 2.0*zeta_td
+    c1 = (R_id*R_id) + (R_od*R_od)
+    c2 = Omega_0*Omega_td*(Omega_td*tau + c0)
+    c3 = ((0.5))*c1*c2
+    c4 = x_d - x_r
+    c5 = y_d - y_r
+    c6 = math.sqrt((c4*c4) + (c5*c5))
+    c7 = R_0 - c6
+    c8 = (1.0/(c6))
+    c9 = dx_d - dx_r
+    c10 = dy_d - dy_r
+    c11 = -Omega_rb*c7 + 2.0*c8*zeta_rb*(c10*c5 + c4*c9)
+    c12 = Omega_rb*c11
+    c13 = R_od*c12
+    c14 = c5*c8
+    c15 = c4*c8
+    c16 = R_od*dpsi + c10*c15
+    c17 = -c14*c9 + c16
+    c18 = c17*mu0/v_st
+    c19 = (1.0/(c1))
+    c20 = 2.0*c19
+    c21 = (c7 <= 0.0)
+    c22 = (v_st - abs(c14*c9 - c16) >= 0.0)
+    c23 = (c11 >= 0.0)
+    c24 = c21 and c22 and c23
+    c25 = mu0*(1.0 if (c17) > 0 else (-1.0 if (c17) < 0 else 0.0))
+    c26 = c21 and c23
+    c27 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c20*(-c13*c18 + c3)) if c24 else (c2) if c22 else (c20*(-c13*c25 + c3)) if c26 else (c2))
+    c28 = -c27
+    c29 = math.sin(psi)
+    c40 = math.cos(psi)
+    c30 = c29*e_star
+    c31 = (Omega_ld*Omega_ld)
+    c32 = Omega_ld*(zeta_ld + zeta_lf1)
+    c33 = c12*c15
+    c34 = c18*c33
+    c35 = (dpsi*dpsi)
+    c36 = c12*c14
+    c37 = -c29*c35*e_star + c36
+    c38 = c25*c33
+    c39 = 2.0*Omega_ld*dy_r*zeta_lf1 - c31*y_d - 2.0*c32*dy_d + ((-c34 - c37) if c24 else (-c37 - c38) if c26 else (c30*c35))
+    c41 = 2.0*(e_star*e_star)
+    c42 = c29*c40*c41
+    c43 = c1 + c41
+    c44 = c18*c36
+    c45 = c40*e_star
+    c46 = c35*c45
+    c47 = -c33 + c46
+    c48 = c25*c36
+    c49 = 2.0*Omega_ld*dx_r*zeta_lf1 - c31*x_d - 2.0*c32*dx_d + ((c44 + c47) if c24 else (c47 + c48) if c26 else (c46))
+    c50 = c19*c49
+    c51 = (Omega_lr*Omega_lr)
+    c52 = 2.0*dx_r
+    c53 = Omega_lr*(zeta_lf2 + zeta_lr)
+    c54 = (1.0/(eta_m))
+    c55 = (1.0/(math.pi))
+    c56 = (1.0/(St))
+    c57 = -c52 + c55*c56
+    c58 = math.sqrt(((0.25))*(c57*c57) + (dy_r*dy_r))
+    c59 = C_L0*q
+    c60 = (q*q)
+    c61 = (C_L0*C_L0)*alpha
+    c62 = 2.0*C_D0 - c61
+    c63 = c55/(C_a*(m_star + 1.0))
+    c64 = ((0.25))*c63*(2.0*c57*c58*c62 + c57*c60*c61*abs(((0.5))*c55*c56 - dx_r) + 4.0*c58*c59*dy_r)
+    c65 = c33 + c54*c64
+    c66 = 2.0*Omega_lr*dx_d*zeta_lf2 - c51*x_r - c52*c53 + ((eta_m*(-c44 + c65)) if c24 else (eta_m*(-c48 + c65)) if c26 else (c64))
+    c67 = 2.0*dy_r
+    c68 = ((0.5))*c58*c63*(c57*c59 - c62*c67)
+    c69 = c36 + c54*c68
+    c70 = 2.0*Omega_lr*dy_d*zeta_lf2 - c51*y_r - c53*c67 + ((eta_m*(c34 + c69)) if c24 else (eta_m*(c38 + c69)) if c26 else (c68))
+    dy[0] = dx_d
+    dy[1] = dy_d
+    dy[2] = dpsi
+    dy[3] = dx_r
+    dy[4] = dy_r
+    dy[5] = dq
+    dy[6] = -c19*c39*c42 + c28*c30 + c50*(-(c40*c40)*c41 + c43)
+    dy[7] = c19*c39*(-(c29*c29)*c41 + c43) - c28*c45 - c42*c50
+    dy[8] = 2.0*c19*c29*c49*e_star - c20*c39*c45 - c27
+    dy[9] = c66
+    dy[10] = c70
+    dy[11] = A*c70 + c66*kappa*q/((c66*c66) + 1.0) - dq*eps*(c60 - 1.0) - q
+    c71 = -R_0 + c6
+    c72 = c10*c4
+    c73 = c8*(c10*c5 + c4*c9)
+    c74 = R_od*dpsi + c5*c8*(-dx_d + dx_r) + c72*c8
+    c75 = Omega_rb*c71 + 2.0*c73*zeta_rb
+    out[0] = c6
+    out[1] = c71
+    out[2] = math.atan2(c14, c15)
+    out[3] = (-c5*c9 + c72)/((c4*c4) + (c5*c5))
+    out[4] = c73
+    out[5] = c74
+    out[6] = ((Omega_rb*c75) if c21 and (c75 >= 0.0) else (0.0))
+    out[7] = ((1.0) if c21 else (0.0))
+    out[8] = ((c74*mu0/v_st) if c22 else (mu0*(1.0 if (c74) > 0 else (-1.0 if (c74) < 0 else 0.0))))

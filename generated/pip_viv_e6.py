@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='literal', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             28f966a29925ef7b9dd036de9a2138c86bfa7d33d4195c6dca4f2ff99b727b15
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             add57ea0635102b89158a3ef3e218a72f56c41714328fa6c2bf13eb86adc97d2
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e6'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'literal', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -73,6 +73,7 @@ N_STATES = 12
 N_PARAMS = 27
 N_OUTPUTS = 9
 N_EVENTS = 2
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 67
 METADATA = {'family': 'pip',
  'param_set': 'pip_viv',
@@ -155,6 +156,7 @@ def rhs(t, y, p, out):
     c22 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c18*(-c11*c16 + c3)) if c20 else (c18*(-c11*c21 + c3)) if c19 else (c2))
     c23 = -c22
     c24 = math.sin(psi)
+    c35 = math.cos(psi)
     c25 = c24*e_star
     c26 = (Omega_ld*Omega_ld)
     c27 = Omega_ld*(zeta_ld + zeta_lf1)
@@ -165,7 +167,6 @@ def rhs(t, y, p, out):
     c32 = -c24*c30*e_star + c31
     c33 = c21*c28
     c34 = 2.0*Omega_ld*dy_r*zeta_lf1 - c26*y_d - 2.0*c27*dy_d + ((-c29 - c32) if c20 else (-c32 - c33) if c19 else (c25*c30))
-    c35 = math.cos(psi)
     c36 = 2.0*(e_star*e_star)
     c37 = c24*c35*c36
     c38 = c1 + c36
@@ -294,6 +295,7 @@ def jac(t, y, p, out):
     c37 = c32*c36
     c38 = ((c32*(-c18 - c22*c28)) if c34 else (-c22*c37) if c33 else (0.0))
     c39 = math.sin(psi)
+    c51 = math.cos(psi)
     c40 = c39*e_star
     c41 = (Omega_ld*Omega_ld)
     c42 = c21*c25
@@ -305,7 +307,6 @@ def jac(t, y, p, out):
     c48 = c28*c47 - c42 + c43 + c46
     c49 = -Omega_rb*c1*c20*c35*c4*mu0 + c13 + c42
     c50 = -c41 + ((c48) if c34 else (-c49) if c33 else (0.0))
-    c51 = math.cos(psi)
     c52 = (c51*c51)
     c53 = (e_star*e_star)
     c54 = 2.0*c53
@@ -720,3 +721,141 @@ def outputs(t, y, p, out):
     out[6] = ((Omega_rb*(Omega_rb*c5 + 2.0*c11*zeta_rb)) if c14 else (0.0))
     out[7] = ((1.0) if c14 else (0.0))
     out[8] = ((c13*mu0/v_st) if (v_st - abs(c12 - c7*c9) >= 0.0) else (mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    tau = t
+    x_d = y[0]
+    y_d = y[1]
+    psi = y[2]
+    x_r = y[3]
+    y_r = y[4]
+    q = y[5]
+    dx_d = y[6]
+    dy_d = y[7]
+    dpsi = y[8]
+    dx_r = y[9]
+    dy_r = y[10]
+    dq = y[11]
+    Omega_ld = p[0]
+    Omega_td = p[1]
+    Omega_lr = p[2]
+    Omega_rb = p[3]
+    Omega_0 = p[4]
+    zeta_ld = p[5]
+    zeta_td = p[6]
+    zeta_lr = p[7]
+    zeta_lf1 = p[8]
+    zeta_lf2 = p[9]
+    zeta_rb = p[10]
+    mu0 = p[11]
+    v_st = p[12]
+    e_star = p[13]
+    R_id = p[14]
+    R_od = p[15]
+    R_0 = p[16]
+    eta_m = p[17]
+    St = p[18]
+    C_L0 = p[19]
+    C_D0 = p[20]
+    alpha = p[21]
+    eps = p[22]
+    kappa = p[23]
+    A = p[24]
+    m_star = p[25]
+    C_a = p[26]
+    c0 = 2.0*zeta_td
+    c1 = (R_id*R_id) + (R_od*R_od)
+    c2 = Omega_0*Omega_td*(Omega_td*tau + c0)
+    c3 = ((0.5))*c1*c2
+    c4 = x_d - x_r
+    c5 = y_d - y_r
+    c6 = R_0 - math.sqrt((c4*c4) + (c5*c5))
+    c7 = (1.0/(R_0))
+    c8 = dx_d - dx_r
+    c9 = dy_d - dy_r
+    c10 = Omega_rb*(-Omega_rb*c6 + 2.0*c7*zeta_rb*(c4*c8 + c5*c9))
+    c11 = R_od*c10
+    c12 = c5*c7
+    c13 = c4*c7
+    c14 = R_od*dpsi + c13*c9
+    c15 = -c12*c8 + c14
+    c16 = c15*mu0/v_st
+    c17 = (1.0/(c1))
+    c18 = 2.0*c17
+    c19 = (c6 <= 0.0)
+    c20 = c19 and (v_st - abs(c12*c8 - c14) >= 0.0)
+    c21 = mu0*(1.0 if (c15) > 0 else (-1.0 if (c15) < 0 else 0.0))
+    c22 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c18*(-c11*c16 + c3)) if c20 else (c18*(-c11*c21 + c3)) if c19 else (c2))
+    c23 = -c22
+    c24 = math.sin(psi)
+    c35 = math.cos(psi)
+    c25 = c24*e_star
+    c26 = (Omega_ld*Omega_ld)
+    c27 = Omega_ld*(zeta_ld + zeta_lf1)
+    c28 = c10*c13
+    c29 = c16*c28
+    c30 = (dpsi*dpsi)
+    c31 = c10*c12
+    c32 = -c24*c30*e_star + c31
+    c33 = c21*c28
+    c34 = 2.0*Omega_ld*dy_r*zeta_lf1 - c26*y_d - 2.0*c27*dy_d + ((-c29 - c32) if c20 else (-c32 - c33) if c19 else (c25*c30))
+    c36 = 2.0*(e_star*e_star)
+    c37 = c24*c35*c36
+    c38 = c1 + c36
+    c39 = c16*c31
+    c40 = c35*e_star
+    c41 = c30*c40
+    c42 = -c28 + c41
+    c43 = c21*c31
+    c44 = 2.0*Omega_ld*dx_r*zeta_lf1 - c26*x_d - 2.0*c27*dx_d + ((c39 + c42) if c20 else (c42 + c43) if c19 else (c41))
+    c45 = c17*c44
+    c46 = (Omega_lr*Omega_lr)
+    c47 = 2.0*dx_r
+    c48 = Omega_lr*(zeta_lf2 + zeta_lr)
+    c49 = (1.0/(eta_m))
+    c50 = (1.0/(math.pi))
+    c51 = (1.0/(St))
+    c52 = -c47 + c50*c51
+    c53 = math.sqrt(((0.25))*(c52*c52) + (dy_r*dy_r))
+    c54 = C_L0*q
+    c55 = (q*q)
+    c56 = (C_L0*C_L0)*alpha
+    c57 = 2.0*C_D0 - c56
+    c58 = c50/(C_a*(m_star + 1.0))
+    c59 = ((0.25))*c58*(2.0*c52*c53*c57 + c52*c55*c56*abs(((0.5))*c50*c51 - dx_r) + 4.0*c53*c54*dy_r)
+    c60 = c28 + c49*c59
+    c61 = 2.0*Omega_lr*dx_d*zeta_lf2 - c46*x_r - c47*c48 + ((eta_m*(-c39 + c60)) if c20 else (eta_m*(-c43 + c60)) if c19 else (c59))
+    c62 = 2.0*dy_r
+    c63 = ((0.5))*c53*c58*(c52*c54 - c57*c62)
+    c64 = c31 + c49*c63
+    c65 = 2.0*Omega_lr*dy_d*zeta_lf2 - c46*y_r - c48*c62 + ((eta_m*(c29 + c64)) if c20 else (eta_m*(c33 + c64)) if c19 else (c63))
+    dy[0] = dx_d
+    dy[1] = dy_d
+    dy[2] = dpsi
+    dy[3] = dx_r
+    dy[4] = dy_r
+    dy[5] = dq
+    dy[6] = -c17*c34*c37 + c23*c25 + c45*(-(c35*c35)*c36 + c38)
+    dy[7] = c17*c34*(-(c24*c24)*c36 + c38) - c23*c40 - c37*c45
+    dy[8] = 2.0*c17*c24*c44*e_star - c18*c34*c40 - c22
+    dy[9] = c61
+    dy[10] = c65
+    dy[11] = A*c65 + c61*kappa*q/((c61*c61) + 1.0) - dq*eps*(c55 - 1.0) - q
+    c66 = (c4*c4) + (c5*c5)
+    c67 = math.sqrt(c66)
+    c68 = -R_0 + c67
+    c69 = c4*c9
+    c70 = c7*(c4*c8 + c5*c9)
+    c71 = R_od*dpsi + c5*c7*(-dx_d + dx_r) + c69*c7
+    out[0] = c67
+    out[1] = c68
+    out[2] = math.atan2(c12, c13)
+    out[3] = (-c5*c8 + c69)/c66
+    out[4] = c70
+    out[5] = c71
+    out[6] = ((Omega_rb*(Omega_rb*c68 + 2.0*c70*zeta_rb)) if c19 else (0.0))
+    out[7] = ((1.0) if c19 else (0.0))
+    out[8] = ((c71*mu0/v_st) if (v_st - abs(c15) >= 0.0) else (mu0*(1.0 if (c71) > 0 else (-1.0 if (c71) < 0 else 0.0))))

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             2ffadf10e02ff992ffb8ca250c9c29cdd2a097936bab8c0fad0af88c712f2b0d
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             0a1ddbc14d9d9da0b1ffa8a917206c80e5bfc5cd641e0d60dd436457f7e7407c
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -73,6 +73,7 @@ N_STATES = 12
 N_PARAMS = 27
 N_OUTPUTS = 9
 N_EVENTS = 2
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 67
 METADATA = {'family': 'pip',
  'param_set': 'pip_viv',
@@ -156,6 +157,7 @@ def rhs(t, y, p, out):
     c23 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c19*(-c12*c17 + c3)) if c21 else (c19*(-c12*c22 + c3)) if c20 else (c2))
     c24 = -c23
     c25 = math.sin(psi)
+    c36 = math.cos(psi)
     c26 = c25*e_star
     c27 = (Omega_ld*Omega_ld)
     c28 = Omega_ld*(zeta_ld + zeta_lf1)
@@ -166,7 +168,6 @@ def rhs(t, y, p, out):
     c33 = -c25*c31*e_star + c32
     c34 = c22*c29
     c35 = 2.0*Omega_ld*dy_r*zeta_lf1 - c27*y_d - 2.0*c28*dy_d + ((-c30 - c33) if c21 else (-c33 - c34) if c20 else (c26*c31))
-    c36 = math.cos(psi)
     c37 = 2.0*(e_star*e_star)
     c38 = c25*c36*c37
     c39 = c1 + c37
@@ -306,6 +307,7 @@ def jac(t, y, p, out):
     c48 = c43*c47
     c49 = ((c43*(-c17*c27 - c31*c39)) if c45 else (-c39*c48) if c44 else (0.0))
     c50 = math.sin(psi)
+    c67 = math.cos(psi)
     c51 = c50*e_star
     c52 = (Omega_ld*Omega_ld)
     c53 = c23*c32
@@ -322,7 +324,6 @@ def jac(t, y, p, out):
     c64 = c31*c59 + c31*c63 + c54 - c57 - c58 + c60*c61
     c65 = -Omega_rb*c12*c23*c3*c46*c9*mu0 - Omega_rb*c3*c37*c46*c7*mu0 + c53 + c57 + c58
     c66 = -c52 + ((c64) if c45 else (-c65) if c44 else (0.0))
-    c67 = math.cos(psi)
     c68 = (c67*c67)
     c69 = (e_star*e_star)
     c70 = 2.0*c69
@@ -752,3 +753,140 @@ def outputs(t, y, p, out):
     out[6] = ((Omega_rb*(Omega_rb*c5 + 2.0*c11*zeta_rb)) if c14 else (0.0))
     out[7] = ((1.0) if c14 else (0.0))
     out[8] = ((c13*mu0/v_st) if (v_st - abs(c12 - c7*c9) >= 0.0) else (mu0*(1.0 if (c13) > 0 else (-1.0 if (c13) < 0 else 0.0))))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    tau = t
+    x_d = y[0]
+    y_d = y[1]
+    psi = y[2]
+    x_r = y[3]
+    y_r = y[4]
+    q = y[5]
+    dx_d = y[6]
+    dy_d = y[7]
+    dpsi = y[8]
+    dx_r = y[9]
+    dy_r = y[10]
+    dq = y[11]
+    Omega_ld = p[0]
+    Omega_td = p[1]
+    Omega_lr = p[2]
+    Omega_rb = p[3]
+    Omega_0 = p[4]
+    zeta_ld = p[5]
+    zeta_td = p[6]
+    zeta_lr = p[7]
+    zeta_lf1 = p[8]
+    zeta_lf2 = p[9]
+    zeta_rb = p[10]
+    mu0 = p[11]
+    v_st = p[12]
+    e_star = p[13]
+    R_id = p[14]
+    R_od = p[15]
+    R_0 = p[16]
+    eta_m = p[17]
+    St = p[18]
+    C_L0 = p[19]
+    C_D0 = p[20]
+    alpha = p[21]
+    eps = p[22]
+    kappa = p[23]
+    A = p[24]
+    m_star = p[25]
+    C_a = p[26]
+    c0 = 2.0*zeta_td
+    c1 = (R_id*R_id) + (R_od*R_od)
+    c2 = Omega_0*Omega_td*(Omega_td*tau + c0)
+    c3 = ((0.5))*c1*c2
+    c4 = x_d - x_r
+    c5 = y_d - y_r
+    c6 = math.sqrt((c4*c4) + (c5*c5))
+    c7 = R_0 - c6
+    c8 = (1.0/(c6))
+    c9 = dx_d - dx_r
+    c10 = dy_d - dy_r
+    c11 = Omega_rb*(-Omega_rb*c7 + 2.0*c8*zeta_rb*(c10*c5 + c4*c9))
+    c12 = R_od*c11
+    c13 = c5*c8
+    c14 = c4*c8
+    c15 = R_od*dpsi + c10*c14
+    c16 = -c13*c9 + c15
+    c17 = c16*mu0/v_st
+    c18 = (1.0/(c1))
+    c19 = 2.0*c18
+    c20 = (c7 <= 0.0)
+    c21 = c20 and (v_st - abs(c13*c9 - c15) >= 0.0)
+    c22 = mu0*(1.0 if (c16) > 0 else (-1.0 if (c16) < 0 else 0.0))
+    c23 = (Omega_td*Omega_td)*psi + Omega_td*c0*dpsi - ((c19*(-c12*c17 + c3)) if c21 else (c19*(-c12*c22 + c3)) if c20 else (c2))
+    c24 = -c23
+    c25 = math.sin(psi)
+    c36 = math.cos(psi)
+    c26 = c25*e_star
+    c27 = (Omega_ld*Omega_ld)
+    c28 = Omega_ld*(zeta_ld + zeta_lf1)
+    c29 = c11*c14
+    c30 = c17*c29
+    c31 = (dpsi*dpsi)
+    c32 = c11*c13
+    c33 = -c25*c31*e_star + c32
+    c34 = c22*c29
+    c35 = 2.0*Omega_ld*dy_r*zeta_lf1 - c27*y_d - 2.0*c28*dy_d + ((-c30 - c33) if c21 else (-c33 - c34) if c20 else (c26*c31))
+    c37 = 2.0*(e_star*e_star)
+    c38 = c25*c36*c37
+    c39 = c1 + c37
+    c40 = c17*c32
+    c41 = c36*e_star
+    c42 = c31*c41
+    c43 = -c29 + c42
+    c44 = c22*c32
+    c45 = 2.0*Omega_ld*dx_r*zeta_lf1 - c27*x_d - 2.0*c28*dx_d + ((c40 + c43) if c21 else (c43 + c44) if c20 else (c42))
+    c46 = c18*c45
+    c47 = (Omega_lr*Omega_lr)
+    c48 = 2.0*dx_r
+    c49 = Omega_lr*(zeta_lf2 + zeta_lr)
+    c50 = (1.0/(eta_m))
+    c51 = (1.0/(math.pi))
+    c52 = (1.0/(St))
+    c53 = -c48 + c51*c52
+    c54 = math.sqrt(((0.25))*(c53*c53) + (dy_r*dy_r))
+    c55 = C_L0*q
+    c56 = (q*q)
+    c57 = (C_L0*C_L0)*alpha
+    c58 = 2.0*C_D0 - c57
+    c59 = c51/(C_a*(m_star + 1.0))
+    c60 = ((0.25))*c59*(2.0*c53*c54*c58 + c53*c56*c57*abs(((0.5))*c51*c52 - dx_r) + 4.0*c54*c55*dy_r)
+    c61 = c29 + c50*c60
+    c62 = 2.0*Omega_lr*dx_d*zeta_lf2 - c47*x_r - c48*c49 + ((eta_m*(-c40 + c61)) if c21 else (eta_m*(-c44 + c61)) if c20 else (c60))
+    c63 = 2.0*dy_r
+    c64 = ((0.5))*c54*c59*(c53*c55 - c58*c63)
+    c65 = c32 + c50*c64
+    c66 = 2.0*Omega_lr*dy_d*zeta_lf2 - c47*y_r - c49*c63 + ((eta_m*(c30 + c65)) if c21 else (eta_m*(c34 + c65)) if c20 else (c64))
+    dy[0] = dx_d
+    dy[1] = dy_d
+    dy[2] = dpsi
+    dy[3] = dx_r
+    dy[4] = dy_r
+    dy[5] = dq
+    dy[6] = -c18*c35*c38 + c24*c26 + c46*(-(c36*c36)*c37 + c39)
+    dy[7] = c18*c35*(-(c25*c25)*c37 + c39) - c24*c41 - c38*c46
+    dy[8] = 2.0*c18*c25*c45*e_star - c19*c35*c41 - c23
+    dy[9] = c62
+    dy[10] = c66
+    dy[11] = A*c66 + c62*kappa*q/((dx_r*dx_r) + 1.0) - dq*eps*(c56 - 1.0) - q
+    c67 = -R_0 + c6
+    c68 = c10*c4
+    c69 = c8*(c10*c5 + c4*c9)
+    c70 = R_od*dpsi + c5*c8*(-dx_d + dx_r) + c68*c8
+    out[0] = c6
+    out[1] = c67
+    out[2] = math.atan2(c13, c14)
+    out[3] = (-c5*c9 + c68)/((c4*c4) + (c5*c5))
+    out[4] = c69
+    out[5] = c70
+    out[6] = ((Omega_rb*(Omega_rb*c67 + 2.0*c69*zeta_rb)) if c20 else (0.0))
+    out[7] = ((1.0) if c20 else (0.0))
+    out[8] = ((c70*mu0/v_st) if (v_st - abs(c16) >= 0.0) else (mu0*(1.0 if (c70) > 0 else (-1.0 if (c70) < 0 else 0.0))))

@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             99dad64f6429cce751292aba9edeff39b569670f6beb5a2ace6a5a50465983a4
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             4790af6f6eebcb841ad60dad429ad3bc0076c433e4b3901b42b9485ea271d52f
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -50,6 +50,7 @@ N_STATES = 6
 N_PARAMS = 11
 N_OUTPUTS = 3
 N_EVENTS = 0
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',
@@ -229,3 +230,53 @@ def outputs(t, y, p, out):
     out[0] = 2.0*math.pi*St*c3
     out[1] = ((0.5))*c7*(c2*c3*c6 + c2*c5*(q*q)*abs(((0.5))*c0*c1 - dx_r) + 4.0*c3*c4*dy_r)
     out[2] = c3*c7*(c2*c4 - c6*dy_r)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x_r = y[0]
+    y_r = y[1]
+    q = y[2]
+    dx_r = y[3]
+    dy_r = y[4]
+    dq = y[5]
+    Omega_lr = p[0]
+    zeta_lr = p[1]
+    St = p[2]
+    C_L0 = p[3]
+    C_D0 = p[4]
+    alpha = p[5]
+    eps = p[6]
+    kappa = p[7]
+    A = p[8]
+    m_star = p[9]
+    C_a = p[10]
+    c0 = (Omega_lr*Omega_lr)
+    c1 = 2.0*dx_r
+    c2 = Omega_lr*zeta_lr
+    c3 = (1.0/(math.pi))
+    c4 = (1.0/(C_a))
+    c5 = (1.0/(m_star + 1.0))
+    c6 = (1.0/(St))
+    c7 = -c1 + c3*c6
+    c8 = math.sqrt(((0.25))*(c7*c7) + (dy_r*dy_r))
+    c9 = C_L0*q
+    c10 = (q*q)
+    c11 = (C_L0*C_L0)*alpha
+    c12 = 4.0*C_D0 - 2.0*c11
+    c13 = -c0*x_r - c1*c2 + ((0.25))*c3*c4*c5*(c10*c11*c7*abs(((0.5))*c3*c6 - dx_r) + c12*c7*c8 + 4.0*c8*c9*dy_r)
+    c14 = -c0*y_r - 2.0*c2*dy_r + ((0.5))*c3*c4*c5*c8*(-c12*dy_r + c7*c9)
+    dy[0] = dx_r
+    dy[1] = dy_r
+    dy[2] = dq
+    dy[3] = c13
+    dy[4] = c14
+    dy[5] = A*c14 + c13*kappa*q/((dx_r*dx_r) + 1.0) - dq*eps*(c10 - 1.0) - q
+    c15 = C_L0*q
+    c16 = (C_L0*C_L0)*alpha
+    c17 = 4.0*C_D0 - 2.0*c16
+    c18 = ((math.pi)**2)*(St*St)
+    out[0] = 2.0*math.pi*St*c8
+    out[1] = ((0.5))*c18*(c10*c16*c7*abs(((0.5))*c3*c6 - dx_r) + 4.0*c15*c8*dy_r + c17*c7*c8)
+    out[2] = c18*c8*(c15*c7 - c17*dy_r)

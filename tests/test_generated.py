@@ -139,3 +139,39 @@ def test_metadata_of_the_shipped_variants():
     assert load("pip_dry").param_set == "pip_dry"
     src = (Path(k.module.__file__)).read_text()
     assert "Kernel ``pip_viv_e9``" in src and "PIP variant" not in src.split("\n", 1)[0]
+
+
+_ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize("kernel", ["pip_viv", str(_ROOT / "examples/generated/jeffcott_rub.py")])
+def test_rhs_outputs_is_rhs_and_outputs_in_one_pass(kernel):
+    """The fused kernel (derive.emit._fused_body) writes rhs bit for bit and
+    outputs to rounding, at states in free flight, in contact, sticking and slipping."""
+    k = load(kernel)
+    m = k.module
+    assert m.HAS_RHS_OUTPUTS
+    rng = np.random.default_rng(3)
+    dy, dy_ref = np.empty(k.n_states), np.empty(k.n_states)
+    out, out_ref = np.full(len(k.output_names), np.nan), np.empty(len(k.output_names))
+    for _ in range(40):
+        y = rng.uniform(-1.5, 1.5, k.n_states)
+        p = rng.uniform(0.05, 1.5, len(k.param_names))
+        m.rhs(0.7, y, p, dy_ref)
+        m.outputs(0.7, y, p, out_ref)
+        m.rhs_outputs(0.7, y, p, dy, out)
+        assert np.array_equal(dy, dy_ref)
+        np.testing.assert_allclose(out, out_ref, rtol=1e-13, atol=1e-13)
+
+
+def test_sine_and_cosine_of_one_angle_compile_to_one_sincos_call():
+    """The emitter puts sin(psi) and cos(psi) side by side, so LLVM emits one libm sincos
+    call for them (as gcc does for the C anchor) instead of a sin and a cos."""
+    import numba
+
+    rhs = numba.njit(error_model="numpy")(load("pip_viv").module.rhs.py_func)
+    rhs(0.0, np.zeros(12), np.ones(27), np.empty(12))
+    calls = [ln.split("$")[1].split(",")[0] for ln in rhs.inspect_asm(rhs.signatures[0])
+             .splitlines() if "movabsq\t$" in ln]
+    assert calls.count("sincos") == 1
+    assert "sin" not in calls and "cos" not in calls

@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             a9fe422cd2d4fbaa81c68712b83c42bc57c6d7dc6f979330ee24541ec014eb70
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             fcc192ea354e21e433ad11bd67d20a775312a89a51235b2fdacb94582290c4ec
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -39,6 +39,7 @@ N_STATES = 2
 N_PARAMS = 5
 N_OUTPUTS = 1
 N_EVENTS = 0
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -103,4 +104,19 @@ def outputs(t, y, p, out):
     dx = y[1]
     alpha = p[1]
     beta = p[2]
+    out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)**(4.0)) + 2.0*(dx*dx))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    dx = y[1]
+    delta = p[0]
+    alpha = p[1]
+    beta = p[2]
+    gamma = p[3]
+    Omega = p[4]
+    dy[0] = dx
+    dy[1] = -alpha*x - beta*((x)**(3.0)) - delta*dx + gamma*math.cos(Omega*t)
     out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)**(4.0)) + 2.0*(dx*dx))

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             b87b10cc80236be7ff4654495450e30eff5eafc56678f6199d219c601fd23fe3
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             d351d6496dc7821c9794c99163ae1bfb0bf118894984a6adda8744d2b7be339c
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
@@ -43,6 +43,7 @@ N_STATES = 4
 N_PARAMS = 7
 N_OUTPUTS = 4
 N_EVENTS = 2
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 10
 METADATA = {'family': None,
  'param_set': None,
@@ -84,22 +85,24 @@ def rhs(t, y, p, out):
     v_st = p[6]
     c0 = 2.0*zeta
     c1 = Omega*tau
-    c2 = (Omega*Omega)*e_star
-    c3 = c2*math.cos(c1)
-    c4 = math.sqrt((X*X) + (Y*Y))
-    c5 = (1.0/(c4))
-    c6 = Omega*R_star + c5*(X*dY - Y*dX)
-    c7 = c6*mu0/v_st
-    c8 = c5*kappa*(c4 - 1.0)
-    c9 = (c4 >= 1.0)
-    c10 = (v_st - abs(c6) >= 0.0)
-    c11 = c10 and c9
-    c12 = mu0*(1.0 if (c6) > 0 else (-1.0 if (c6) < 0 else 0.0))
-    c13 = c2*math.sin(c1)
+    c2 = math.cos(c1)
+    c14 = math.sin(c1)
+    c3 = (Omega*Omega)*e_star
+    c4 = c2*c3
+    c5 = math.sqrt((X*X) + (Y*Y))
+    c6 = (1.0/(c5))
+    c7 = Omega*R_star + c6*(X*dY - Y*dX)
+    c8 = c7*mu0/v_st
+    c9 = c6*kappa*(c5 - 1.0)
+    c10 = (c5 >= 1.0)
+    c11 = (v_st - abs(c7) >= 0.0)
+    c12 = c10 and c11
+    c13 = mu0*(1.0 if (c7) > 0 else (-1.0 if (c7) < 0 else 0.0))
+    c15 = c14*c3
     out[0] = dX
     out[1] = dY
-    out[2] = -X - c0*dX + ((c3 - c8*(X - Y*c7)) if c11 else (c3) if c10 else (c3 - c8*(X - Y*c12)) if c9 else (c3))
-    out[3] = -Y - c0*dY + ((c13 - c8*(X*c7 + Y)) if c11 else (c13) if c10 else (c13 - c8*(X*c12 + Y)) if c9 else (c13))
+    out[2] = -X - c0*dX + ((c4 - c9*(X - Y*c8)) if c12 else (c4) if c11 else (c4 - c9*(X - Y*c13)) if c10 else (c4))
+    out[3] = -Y - c0*dY + ((c15 - c9*(X*c8 + Y)) if c12 else (c15) if c11 else (c15 - c9*(X*c13 + Y)) if c10 else (c15))
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -228,3 +231,44 @@ def outputs(t, y, p, out):
     out[1] = c2/c0
     out[2] = Omega*R_star + c2/c1
     out[3] = ((kappa*(c1 - 1.0)) if (c1 >= 1.0) else (0.0))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    tau = t
+    X = y[0]
+    Y = y[1]
+    dX = y[2]
+    dY = y[3]
+    Omega = p[0]
+    zeta = p[1]
+    kappa = p[2]
+    e_star = p[3]
+    R_star = p[4]
+    mu0 = p[5]
+    v_st = p[6]
+    c0 = 2.0*zeta
+    c1 = Omega*tau
+    c2 = math.cos(c1)
+    c14 = math.sin(c1)
+    c3 = (Omega*Omega)*e_star
+    c4 = c2*c3
+    c5 = math.sqrt((X*X) + (Y*Y))
+    c6 = (1.0/(c5))
+    c7 = Omega*R_star + c6*(X*dY - Y*dX)
+    c8 = c7*mu0/v_st
+    c9 = c6*kappa*(c5 - 1.0)
+    c10 = (c5 >= 1.0)
+    c11 = (v_st - abs(c7) >= 0.0)
+    c12 = c10 and c11
+    c13 = mu0*(1.0 if (c7) > 0 else (-1.0 if (c7) < 0 else 0.0))
+    c15 = c14*c3
+    dy[0] = dX
+    dy[1] = dY
+    dy[2] = -X - c0*dX + ((c4 - c9*(X - Y*c8)) if c12 else (c4) if c11 else (c4 - c9*(X - Y*c13)) if c10 else (c4))
+    dy[3] = -Y - c0*dY + ((c15 - c9*(X*c8 + Y)) if c12 else (c15) if c11 else (c15 - c9*(X*c13 + Y)) if c10 else (c15))
+    out[0] = c5
+    out[1] = (X*dY - Y*dX)/((X*X) + (Y*Y))
+    out[2] = c7
+    out[3] = ((kappa*(c5 - 1.0)) if c10 else (0.0))

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             5c2ec8209c0071233b68e8f8785cb2e73d5c64072de60d29cfada7b2efe7a737
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             692ec56dbbb60b9aeeef8197746c5f6a8fe906cce51f745aff6838fe357c5c33
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -37,6 +37,7 @@ N_STATES = 3
 N_PARAMS = 3
 N_OUTPUTS = 0
 N_EVENTS = 1
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,
@@ -109,3 +110,18 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     pass
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    sigma = p[0]
+    rho = p[1]
+    beta = p[2]
+    c0 = -y_
+    dy[0] = sigma*(-c0 - x)
+    dy[1] = c0 + x*(rho - z)
+    dy[2] = -beta*z + x*y_

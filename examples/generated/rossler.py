@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             72182ad848cb44ed01b8d7d1ccceeb3455f311c4cfffcb15a2a14b07ac9fcac1
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             67bf60e3aa84cff9e38adb71ff6254ca96989ee02a1bcdfcb9a61d6a8c632eaf
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()
@@ -37,6 +37,7 @@ N_STATES = 3
 N_PARAMS = 3
 N_OUTPUTS = 0
 N_EVENTS = 1
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 6
 METADATA = {'family': None,
  'param_set': None,
@@ -102,3 +103,17 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     pass
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    a = p[0]
+    b = p[1]
+    c = p[2]
+    dy[0] = -y_ - z
+    dy[1] = a*y_ + x
+    dy[2] = b + z*(-c + x)

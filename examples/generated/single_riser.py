@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             3e5e7afd7918157bb52b84c380fe7dcd5b7d0dbd2f66d0506f7fe0a5b4343bdb
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             7f5c366a81276cb912a41eb7258a9e566b4946b3040c3a3b0b96b8da2dd0095a
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -44,6 +44,7 @@ N_STATES = 4
 N_PARAMS = 8
 N_OUTPUTS = 1
 N_EVENTS = 0
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 9
 METADATA = {'family': None,
  'param_set': None,
@@ -144,4 +145,28 @@ def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     q = y[1]
     C_L0 = p[4]
+    out[0] = ((0.5))*C_L0*q
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    y_ = y[0]
+    q = y[1]
+    dy = y[2]
+    dq = y[3]
+    delta = p[0]
+    xi = p[1]
+    mu = p[2]
+    St = p[3]
+    C_L0 = p[4]
+    C_D = p[5]
+    eps = p[6]
+    A = p[7]
+    c0 = (1.0/(mu))
+    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+    dy[0] = dy
+    dy[1] = dq
+    dy[2] = c1
+    dy[3] = A*c1 - dq*eps*((q*q) - 1.0) - q
     out[0] = ((0.5))*C_L0*q

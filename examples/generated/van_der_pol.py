@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             f11813327421d8816b30dfcf4329bce31d430598ce7f3f6062458c61e7b5bb19
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             c6213b1ab6fb83c8b39e2dd0f6429c539d51fdeae26474133a9a513464d16715
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()
@@ -34,6 +34,7 @@ N_STATES = 2
 N_PARAMS = 1
 N_OUTPUTS = 0
 N_EVENTS = 1
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -91,3 +92,13 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     pass
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    dx = y[1]
+    mu = p[0]
+    dy[0] = dx
+    dy[1] = dx*mu*(1.0 - (x*x)) - x

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             dd1c01a19a91ea7d4472b01002b41572b7b6fec0c9fbeb0545a001fb50162003
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             75f675b5d03f10807daa19fad9c3ffefb43c7ab0384dc8a72ca44b0faed6d2f7
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -38,6 +38,7 @@ N_STATES = 2
 N_PARAMS = 5
 N_OUTPUTS = 0
 N_EVENTS = 1
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -104,3 +105,17 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     pass
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    dx = y[1]
+    c_neg = p[0]
+    c_pos = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    dy[0] = dx
+    dy[1] = F*math.cos(Omega*t) - k*x + ((-c_neg*dx) if (x < 0.0) else (-c_pos*dx))

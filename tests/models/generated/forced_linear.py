@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116
-Body hash:             2cfab18fd7d99fdbb25593b5ce5140bffce94615654d5d3aa15fb1c2127ee40d
+Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
+Body hash:             56afb4907c279f9670cd301a656ea1261ff77854b2a80028870f54192a41fcab
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '48177a113eaaf931e1c8a607fb5c4a1cea4b1c61b24366473b8324077ff33116'
+GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -38,6 +38,7 @@ N_STATES = 2
 N_PARAMS = 5
 N_OUTPUTS = 0
 N_EVENTS = 0
+HAS_RHS_OUTPUTS = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -99,3 +100,18 @@ def events_dt(t, y, p, out):
 def outputs(t, y, p, out):
     """Derived quantities OUTPUT_NAMES."""
     pass
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_outputs(t, y, p, dy, out):
+    """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
+    x = y[0]
+    dx = y[1]
+    m = p[0]
+    c = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    c0 = (1.0/(m))
+    dy[0] = dx
+    dy[1] = F*c0*math.cos(Omega*t) - c*c0*dx - c0*k*x
