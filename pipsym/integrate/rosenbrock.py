@@ -29,7 +29,12 @@ import math
 
 from .config import EPS, jit, jit_hot
 
-__all__ = ["lu_factor", "lu_solve", "rosenbrock_trial", "workspace_rows"]
+__all__ = ["DENSE_ROWS", "lu_factor", "lu_solve", "rosenbrock_rc", "rosenbrock_trial",
+           "workspace_rows"]
+
+#: Rows of dense-output coefficients a Rosenbrock tableau carries (the last rows of the packed
+#: layout, see :func:`rosenbrock_rc`).
+DENSE_ROWS = 3
 
 
 def workspace_rows(n: int) -> int:
@@ -120,6 +125,41 @@ def _jacobians(rhs, jac, t, y, p, K, Wk):
     Wk[2 * n + 5, 0] = t
     Wk[2 * n + 5, 1] = 1.0
     return 1
+
+
+@jit
+def rosenbrock_rc(T, y, ynew, K, h, rc):
+    """Dense-output coefficients of a Rosenbrock step in the driver's layout (methods.py).
+
+    The method's own continuous extension (Hairer & Wanner, Sec. IV.7, the CONTRO of
+    ``rodas.f``; Steinebach's Rodas5P) is
+
+        y(t + theta h) = (1 - theta) y + theta (y_new + (1 - theta) (k_1 + theta (k_2
+                         + theta k_3))),    k_r = sum_i H_ri u_i,
+
+    built from the stage increments u_i, not from f. A Hermite interpolant on f(t, y) and
+    f(t + h, y_new) would multiply the state's error in a stiff direction by |lambda| h (the
+    friction mode of the stick phase has |lambda| h ~ 10..100) and is not used. In the layout
+    ``r0 + theta (r1 + (1 - theta) (r2 + theta (r3 + (1 - theta) r4)))`` this is ``r2 = k_1``,
+    ``r3 = k_2 + k_3``, ``r4 = -k_3``. The H rows are the last :data:`DENSE_ROWS` rows of T
+    (columns 1 .. s: the stages; a method with two rows has ``k_3 = 0``).
+    """
+    s = T.shape[1] - 2
+    r = T.shape[0] - DENSE_ROWS
+    for i in range(y.shape[0]):
+        k1 = 0.0
+        k2 = 0.0
+        k3 = 0.0
+        for j in range(1, s + 1):
+            u = h * K[j, i]
+            k1 += T[r, j] * u
+            k2 += T[r + 1, j] * u
+            k3 += T[r + 2, j] * u
+        rc[0, i] = y[i]
+        rc[1, i] = ynew[i] - y[i]
+        rc[2, i] = k1
+        rc[3, i] = k2 + k3
+        rc[4, i] = -k3
 
 
 @jit
