@@ -38,7 +38,7 @@ from fractions import Fraction as F
 import numpy as np
 
 from .config import jit, jit_hot
-from .rosenbrock import rosenbrock_trial
+from .rosenbrock import DENSE_ROWS, rosenbrock_rc, rosenbrock_trial
 
 __all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock"]
 
@@ -177,25 +177,30 @@ class RosenbrockMethod(Method):
     driver, the event locator and the dense output read it like an explicit method: stage 0
     is ``f(t, y)``, stages 1..s hold ``u_i / h``, ``A`` holds the a_ij (stage states), ``c``
     the nodes alpha_i, ``b`` the weights m_i and ``b - b_hat`` the error weights e_i. The
-    extra fields are the c_ij (``gamma_matrix``), ``gamma`` and the d_i (``gamma_sums``).
+    extra fields are the c_ij (``gamma_matrix``), ``gamma``, the d_i (``gamma_sums``) and the
+    method's own dense output (``dense_rows``, rosenbrock.rosenbrock_rc).
     """
 
     gamma_matrix: tuple[tuple[float, ...], ...] = field(default=(), kw_only=True)
     gamma: float = field(default=0.0, kw_only=True)
     gamma_sums: tuple[float, ...] = field(default=(), kw_only=True)
+    dense_rows: tuple[tuple[float, ...], ...] = field(default=(), kw_only=True)
 
     def packed(self) -> np.ndarray:
         """The explicit packed layout plus rows S + 4 .. S + 3 + s (the c_ij, row i - 1 for
-        stage i) and S + 4 + s (gamma, then d_1 .. d_s), S = s + 1. The driver tells the two
+        stage i), S + 4 + s (gamma, then d_1 .. d_s) and the last rosenbrock.DENSE_ROWS rows
+        (the dense-output rows H_r, columns 1 .. s), S = s + 1. The driver tells the two
         kinds apart by the number of rows (an explicit method has S + 4)."""
         T = super().packed()
         S = self.stages
         s = S - 1
-        R = np.zeros((s + 1, S + 1))
+        R = np.zeros((s + 1 + DENSE_ROWS, S + 1))
         for i, row in enumerate(self.gamma_matrix):
             R[i, 1:1 + len(row)] = [float(c) for c in row]
         R[s, 0] = float(self.gamma)
         R[s, 1:1 + s] = [float(d) for d in self.gamma_sums]
+        for i, row in enumerate(self.dense_rows):
+            R[s + 1 + i, 1:1 + len(row)] = [float(h) for h in row]
         return np.vstack([T, R])
 
     def check(self) -> None:
@@ -205,16 +210,20 @@ class RosenbrockMethod(Method):
         if len(self.gamma_matrix) != s or len(self.gamma_sums) != s or not self.gamma > 0:
             raise ValueError(f"method {self.name!r}: needs {s} rows of c_ij, {s} d_i and "
                              "gamma > 0")
+        if not 0 < len(self.dense_rows) <= DENSE_ROWS or any(len(r) > s for r in self.dense_rows):
+            raise ValueError(f"method {self.name!r}: needs 1 .. {DENSE_ROWS} dense-output rows "
+                             f"of at most {s} entries")
         for i, row in enumerate(self.A):
             if len(row) > max(i, 1) or len(self.gamma_matrix[i - 1] if i else ()) >= max(i, 1):
                 raise ValueError(f"method {self.name!r}: stage {i} may use stages < {i} only")
 
 
 def rosenbrock(name: str, *, gamma: float, a: tuple, c_ij: tuple, alpha: tuple, d: tuple,
-               m: tuple, e: tuple, order: int, error_order: int) -> RosenbrockMethod:
+               m: tuple, e: tuple, order: int, error_order: int, dense: tuple,
+               dense_order: int) -> RosenbrockMethod:
     """A :class:`RosenbrockMethod` from Hairer & Wanner's transformed coefficients (s stages:
     ``a``, ``c_ij`` lower triangular, row i listing j < i; ``alpha``, ``d``, ``m``, ``e``
-    length s)."""
+    length s; ``dense`` the rows H_r of the continuous extension, rosenbrock.rosenbrock_rc)."""
     s = len(m)
     A = ((),) + tuple((0.0, *row) for row in a)
     b = (0.0, *m)
@@ -222,7 +231,8 @@ def rosenbrock(name: str, *, gamma: float, a: tuple, c_ij: tuple, alpha: tuple, 
     return RosenbrockMethod(
         name=name, A=A, b=b, c=(0.0, *alpha), order=order, b_hat=b_hat,
         error_order=error_order, gamma_matrix=tuple(tuple(r) for r in c_ij), gamma=gamma,
-        gamma_sums=tuple(d) + (0.0,) * (s - len(d)))
+        gamma_sums=tuple(d) + (0.0,) * (s - len(d)), dense_rows=tuple(tuple(r) for r in dense),
+        dense_order=dense_order)
 
 
 # RODAS4 (Hairer & Wanner, Solving ODEs II, Sec. VI.4; coefficients of rodas.f, METH = 1):
@@ -250,10 +260,58 @@ RODAS4 = rosenbrock(
     m=(_A51, _A52, _A53, _A54, 1.0, 1.0),
     e=(0.0, 0.0, 0.0, 0.0, 0.0, 1.0),
     order=4, error_order=3,
+    dense=((0.1012623508344586e02, -0.7487995877610167e01, -0.3480091861555747e02,
+            -0.7992771707568823e01, 0.1025137723295662e01),
+           (-0.6762803392801253e00, 0.6087714651680015e01, 0.1643084320892478e02,
+            0.2476722511418386e02, -0.6594389125716872e01)),
+    dense_order=3,
+)
+
+# RODAS5P (Steinebach, BIT Numer. Math. 63:27, 2023; the tableau published with Julia's
+# OrdinaryDiffEq): 8 stages, order 5 with an embedded order-4 solution, stiffly accurate,
+# L-stable, and it satisfies the Prothero-Robinson conditions (no order reduction when a stiff
+# component follows a moving quasi-static value, as the slip velocity does in the stick band;
+# RODAS4 drops to about order 2 there, benchmarks/results/stiff.md). Stages 7 and 8 are
+# at a_ij = the weights so far plus 1, y_new = Y_8 + u_8, error estimate u_8; 4th-order dense
+# output with three rows.
+_A6 = (-7.502846399306121, 2.561846144803919, -11.627539656261098, -0.18268767659942256,
+       0.030198172008377946)
+RODAS5P = rosenbrock(
+    "rodas5p", gamma=0.21193756319429014,
+    a=((), (3.0,),
+       (2.849394379747939, 0.45842242204463923),
+       (-6.954028509809101, 2.489845061869568, -10.358996098473584),
+       (2.8029986275628964, 0.5072464736228206, -0.3988312541770524, -0.04721187230404641),
+       _A6, (*_A6, 1.0), (*_A6, 1.0, 1.0)),
+    c_ij=((),
+          (-14.155112264123755,),
+          (-17.97296035885952, -2.859693295451294),
+          (147.12150275711716, -1.41221402718213, 71.68940251302358),
+          (165.43517024871676, -0.4592823456491126, 42.90938336958603, -5.961986721573306),
+          (24.854864614690072, -3.0009227002832186, 47.4931110020768, 5.5814197821558125,
+           -0.6610691825249471),
+          (30.91273214028599, -3.1208243349937974, 77.79954646070892, 34.28646028294783,
+           -19.097331116725623, -28.087943162872662),
+          (37.80277123390563, -3.2571969029072276, 112.26918849496327, 66.9347231244047,
+           -40.06618937091002, -54.66780262877968, -9.48861652309627)),
+    alpha=(0.0, 0.6358126895828704, 0.4095798393397535, 0.9769306725060716,
+           0.4288403609558664, 1.0, 1.0, 1.0),
+    d=(0.21193756319429014, -0.42387512638858027, -0.3384627126235924, 1.8046452872882734,
+       2.325825639765069),
+    m=(*_A6, 1.0, 1.0, 1.0),
+    e=(0.0,) * 7 + (1.0,),
+    order=5, error_order=4,
+    dense=((25.948786856663858, -2.5579724845846235, 10.433815404888879, -2.3679251022685204,
+            0.524948541321073, 1.1241088310450404, 0.4272876194431874, -0.17202221070155493),
+           (-9.91568850695171, -0.9689944594115154, 3.0438037242978453, -24.495224566215796,
+            20.176138334709044, 15.98066361424651, -6.789040303419874, -6.710236069923372),
+           (11.419903575922262, 2.8879645146136994, 72.92137995996029, 80.12511834622643,
+            -52.072871366152654, -59.78993625266729, -0.15582684282751913, 4.883087185713722)),
+    dense_order=4,
 )
 
 #: The registry: name -> :class:`Method`. Adding a method is one entry here.
-METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, RODAS4)}
+METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, RODAS4, RODAS5P)}
 
 for _m in METHODS.values():
     _m.check()
@@ -291,12 +349,30 @@ def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     s = T.shape[1] - 1
     if T.shape[0] > s + 4:
         return rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+    explicit_stages(rhs, T, t, y, h, p, K, ynew)
+    rhs(t + h, ynew, p, K[s])
+    embedded_error(T, h, K, yerr)
+    return s
+
+
+@jit
+def explicit_stages(rhs, T, t, y, h, p, K, ynew):
+    """The stages of an explicit trial step: K[1:s] and ``ynew`` (not K[s] = f(t + h, ynew),
+    which the caller evaluates: :func:`trial`, or the driver with the kernel's fused
+    ``rhs_outputs`` when it observes outputs)."""
+    s = T.shape[1] - 1
     for i in range(1, s):
         combine(y, h, T, i, K, i, ynew)
         rhs(t + T[s + 2, i] * h, ynew, p, K[i])
     combine(y, h, T, s, K, s, ynew)
-    rhs(t + h, ynew, p, K[s])
-    n = y.shape[0]
+
+
+@jit
+def embedded_error(T, h, K, yerr):
+    """The error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero without an embedded
+    pair)."""
+    s = T.shape[1] - 1
+    n = yerr.shape[0]
     for i in range(n):
         yerr[i] = 0.0
     for j in range(s + 1):
@@ -304,7 +380,6 @@ def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
         if e != 0.0:
             for i in range(n):
                 yerr[i] += e * K[j, i]
-    return s
 
 
 @jit
@@ -333,8 +408,12 @@ def dense(rc, theta, out):
 
 @jit
 def build_rc(T, y, ynew, K, h, rc):
-    """Dense-output coefficients of the step (t, y) -> (t + h, ynew) (module docstring)."""
+    """Dense-output coefficients of the step (t, y) -> (t + h, ynew) (module docstring; a
+    Rosenbrock method's own extension: rosenbrock.rosenbrock_rc)."""
     s = T.shape[1] - 1
+    if T.shape[0] > s + 4:
+        rosenbrock_rc(T, y, ynew, K, h, rc)
+        return
     for i in range(y.shape[0]):
         d = ynew[i] - y[i]
         bspl = h * K[0, i] - d
