@@ -4,8 +4,9 @@
 current points (one per line, built by :func:`pipsym.sweep.point.start_task` as usual) are
 sent to a worker as one batch (:func:`run_batch`): the points that share the kernel, the RK4
 step, the start time and the observation start run their unobserved transient together with
-:func:`pipsym.lanes.run_lanes` (the generated rhs vectorized across trajectories, about 3x the
-per-core throughput of the scalar loop, ``benchmarks/bench_lockstep.py``), and each point then
+:func:`pipsym.lanes.run_lanes` (the lane kernel ``pipsym derive`` emits next to the kernel, the
+rhs vectorized across trajectories, about 3x the per-core throughput of the scalar loop,
+``benchmarks/bench_lockstep.py``), and each point then
 runs its observation window with :func:`pipsym.sweep.point.run_point` from its lane's state, so
 every stored reduction is computed exactly as in the default executors.
 
@@ -21,6 +22,9 @@ What differs from the default executors:
   than ``lanes // 2`` compatible points, a non-RK4 method and a lane that ends its transient
   beyond ``integrate``'s runaway bound (or not finite) run the whole point on the scalar path,
   so a blow-up is stored with the default executors' status and message.
+* **No lane kernel, no lockstep.** A kernel without a current lane module (hand-written, or
+  emitted before lane modules existed) runs the whole sweep on the scalar path, one point per
+  task, with a warning that says why (:func:`pipsym.lanes.lanes_unavailable`).
 * **Accounting.** ``clock`` counts the lockstep steps too (its first field stays the point's
   start time) and ``elapsed`` adds the point's share of the batch's lockstep time.
 
@@ -32,13 +36,14 @@ from __future__ import annotations
 import inspect
 import math
 import time
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..integrate import integrate
-from ..lanes import LANE_COUNTS, run_lanes
+from ..lanes import LANE_COUNTS, lane_module, lanes_unavailable, run_lanes
 from ..validation import ParameterError
 from .kernel_ref import cached_kernel
 from .plan import Line, SweepPlan
@@ -69,6 +74,8 @@ def _handoff_steps(t0: float, t_obs: float, dt: float) -> int:
 def _group_key(task: Mapping[str, Any]) -> tuple | None:
     """Points with the same key can share a lane block; None: run on the scalar path."""
     if task.get("error") or task["method"] != "rk4" or task["dt"] is None:
+        return None
+    if lanes_unavailable(cached_kernel(task["variant"])):
         return None
     return (task["variant"], float(task["dt"]), float(task["t0"]), float(task["t_obs"]))
 
@@ -131,6 +138,17 @@ def run_lockstep(ex: Any, plan: SweepPlan, active: list[Line], finish: Callable,
     """Run the active lines ``lanes`` at a time: each group of lines is one batch per round
     (:func:`run_batch`), resubmitted with the next points when it returns."""
     in_flight: dict[Any, tuple[list[Line], list[Line], list[tuple[int, ...]]]] = {}
+    kernel = cached_kernel(plan.sweep.variant)
+    reason = lanes_unavailable(kernel)
+    if reason:
+        warnings.warn(f"lanes={lanes}: {reason}. The sweep runs on the scalar path.",
+                      RuntimeWarning, stacklevel=3)
+        lanes_per_task = 1
+    else:  # compile (or load numba's cache) here once: the workers then load the cache
+        rk4 = getattr(lane_module(kernel), f"rk4_{lanes}")
+        rk4(0.0, np.zeros(kernel.n_states * lanes), np.zeros(len(kernel.param_names) * lanes),
+            1.0, 0)
+        lanes_per_task = lanes
 
     def submit(group: list[Line]) -> None:
         live = [line for line in group if line.pos < len(line.points)]
@@ -143,8 +161,8 @@ def run_lockstep(ex: Any, plan: SweepPlan, active: list[Line], finish: Callable,
         in_flight[handle] = (group, live, [index for index, _ in specs])
 
     try:
-        for k in range(0, len(active), lanes):
-            submit(active[k:k + lanes])
+        for k in range(0, len(active), lanes_per_task):
+            submit(active[k:k + lanes_per_task])
         while in_flight:
             for h in ex.wait_any(list(in_flight)):
                 group, live, indices = in_flight.pop(h)
