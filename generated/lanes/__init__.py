@@ -1,0 +1,1 @@
+"""Generated lane modules (do not edit; run `pipsym derive`)."""
