@@ -178,9 +178,10 @@ def run_sweep(
         (:mod:`pipsym.sweep.progress`).
     overwrite : bool
         Replace an existing store instead of resuming it.
-    lanes : {4, 8, 16, 32}, optional
+    lanes : {16, 32}, optional
         Opt-in: run the RK4 transients of up to ``lanes`` lines together, vectorized across
-        trajectories (:mod:`pipsym.sweep.lockstep`; local executors only). Equal to the default
+        trajectories with the lane kernel emitted next to the kernel (:mod:`pipsym.sweep.lockstep`;
+        local executors only; without one, the scalar path and a warning). Equal to the default
         to rounding, not bit for bit. None (default): one point per task.
 
     Returns
