@@ -62,7 +62,8 @@ from .events import G0, G1, G_ROWS, GN, GP, locate_step, nudge, record_events, t
 from .methods import build_rc, line_rc, trial
 from .observers import needs_dense, observe_dense, observe_point, observe_start
 
-__all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "warmup"]
+__all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "step_control",
+           "warmup"]
 
 # PI step control (Hairer's dopri5 defaults); the exponent 1 / (q + 1) comes with the method
 _SAFE = 0.9
@@ -102,16 +103,30 @@ def _choose_step(cfg, st, t):
     return t_next - t, False
 
 
-@jit
-def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo):
-    """Hairer's PI controller on the RMS error norm. Returns _ACCEPT (``st.h_next`` set),
-    _RETRY (rejected, ``st.h`` shrunk) or _STOP (step-size underflow)."""
+@jit_hot
+def error_norm(cfg, y, ynew, yerr, atol):
+    """The RMS norm of the error estimate ``yerr`` of the step y -> ynew in units of the
+    tolerance atol_i + rtol max(|y_i|, |ynew_i|) (NaN for a non-finite state or rhs)."""
     n = y.shape[0]
     s = 0.0
     for i in range(n):
         e = yerr[i] / (atol[i] + cfg.rtol * max(abs(y[i]), abs(ynew[i])))
         s += e * e
-    err = math.sqrt(s / n)  # NaN for a non-finite state or rhs: rejected
+    return math.sqrt(s / n)
+
+
+@jit
+def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo):
+    """Hairer's PI controller on the state's error norm (:func:`error_norm`)."""
+    return step_control(cfg, st, t, error_norm(cfg, y, ynew, yerr, atol), h_try, y, yo)
+
+
+@jit
+def step_control(cfg, st, t, err, h_try, y, yo):
+    """Hairer's PI controller on the error norm ``err`` of the trial step h_try from (t, y)
+    (the tangent loop passes the larger of the state's and the tangent vectors' norms).
+    Returns _ACCEPT (``st.h_next`` set), _RETRY (rejected, ``st.h`` shrunk; also for a NaN
+    norm) or _STOP (step-size underflow)."""
     expo = cfg.err_exponent - 0.75 * _BETA
     if not err <= 1.0:
         st.n_rejected += 1
