@@ -18,9 +18,23 @@ from pipsym.kernels import load
 from pipsym.validation import ParameterError
 
 try:
-    from toy_kernels import duffing, forced_impact, forced_linear, harmonic, van_der_pol
+    from toy_kernels import (
+        coulomb_forced,
+        duffing,
+        forced_impact,
+        forced_linear,
+        harmonic,
+        van_der_pol,
+    )
 except ImportError:  # run from the repository root
-    from tests.toy_kernels import duffing, forced_impact, forced_linear, harmonic, van_der_pol
+    from tests.toy_kernels import (
+        coulomb_forced,
+        duffing,
+        forced_impact,
+        forced_linear,
+        harmonic,
+        van_der_pol,
+    )
 
 VDP_PERIOD_MU1 = 6.663286859323130  # van der Pol limit cycle, mu = 1 (literature, e.g. Hairer)
 DUFFING = {"c": 0.05, "k": 1.0, "alpha": 0.1, "F": 0.1}
@@ -108,6 +122,25 @@ def test_monodromy_equals_finite_differences_of_the_period_map_with_contact():
         assert np.max(np.abs(bare.phi - fd)) > 1e-2
 
 
+def test_monodromy_through_velocity_switches_equals_finite_differences():
+    """Coulomb friction jumps by 2 mu at v = 0 (a velocity switch, det S != 1). The
+    variational monodromy of the orbit and the finite-difference flow map both equal the
+    adaptive differences of the period map. (A finite-difference flow on a frozen fixed step
+    grid was off by O(1) here: a stage of a fixed step crossing v = 0 unseen; flow.py notes.)"""
+    p = {"zeta": 0.05, "mu": 0.1, "F": 1.0, "Omega": 0.8}
+    orb = shoot(coulomb_forced, [2.0, 0.0], p, segments=2, rtol=1e-12, atol=1e-14)
+    assert orb.n_events == 2 and orb.stable
+    fd = _period_map_fd(coulomb_forced, orb.y0, orb.p, 0.0, orb.period)
+    np.testing.assert_allclose(orb.monodromy, fd, rtol=0, atol=1e-6)
+    # the saltation matters: its determinant is not 1 (Liouville without it: exp(-2 zeta T))
+    assert abs(np.linalg.det(fd) / math.exp(-0.1 * orb.period) - 1) > 0.1
+    for t0 in (0.0, 0.37 * orb.period):  # from a state on the orbit, and a switch mid-way
+        y = orb.y0 if t0 == 0 else orb.trajectory(n_points=100).y[37]
+        via_fd = flow_map(coulomb_forced, y, orb.p, t0, orb.period, tangent="fd")
+        ref = _period_map_fd(coulomb_forced, y, orb.p, t0, orb.period)
+        np.testing.assert_allclose(via_fd.phi, ref, rtol=0, atol=1e-6)
+
+
 def test_smooth_forced_orbit_monodromy_equals_finite_differences():
     orb = shoot(duffing, [1.5, 0.0], {**DUFFING, "Omega": 1.1}, segments=2)
     fd = _period_map_fd(duffing, orb.y0, orb.p, 0.0, orb.period)
@@ -184,6 +217,17 @@ def test_bad_input_gets_clear_errors():
         shoot(duffing, [1.0, 0.0], {"omega": 1.0})
     with pytest.raises(ParameterError, match="Omega = -1 is out of range"):
         shoot(duffing, [1.0, 0.0], {**DUFFING, "Omega": -1.0})
+    # a drive angle inconsistent with t0 (the state after 3 drive periods passed with t0 = 0)
+    import pipsym
+    from pipsym.plugins import family_of
+
+    k = load("pip_dry")
+    p = family_of(k).build_params(k, pipsym.paper_groups("pip_dry", Ur=0.0, drive=0.3))
+    y = family_of(k).default_state(k, p)
+    y[k.state_names.index("psi")] = 6 * math.pi + 0.25
+    with pytest.raises(ValueError, match=r"psi = 19.0996 at t0 = 0 .* expected psi = 0.25 "
+                                         r"\(psi less 3 turns\), or t0 = 50"):
+        shoot(k, y, p)
     with pytest.raises(ShootingError, match="no METADATA\\['drive'\\]"):
         shoot(load(harmonic), [1.0, 0.0], [1.0], autonomous=False)
     with pytest.raises(ShootingError, match="Newton did not converge|segment"):

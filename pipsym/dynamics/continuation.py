@@ -58,7 +58,7 @@ import scipy.linalg as sla
 
 from pipsym.dynamics.flow import MAX_STEPS
 from pipsym.dynamics.shooting import PeriodicOrbit, Shooter, ShootingError, monodromy
-from pipsym.dynamics.special_points import _approach_grazing, _locate_all
+from pipsym.dynamics.special_points import _approach_grazing, _locate_all, cross_grazing
 from pipsym.kernels import KernelError
 
 __all__ = ["Branch", "BranchPoint", "SpecialPoint", "continue_orbit", "switch_period_doubling"]
@@ -76,6 +76,9 @@ class BranchPoint:
     tangent: np.ndarray
     label: str = ""
     extrema: dict = field(default_factory=dict)
+    det_sign: float = math.nan
+    """Sign of det [dR/dZ; (W t)^T], the extended Jacobian with the oriented tangent: it
+    changes at a simple branch point and not at a fold (the second BP test)."""
 
     @property
     def stable(self) -> bool:
@@ -205,7 +208,7 @@ class _Continuer:
             size = float(np.max(np.abs(dZ)))
             if not np.all(np.isfinite(Z)):
                 raise ShootingError("corrector diverged (non-finite iterate)")
-            if math.sqrt(float(np.sum(self.w * (Z - Z_pred) ** 2))) > bound:
+            if self.distance(Z_pred, Z) > bound:
                 raise ShootingError("corrector left the step's neighbourhood (diverging)")
             rate = size / prev if prev < math.inf else 1.0
             # converged: the update, or the a-posteriori error of a contracting iteration
@@ -226,10 +229,19 @@ class _Continuer:
             raise ShootingError(f"corrected point has residual {res:.3g}")
         t = self.tangent(DG, t_ref)
         orbit = self.sh.orbit(Z[:-1], self.params(Z[-1]), flows, it, res)
-        pt = BranchPoint(orbit=orbit, value=float(Z[-1]), s=s, tangent=t)
+        sign = float(np.linalg.slogdet(np.vstack([DG, (self.w * t)[None, :]]))[0])
+        pt = BranchPoint(orbit=orbit, value=float(Z[-1]), s=s, tangent=t, det_sign=sign)
         if self.measure:
             pt.extrema = orbit_extrema(orbit)
         return pt, DG
+
+    def z_of(self, pt: BranchPoint) -> np.ndarray:
+        """The unknowns Z = (segments[, T], lambda) of a branch point."""
+        return np.append(self.sh.pack(pt.orbit.segments, pt.orbit.period), pt.value)
+
+    def distance(self, Za: np.ndarray, Zb: np.ndarray) -> float:
+        """The weighted distance ||Zb - Za||_W (module notes)."""
+        return math.sqrt(float(np.sum(self.w * (Zb - Za) ** 2)))
 
     def step(self, a: BranchPoint, Za: np.ndarray, ds: float, DG: np.ndarray | None):
         if self.sh.autonomous:
@@ -263,7 +275,7 @@ def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, flo
         -math.inf, math.inf), ds: float = 0.02, ds_min: float = 1e-5, ds_max: float = 0.2,
         max_points: int = 200, direction: int = 1, tol: float = 1e-9, max_iter: int = 10,
         locate: bool = True, locate_tol: float = 1e-7, measure: bool = True,
-        tangent: str | None = None, refreeze_every: int = 10,
+        tangent: str | None = None, through_grazing: bool = True,
         _start: tuple[np.ndarray, np.ndarray, Shooter] | None = None) -> Branch:
     """Continue a periodic orbit in the parameter ``param`` by pseudo-arclength.
 
@@ -292,15 +304,31 @@ def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, flo
         Store state/output extrema over each orbit (one extra run per point).
     tangent : str, optional
         "variational" or "fd" (default: the orbit's).
-    refreeze_every : int
-        Finite-difference flows: re-choose the frozen fixed step every this many points (the
-        adaptive step changes along the branch, e.g. when contact appears).
+    through_grazing : bool
+        Continue past a located grazing onto the branch of orbits that cross the switching
+        surface (:func:`pipsym.dynamics.special_points.cross_grazing`); False: stop there.
 
     Returns
     -------
     Branch
     """
     k = orbit.kernel
+    ip = _check_continuation_args(k, param, direction, ds, ds_min, ds_max)
+    sh = _shooter_for(orbit, tangent) if _start is None else _start[2]
+    eng = _Continuer(sh, orbit.p, ip, tol, max_iter, measure)
+    eng.locate_tol = locate_tol
+    a, Z, DG = _first_point(eng, orbit, direction, _start)
+    branch = Branch(param=param, points=[a], special=[], periods=sh.periods,
+                    segments=sh.segments, autonomous=sh.autonomous)
+    steps = _Stepping(ds, ds_min, ds_max, *(float(b) for b in bounds), max_points, locate,
+                      through_grazing)
+    branch.message = _march(eng, branch, a, Z, DG, steps)
+    return branch
+
+
+def _check_continuation_args(k: Any, param: str, direction: int, ds: float, ds_min: float,
+                             ds_max: float) -> int:
+    """The index of ``param``; errors name a bad argument and its allowed values."""
     if param not in k.param_names:
         raise KernelError(f"{k.name}: unknown continuation parameter {param!r}; known: "
                           f"{', '.join(k.param_names)}")
@@ -308,65 +336,93 @@ def continue_orbit(orbit: PeriodicOrbit, param: str, *, bounds: tuple[float, flo
         raise ValueError(f"direction = {direction!r}: allowed +1, -1")
     if not (0 < ds_min <= ds <= ds_max):
         raise ValueError(f"need 0 < ds_min <= ds <= ds_max, got {ds_min}, {ds}, {ds_max}")
-    lo, hi = (float(b) for b in bounds)
-    ip = k.param_names.index(param)
-    sh = _shooter_for(orbit, tangent) if _start is None else _start[2]
-    eng = _Continuer(sh, orbit.p, ip, tol, max_iter, measure)
-    eng.locate_tol = locate_tol
-    if _start is None:
-        Z = _zvec(orbit, sh, ip)
-        if sh.autonomous:
-            sh.set_phase_reference(Z[:-1], orbit.p)
-        t0 = np.zeros(sh.size + 1)
-        t0[-1] = direction
-        a, DG = eng.point(Z, t0, 0.0, orbit.iterations)
-        DG_next: np.ndarray | None = DG
-    else:
-        Z, t_start, _ = _start
+    return k.param_names.index(param)
+
+
+def _first_point(eng: _Continuer, orbit: PeriodicOrbit, direction: int,
+                 start: tuple[np.ndarray, np.ndarray, Shooter] | None
+                 ) -> tuple[BranchPoint, np.ndarray, np.ndarray]:
+    """The branch's first point (its tangent along ``direction`` in the parameter), Z, dR/dZ."""
+    if start is not None:
+        Z, t_start, _ = start
         a, DG = eng.point(Z, t_start, 0.0, 0)
-        DG_next = DG
-    branch = Branch(param=param, points=[a], special=[], periods=sh.periods,
-                    segments=sh.segments, autonomous=sh.autonomous)
-    message = f"reached max_points = {max_points}"
+        return a, Z, DG
+    sh = eng.sh
+    Z = _zvec(orbit, sh, eng.ip)
+    if sh.autonomous:
+        sh.set_phase_reference(Z[:-1], orbit.p)
+    t0 = np.zeros(sh.size + 1)
+    t0[-1] = direction
+    a, DG = eng.point(Z, t0, 0.0, orbit.iterations)
+    return a, Z, DG
+
+
+@dataclass
+class _Stepping:
+    """Step control and stopping rules of one continuation run (module notes)."""
+
+    ds: float
+    ds_min: float
+    ds_max: float
+    lo: float
+    hi: float
+    max_points: int
+    locate: bool
+    through_grazing: bool
+
+    def adapt(self, iterations: int) -> None:
+        """Grow the step after an easy corrector, shrink it after a hard one."""
+        if iterations <= 4:
+            self.ds = min(self.ds * 1.5, self.ds_max)
+        elif iterations >= 7:
+            self.ds = max(self.ds * 0.6, self.ds_min)
+
+
+def _march(eng: _Continuer, branch: Branch, a: BranchPoint, Z: np.ndarray,
+           DG: np.ndarray | None, st: _Stepping) -> str:
+    """Predictor-corrector steps from a until a stopping rule; returns the stop message."""
+    param = branch.param
     n_regular = 1
-    while n_regular < max_points:
+    while n_regular < st.max_points:
         try:
-            b, Zb, DGb, it = eng.step(a, Z, ds, DG_next)
+            b, Zb, DGb, it = eng.step(a, Z, st.ds, DG)
         except ShootingError as err:
-            graze = _approach_grazing(eng, branch.points, Z, ds) if locate else None
-            if graze is not None:
-                pt, detail = graze
-                branch.points.append(pt)
-                branch.special.append(SpecialPoint("grazing", len(branch.points) - 1, pt.value,
-                                                   detail))
-                message = (f"grazing at {param} = {pt.value:.8g} ({detail}); beyond it the "
-                           f"corrector fails ({err}): the orbit enters the switching surface "
-                           "and the period map is not smooth there")
-                break
-            ds *= 0.5
-            DG_next = None
-            if ds < ds_min:
-                message = f"step size below ds_min = {ds_min:g} at {param} = {a.value:.6g} " \
-                          f"({err})"
-                break
-            continue
-        if locate:
-            for pt, kind, detail in _locate_all(eng, a, Z, b, ds):
-                if pt is not None:
-                    branch.points.append(pt)
-                idx = len(branch.points) - (1 if pt is not None else 0)
-                branch.special.append(SpecialPoint(kind, idx, (pt or b).value, detail))
+            graze = _approach_grazing(eng, branch.points, Z, st.ds) if st.locate else None
+            if graze is None:
+                st.ds *= 0.5
+                DG = None
+                if st.ds < st.ds_min:
+                    return (f"step size below ds_min = {st.ds_min:g} at {param} = "
+                            f"{a.value:.6g} ({err})")
+                continue
+            pt, detail, which = graze
+            _add_special(branch, pt, "grazing", detail)
+            crossed = cross_grazing(eng, a, pt, which, st.ds) if st.through_grazing else None
+            if crossed is None:
+                return (f"grazing at {param} = {pt.value:.8g} ({detail}); beyond it the "
+                        f"corrector fails ({err}) and no orbit across the switching surface "
+                        "was found" + ("" if st.through_grazing else " (through_grazing off)"))
+            b, Zb, DGb, it = crossed
+        else:
+            if st.locate:
+                for sp_pt, kind, detail in _locate_all(eng, a, Z, b, st.ds):
+                    _add_special(branch, sp_pt, kind, detail, at=b)
         branch.points.append(b)
         n_regular += 1
-        a, Z, DG_next = b, Zb, DGb
-        if not lo <= b.value <= hi:
-            message = f"{param} left the bounds [{lo:g}, {hi:g}] at {b.value:.6g}"
-            break
-        ds = min(ds * 1.5, ds_max) if it <= 4 else (max(ds * 0.6, ds_min) if it >= 7 else ds)
-        if sh.dt is not None and n_regular % refreeze_every == 0:
-            sh.freeze_step(Z[:-1], eng.params(Z[-1]))
-    branch.message = message
-    return branch
+        a, Z, DG = b, Zb, DGb
+        if not st.lo <= b.value <= st.hi:
+            return f"{param} left the bounds [{st.lo:g}, {st.hi:g}] at {b.value:.6g}"
+        st.adapt(it)
+    return f"reached max_points = {st.max_points}"
+
+
+def _add_special(branch: Branch, pt: BranchPoint | None, kind: str, detail: str,
+                 at: BranchPoint | None = None) -> None:
+    """Insert a located special point (or, when ``pt`` is None, flag the next point ``at``)."""
+    if pt is not None:
+        branch.points.append(pt)
+    idx = len(branch.points) - (1 if pt is not None else 0)
+    branch.special.append(SpecialPoint(kind, idx, (pt or at).value, detail))
 
 
 def switch_period_doubling(branch: Branch, special: int | SpecialPoint, *,

@@ -13,20 +13,25 @@ Two ways to get ``Phi``, chosen by one argument, ``tangent``:
     saltation matrices at located switches (issue 10), when that module is installed.
 ``"fd"``
     Central finite differences of the period map computed by :func:`pipsym.integrate.integrate`
-    (DOPRI5 with event location). Column j is ``(y(T; y0 + h_j e_j) - y(T; y0 - h_j e_j)) /
-    (2 h_j)``, with truncation error O(h^2 |y'''|) and rounding error O(eps / h).
-
-    *Frozen step grid.* An adaptive integrator's step sequence depends on the initial state;
-    each change of the sequence moves the result by about the tolerance, so differences over
-    ``h`` would carry noise of order ``rtol / h``. The finite differences therefore run DOPRI5
-    with a *fixed* step (``dt``; by default chosen by :func:`fd_step_size` from one adaptive run:
-    the 20 % quantile of its accepted steps, so the fixed grid is nowhere coarser than most
-    adaptive steps). Switches are still located (the located step sizes are smooth functions of
-    the initial state), so the period map on a fixed grid is a smooth function of ``y0`` on
-    either side of a grazing and the differences converge at second order. At a transversal
-    crossing of a switching surface the finite differences contain the jump of the vector field
+    (adaptive DOPRI5 with event location, at the tight tolerances ``fd_rtol``, ``fd_atol``).
+    Column j is ``(y(T; y0 + h_j e_j) - y(T; y0 - h_j e_j)) / (2 h_j)`` with
+    ``h_j = fd_rel_step (1 + |y0_j|)``. The error is the truncation O(h^2 |y'''|) plus the
+    noise of the adaptive step sequence, which moves the result by about the tolerance each
+    time it changes: O(fd_rtol / h), 1e-8 at the defaults (1e-13, h = 1e-5). At a transversal
+    crossing of a switching surface the differences contain the jump of the vector field
     exactly as the saltation matrix does: they are the independent cross-check of the
     variational flow.
+
+    *Why not a frozen fixed step grid* (as an earlier version did, to remove the step-sequence
+    noise): a fixed DOPRI5 step whose end stays on the old side of a switching surface while
+    one of its internal stage states lies across it evaluates the other branch of a
+    discontinuous vector field and is wrong by O(h |f+ - f-|); the integrator locates switches
+    at step ends only, so on a fixed grid such a stage-only crossing goes unnoticed (an adaptive
+    step with it fails its error test and is shortened). On the Coulomb oscillator
+    (``tests/toy_kernels/coulomb_forced.py``, the friction force jumps by 2 mu at v = 0) the
+    fixed-grid period map jumps by 5e-4 where a perturbation of v by 3e-5 brings a stage of the
+    step before the switch across v = 0, and its differences over h = 1e-5 were off by 8 in
+    the monodromy; the variational flow agreed with the adaptive differences to 2e-8.
 ``"auto"`` (default)
     ``"variational"`` if available, else ``"fd"``.
 """
@@ -43,10 +48,11 @@ import numpy as np
 from pipsym.integrate import integrate
 from pipsym.kernels import Kernel, load
 
-__all__ = ["TANGENTS", "FlowMap", "event_extrema", "flow_map", "fd_step_size", "has_variational"]
+__all__ = ["TANGENTS", "FlowMap", "event_extrema", "flow_map", "has_variational"]
 
 TANGENTS = ("auto", "variational", "fd")
-_FD_REL_STEP = 1e-5  # ~ eps^(1/3) scaled up a little: the fixed-step map is smooth to ~1e-14
+_FD_REL_STEP = 1e-5  # balances truncation h^2 against the step-sequence noise fd_rtol / h
+_FD_RTOL, _FD_ATOL = 1e-13, 1e-15
 MAX_STEPS = 200_000
 """Step limit of every run here: a stiff stick phase or chattering in contact ends a run with a
 failure (which shooting and continuation handle) instead of running for minutes."""
@@ -153,37 +159,19 @@ def _refined_extremum(t: np.ndarray, g: np.ndarray, arg: Any) -> np.ndarray:
     return out
 
 
-def fd_step_size(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, rtol: float = 1e-10,
-                 atol: float = 1e-12, quantile: float = 0.2) -> float:
-    """A fixed DOPRI5 step for finite differences over ``[t0, t0 + T]``.
-
-    One adaptive DOPRI5 run (with event location) at ``rtol``/``atol``; the step is the
-    ``quantile`` of its accepted step sizes (steps cut short by a located switch excluded), so
-    the fixed grid is at least as fine as the adaptive one over most of the period and resolves
-    stiff contact phases at the adaptive step's stability-limited size.
-    """
-    k = load(kernel)
-    res = integrate(k.module, y0, p, (t0, t0 + T), method="dopri5", rtol=rtol, atol=atol,
-                    outputs=False, raise_on_failure=True, max_steps=MAX_STEPS)
-    h = np.diff(res.t)
-    h = h[h > 1e-6 * np.max(h)] if h.size else h
-    if h.size == 0:
-        return T / 64
-    dt = float(np.quantile(h, quantile))
-    return T / max(math.ceil(T / dt), 8)
-
-
 def _run(k: Kernel, y0: np.ndarray, p: np.ndarray, t0: float, T: float, dt: float | None,
-         rtol: float, atol: float, samples: bool):
+         rtol: float, atol: float, samples: bool, max_steps: int = MAX_STEPS):
+    """One DOPRI5 run with event location (fixed step ``dt`` if given, else adaptive)."""
     fixed = dict(adaptive=False, dt=dt) if dt is not None else dict(rtol=rtol, atol=atol)
     return integrate(k.module, y0, p, (t0, t0 + T), method="dopri5", outputs=False,
-                     max_samples=None if samples else 0, max_steps=MAX_STEPS, **fixed)
+                     max_samples=None if samples else 0, max_steps=max_steps, **fixed)
 
 
 def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str = "dopri5",
              rtol: float = 1e-10, atol: float = 1e-12, dt: float | None = None,
              saltation: bool = True, tangent: str = "auto",
-             fd_rel_step: float = _FD_REL_STEP, max_steps: int = MAX_STEPS) -> FlowMap:
+             fd_rel_step: float = _FD_REL_STEP, fd_rtol: float = _FD_RTOL,
+             fd_atol: float = _FD_ATOL, max_steps: int = MAX_STEPS) -> FlowMap:
     """The flow over ``[t0, t0 + T]`` from ``y0`` and its transition matrix.
 
     Parameters
@@ -200,10 +188,10 @@ def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str =
         The integration method of the variational flow ("dopri5" or "rk4"); the finite
         differences always use DOPRI5 with event location.
     rtol, atol : float
-        Tolerances (adaptive runs; for ``tangent="fd"`` they choose the frozen step, see the
-        module notes).
+        Tolerances of the flow (and of the variational run).
     dt : float, optional
-        A fixed step. For ``tangent="fd"`` the default is :func:`fd_step_size`.
+        A fixed step (default: adaptive). With ``tangent="fd"`` a fixed step is used for the
+        differences too, which is unreliable at a discontinuous vector field (module notes).
     saltation : bool
         Apply saltation matrices at switches (variational flow only; finite differences
         contain the jumps by construction).
@@ -211,6 +199,8 @@ def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str =
         How ``phi`` is computed (module notes).
     fd_rel_step : float
         Relative finite-difference step: ``h_j = fd_rel_step * (1 + |y0_j|)``.
+    fd_rtol, fd_atol : float
+        Tolerances of the adaptive runs of the finite differences (module notes).
     max_steps : int
         Step limit of the variational run (a stiff stick phase or chattering ends the run with
         status -1 instead of running for minutes).
@@ -238,31 +228,35 @@ def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str =
         fm = variational(k, y0a, pa, (t0, t0 + T), method=method, rtol=rtol, atol=atol, dt=dt,
                          saltation=saltation, max_steps=max_steps)
         return _as_flowmap(fm)
-    if dt is None:
-        dt = fd_step_size(k, y0a, pa, t0, T, rtol=rtol, atol=atol)
-    base = _run(k, y0a, pa, t0, T, dt, rtol, atol, samples=True)
-    n = k.n_states
-    phi = np.empty((n, n))
-    if base.success:
-        for j in range(n):
-            h = fd_rel_step * (1.0 + abs(y0a[j]))
-            yp = y0a.copy()
-            ym = y0a.copy()
-            yp[j] += h
-            ym[j] -= h
-            rp = _run(k, yp, pa, t0, T, dt, rtol, atol, samples=False)
-            rm = _run(k, ym, pa, t0, T, dt, rtol, atol, samples=False)
-            if not (rp.success and rm.success):
-                phi[:] = np.nan
-                break
-            phi[:, j] = (rp.y_final - rm.y_final) / (yp[j] - ym[j])
-    else:
-        phi[:] = np.nan
+    base = _run(k, y0a, pa, t0, T, dt, rtol, atol, samples=True, max_steps=max_steps)
+    phi = _fd_phi(k, y0a, pa, t0, T, dt, fd_rel_step, fd_rtol, fd_atol, max_steps) \
+        if base.success else np.full((k.n_states, k.n_states), np.nan)
     gmin, gmax = event_extrema(k, base.t, base.y, pa)
     return FlowMap(y=base.y_final.copy(), phi=phi, event_min=gmin, event_max=gmax,
                    n_events=int(base.n_located), status=0 if base.success else -1,
                    message=base.message, t=float(base.t_final), tangent="fd",
                    info={"dt": dt, "n_steps": base.n_steps})
+
+
+def _fd_phi(k: Kernel, y0a: np.ndarray, pa: np.ndarray, t0: float, T: float,
+            dt: float | None, fd_rel_step: float, rtol: float, atol: float,
+            max_steps: int) -> np.ndarray:
+    """The central-difference transition matrix (module notes, ``"fd"``); NaN on a failure."""
+    n = k.n_states
+    phi = np.empty((n, n))
+    for j in range(n):
+        h = fd_rel_step * (1.0 + abs(y0a[j]))
+        yp = y0a.copy()
+        ym = y0a.copy()
+        yp[j] += h
+        ym[j] -= h
+        rp = _run(k, yp, pa, t0, T, dt, rtol, atol, samples=False, max_steps=max_steps)
+        rm = _run(k, ym, pa, t0, T, dt, rtol, atol, samples=False, max_steps=max_steps)
+        if not (rp.success and rm.success):
+            phi[:] = np.nan
+            break
+        phi[:, j] = (rp.y_final - rm.y_final) / (yp[j] - ym[j])
+    return phi
 
 
 def _as_flowmap(fm: Any) -> FlowMap:

@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from pipsym.dynamics.floquet import Floquet, floquet
-from pipsym.dynamics.flow import MAX_STEPS, FlowMap, event_extrema, fd_step_size, flow_map
+from pipsym.dynamics.flow import MAX_STEPS, FlowMap, event_extrema, flow_map
 from pipsym.integrate import integrate
 from pipsym.kernels import Kernel, KernelError, load
 from pipsym.plugins import family_of, kernel_metadata
@@ -174,7 +174,7 @@ class Shooter:
     method: str = "dopri5"
     rtol: float = 1e-10
     atol: float = 1e-12
-    dt: float | None = None  # frozen fixed step of the finite-difference flow (per unit time)
+    dt: float | None = None  # a fixed step of the flows (None: adaptive)
     y_ref: np.ndarray | None = None
     f_ref: np.ndarray | None = None
 
@@ -221,19 +221,29 @@ class Shooter:
             return None
         return h / max(math.ceil(h / self.dt - 1e-9), 1)
 
-    def freeze_step(self, X: np.ndarray, p: np.ndarray) -> None:
-        """Choose the fixed finite-difference step from one adaptive run over the orbit.
+    def check_drive_phase(self, y: np.ndarray, p: np.ndarray) -> None:
+        """Refuse a start state whose drive angles disagree with the start time t0.
 
-        The adaptive run uses ``rtol / 100`` (and ``atol / 100``): a fixed grid from the 20 %
-        quantile of its steps makes the fixed-step orbit about as accurate as an adaptive run at
-        ``rtol`` (DOPRI5's error per step scales as h^5, so this costs ~2.5x the steps of an
-        adaptive run at ``rtol``).
+        The forced vector field is invariant under (t, psi) -> (t + T, psi + 2 pi) jointly, not
+        under psi -> psi + 2 pi alone: the drive angle psi enters through its deviation from the
+        drive phase Omega t (for the PIP the torsional twist psi - Omega_0 tau). A state taken
+        at the end of a run of k periods and passed with t0 = 0 has psi off by 2 pi k; it is
+        another (hugely twisted) state, and Newton either fails or finds the orbit only after a
+        long excursion. So the deviation must lie in [-pi, pi]; the error names the angle, t0
+        and the consistent value (psi reduced by whole turns).
         """
-        if self.tangent == "variational" or (self.tangent == "auto" and _variational()):
-            return
-        T = self.period(X, p)
-        self.dt = fd_step_size(self.kernel, self.split(X)[0], p, self.t0, T,
-                               rtol=self.rtol / 100, atol=self.atol / 100)
+        names = self.kernel.state_names
+        w = float(p[self._freq])
+        for i in np.flatnonzero(self.shift):
+            dev = float(y[i]) - w * self.t0
+            if abs(dev) > math.pi:
+                turns = round(dev / (2 * math.pi))
+                raise ValueError(
+                    f"{names[i]} = {y[i]:.6g} at t0 = {self.t0:.6g} is {dev:.6g} away from the "
+                    f"drive phase {self.kernel.param_names[self._freq]} * t0 = {w * self.t0:.6g}"
+                    f" (allowed: within pi); expected {names[i]} = "
+                    f"{y[i] - 2 * math.pi * turns:.6g} ({names[i]} less {turns} turns), or "
+                    f"t0 = {self.t0 + 2 * math.pi * turns / w:.6g}")
 
     def set_phase_reference(self, X: np.ndarray, p: np.ndarray) -> None:
         y = self.split(X)[0].copy()
@@ -366,12 +376,6 @@ class Shooter:
                             f"{_norm(R):.3g} (tol {tol:g})")
 
 
-def _variational() -> bool:
-    from pipsym.dynamics.flow import has_variational
-
-    return has_variational()
-
-
 def _norm(v: np.ndarray) -> float:
     return float(np.max(np.abs(v))) if v.size else 0.0
 
@@ -471,9 +475,9 @@ def shoot(kernel: Any, y0: Any, params: Any, *, period: float | None = None,
         Y = y0a.copy()
     else:
         Y = initial_segments(sh, k.check_state(y0a), p, T)
+    if not autonomous:
+        sh.check_drive_phase(Y[0], p)
     X = sh.pack(Y, T)
-    if dt is None:
-        sh.freeze_step(X, p)
     if autonomous:
         sh.set_phase_reference(X, p)
     X, flows, it, res = sh.newton(X, p, tol=tol, max_iter=max_iter)

@@ -9,8 +9,15 @@ points by a secant/bisection on the arclength (a corrector solve at each trial a
   (a multiplier crossing -1, +1, or a complex pair crossing the unit circle);
 - grazing: the minimum (or maximum) of a switching function along the orbit crossing zero.
   Newton on the period map is singular at grazing (the map is not smooth there), so a
-  grazing is *approached* from the smooth side (:func:`_approach_grazing`) rather than
-  crossed.
+  grazing is *approached* from the smooth side (:func:`_approach_grazing`), and the branch is
+  then continued on the other side from the located grazing orbit (:func:`cross_grazing`).
+
+*Branch points, a second test.* ``bp`` = prod (mu - 1) also changes sign when a multiplier
+near +1 is taken for the trivial one of an autonomous orbit at one point and not at the next
+(two multipliers close to 1), which is no bifurcation. A simple branch point also changes
+the sign of the determinant of the extended Jacobian [dR/dZ; (W t)^T] with the oriented
+tangent t (its null direction turns through the bifurcating branch), while a fold does not.
+A BP is reported only when both change sign between two points.
 """
 
 from __future__ import annotations
@@ -51,7 +58,7 @@ def _changes(a: BranchPoint, b: BranchPoint) -> list[tuple[str, Any]]:
     ta, tb = a.orbit.floquet.test_functions(), b.orbit.floquet.test_functions()
     if np.sign(ta["pd"]) != np.sign(tb["pd"]):
         found.append(("PD", None))
-    if np.sign(ta["bp"]) != np.sign(tb["bp"]) and not fold:
+    if np.sign(ta["bp"]) != np.sign(tb["bp"]) and not fold and a.det_sign != b.det_sign:
         found.append(("BP", None))
     if np.sign(ta["ns"]) != np.sign(tb["ns"]) and ta["n_ns"] != tb["n_ns"]:
         found.append(("NS", None))
@@ -64,14 +71,14 @@ def _changes(a: BranchPoint, b: BranchPoint) -> list[tuple[str, Any]]:
 
 
 def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray, ds: float
-                      ) -> tuple[BranchPoint, str] | None:
+                      ) -> tuple[BranchPoint, str, tuple[int, int]] | None:
     """After a failed step: locate a grazing ahead of the last point from its own side.
 
     When an extremum of a switching function approaches zero over the last two points and
     its linear extrapolation reaches zero within the failed step, the zero is found by
     secant steps from the last point on its own side of the surface (where the period map is
     smooth); once an orbit just across is found, the bracketed zero is located as usual
-    (:func:`_locate`). Returns (point, detail) or None.
+    (:func:`_locate`). Returns (point, detail, (event, side)) or None.
     """
     if len(points) < 2:
         return None
@@ -109,7 +116,8 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
         if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
             name = eng.sh.kernel.event_names[i]
             best[0].label = "grazing"
-            return best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}"
+            return (best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}",
+                    (i, side))
     return None
 
 
@@ -186,3 +194,43 @@ def _locate(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds:
                 fb *= 0.5
             side = -1
     return best, fbest, False
+
+
+def cross_grazing(eng: _Continuer, a: BranchPoint, graze: BranchPoint, which: tuple[int, int],
+                  ds: float):
+    """Continue past a located grazing: the first orbit on the other side of the surface.
+
+    At the grazing orbit Z_g the shooting residual is continuous but only piecewise smooth:
+    on the old side the orbit does not reach the switching surface, on the new side it
+    crosses it (a contact phase) and its monodromy carries the saltation matrices of the two
+    crossings. The two sides are smooth branches meeting at Z_g at an angle, so the
+    pseudo-arclength predictor, which follows the old side's tangent, cannot be corrected
+    there. The other side is reached by Newton's method at a fixed parameter
+    lambda_g + delta from Z_g (its Jacobian is that of the side each iterate lies on),
+    with delta = f ds |d lambda / ds|, f = 0.05, 0.2, 0.5, 1, first in the direction of travel,
+    then (a branch that turns back at the grazing, a nonsmooth fold) in the other. An orbit is
+    accepted when the grazing monitor ``which`` (event, min/max) has left the old side by more
+    than ``locate_tol``; its tangent is oriented along the secant from Z_g, so the branch
+    moves away from the grazing. Returns (point, Z, dR/dZ, iterations) or None.
+    """
+    old = np.sign(_psi(a, "grazing", which))
+    Zg = eng.z_of(graze)
+    travel = np.sign(graze.tangent[-1]) or np.sign(a.tangent[-1]) or 1.0
+    scale = ds * max(abs(float(graze.tangent[-1])), 0.05) * (1.0 + abs(Zg[-1]))
+    for direction in (travel, -travel):
+        for frac in (0.05, 0.2, 0.5, 1.0):
+            lam = float(Zg[-1] + direction * frac * scale)
+            if eng.sh.autonomous:
+                eng.sh.set_phase_reference(Zg[:-1], eng.params(Zg[-1]))
+            try:
+                X, _, it, _ = eng.sh.newton(Zg[:-1].copy(), eng.params(lam), tol=eng.tol,
+                                            max_iter=2 * eng.max_iter)
+                Z1 = np.append(X, lam)
+                dist = eng.distance(Zg, Z1)
+                pt, DG = eng.point(Z1, (Z1 - Zg) / max(dist, 1e-300), graze.s + dist, it)
+            except ShootingError:
+                continue
+            g = _psi(pt, "grazing", which)
+            if np.sign(g) != old and abs(g) > eng.locate_tol:
+                return pt, Z1, DG, it
+    return None
