@@ -10,6 +10,10 @@ stores, besides the usual reductions,
     installed, lambda_1 alone by the two-trajectory method
     (:func:`pipsym.dynamics.two_trajectory.two_trajectory`); ``estimator`` in the store's
     attributes says which.
+``chaos_seconds``
+    Wall time of the point's chaos reductions (s), measured in the worker next to the point's
+    ``elapsed`` (which includes it): ``elapsed - chaos_seconds`` is what the plain sweep spends
+    on the point, so the cost of the reductions is measured side by side in the same run.
 ``zero_one_K``
     The 0-1 test for chaos (:func:`pipsym.dynamics.zero_one.zero_one_test`) on one state of
     the point's decimated samples, subsampled to ``zero_one_spacing`` of the family's time unit
@@ -19,16 +23,25 @@ stores, besides the usual reductions,
     NaN otherwise.
 
 The exponents are computed from the state at the window start (the first decimated sample,
-which the sweep stores on the grid t_obs + k dt_out) over the window, with their own
+which the sweep stores on the grid t_obs + k dt_out) over the first ``lyapunov_window`` of the
+window (a fraction, default 1/2), with their own
 integrator (``method``, default ``"dopri5"`` with event location, ``rtol`` 1e-8): a fixed RK4
 step that is fine for the plain sweep can be far from converged for the tangent dynamics. On
 the PIP at the default RK4 step (30 % of the contact stability limit) the stick band
 |v_r| < v_st is not resolved: at Omega_0 = 5 Omega_ld two-trajectory RK4 gives lambda_1 ~ 11,
 DOPRI5 0.003 (and RK4 at a quarter of the step 0.006).
 
+*Cost.* The tangent run integrates the state again, with one Jacobian per stage on top (on the
+PIP the generated ``jac`` costs about 4 right-hand sides), so per unit time it costs about 4.4
+times the plain run, and over the whole observation window about 3.2 times the plain sweep
+(transient = window). The exponents over half the window (the default ``lyapunov_window``)
+cost 2.1 times the plain sweep and their blocked error bars are sqrt(2) larger
+(``benchmarks/bench_chaos_sweep.py``, results in ``benchmarks/results/chaos_sweep.md``).
+
 Configuration keys (``chaos`` mapping): ``lyapunov`` (number of exponents k >= 0; 0 or absent:
 none), ``zero_one`` (a state name, or None), ``zero_one_spacing`` (in the family's time unit,
-default 0.25), ``method``, ``rtol``, ``atol``, ``dt``, ``renorm_dt`` (kernel time, default: one
+default 0.25), ``lyapunov_window`` (fraction of the observation window, in (0, 1], default
+0.5), ``method``, ``rtol``, ``atol``, ``dt``, ``renorm_dt`` (kernel time, default: one
 family time unit / 4), ``d0`` (two-trajectory only).
 """
 
@@ -36,6 +49,7 @@ from __future__ import annotations
 
 import inspect
 import math
+import time
 from collections.abc import Mapping
 from typing import Any
 
@@ -45,11 +59,13 @@ from pipsym.dynamics.two_trajectory import two_trajectory
 from pipsym.dynamics.zero_one import zero_one_test
 from pipsym.validation import ParameterError
 
-__all__ = ["CHAOS_KEYS", "chaos_coords", "chaos_fill", "chaos_layout", "chaos_reductions",
-           "chaos_task", "check_chaos", "estimator", "variational_lyapunov"]
+__all__ = ["CHAOS_KEYS", "LYAPUNOV_WINDOW", "chaos_coords", "chaos_fill", "chaos_layout",
+           "chaos_reductions", "chaos_task", "check_chaos", "estimator", "variational_lyapunov"]
 
-CHAOS_KEYS = ("lyapunov", "zero_one", "zero_one_spacing", "method", "rtol", "atol", "dt",
-              "renorm_dt", "d0", "unit")
+CHAOS_KEYS = ("lyapunov", "zero_one", "zero_one_spacing", "lyapunov_window", "method", "rtol",
+              "atol", "dt", "renorm_dt", "d0", "unit")
+LYAPUNOV_WINDOW = 0.5
+"""Default fraction of the observation window over which the exponents are averaged."""
 _MIN_SAMPLES = 100
 
 
@@ -99,6 +115,10 @@ def check_chaos(chaos: Mapping[str, Any] | None, state_names: tuple[str, ...] | 
         v = cfg.get(key)
         if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise ParameterError(f"chaos {key} = {v!r} is out of range: allowed > 0")
+    w = cfg.get("lyapunov_window")
+    if w is not None and not (isinstance(w, int | float) and 0.0 < w <= 1.0):
+        raise ParameterError(f"chaos lyapunov_window = {w!r} is out of range: allowed a "
+                             "fraction of the observation window in (0, 1]")
     if cfg["lyapunov"] == 0 and state is None:
         return None
     return cfg
@@ -121,6 +141,7 @@ def chaos_layout(chaos: Mapping[str, Any] | None
     lay: dict[str, tuple[tuple[str, ...], tuple[int, ...], str, Any]] = {}
     if not chaos:
         return lay
+    lay["chaos_seconds"] = ((), (), "f8", np.nan)
     k = int(chaos.get("lyapunov", 0) or 0)
     if k:
         lay["lyapunov"] = (("exponent",), (k,), "f8", np.nan)
@@ -151,7 +172,8 @@ def _window_start(task: Mapping[str, Any], raw: Any) -> np.ndarray | None:
 
 def _exponents(kernel: Any, task: Mapping[str, Any], y0: np.ndarray, k: int,
                cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
-    t0, t1 = float(task["t_obs"]), float(task["t_end"])
+    t0 = float(task["t_obs"])
+    t1 = t0 + float(cfg.get("lyapunov_window", LYAPUNOV_WINDOW)) * (float(task["t_end"]) - t0)
     renorm = cfg.get("renorm_dt") or 0.25 * float(cfg.get("unit", 4.0))
     kw = {"method": cfg.get("method", "dopri5"), "rtol": cfg.get("rtol", 1e-8),
           "atol": cfg.get("atol", 1e-10), "dt": cfg.get("dt"), "renorm_dt": renorm}
@@ -174,6 +196,7 @@ def chaos_reductions(kernel: Any, task: Mapping[str, Any], raw: Any) -> dict[str
 
     Never raises for a bad point: a failed run or estimate leaves NaN.
     """
+    start = time.perf_counter()
     cfg = task.get("chaos")
     out = chaos_fill(cfg)
     if not cfg or raw.status < 0:
@@ -193,4 +216,5 @@ def chaos_reductions(kernel: Any, task: Mapping[str, Any], raw: Any) -> dict[str
             out["lyapunov"], out["lyapunov_stderr"] = _exponents(kernel, task, y0, k, cfg)
         except Exception:  # noqa: BLE001 - a failed estimate is a NaN point, the sweep goes on
             pass
+    out["chaos_seconds"] = np.float64(time.perf_counter() - start)
     return out
