@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from pipsym.dynamics import shoot
+from pipsym.dynamics import flow_map, shoot
 from pipsym.dynamics.branches import open_branch, plot_branch
 from pipsym.dynamics.continuation import continue_orbit, switch_period_doubling
 from pipsym.integrate import integrate
@@ -183,10 +183,10 @@ def test_autonomous_continuation_matches_direct_shooting():
     assert np.all(np.diff([pt.orbit.period for pt in br.points]) > 0)  # T grows with mu
 
 
-def test_grazing_is_located_where_the_orbit_touches_the_wall():
+def test_grazing_is_located_and_the_branch_continues_with_contact_phases():
     p = {"zeta": 0.05, "g": 1.0, "k": 20.0, "c": 0.2, "F": 0.6, "Omega": 0.5}
     orb = shoot(forced_impact, [0.0, 0.0], p, segments=2)
-    br = continue_orbit(orb, "Omega", bounds=(0.5, 0.66), ds=0.05, ds_max=0.05)
+    br = continue_orbit(orb, "Omega", bounds=(0.5, 0.75), ds=0.05, ds_max=0.05)
     graze = [sp for sp in br.special if sp.kind == "grazing"]
     assert len(graze) == 1 and not graze[0].detail.startswith("not located")
     pt = br.points[graze[0].index]
@@ -196,7 +196,22 @@ def test_grazing_is_located_where_the_orbit_touches_the_wall():
                   method="dopri5", rtol=1e-12, atol=1e-14, dt_out=pt.orbit.period / 20000)
     assert abs(np.max(r.y[:, 0]) - 1.0) < 1e-6
     before = [q for q in br.points if q.value < pt.value]
-    assert all(q.orbit.event_max[0] < 0 for q in before)
+    assert all(q.orbit.event_max[0] < 0 and q.orbit.n_events == 0 for q in before)
+    # through the grazing: the orbits beyond enter the wall and leave it once per period
+    after = [q for q in br.points if q.value > pt.value]
+    assert br.values[-1] > 0.75 and len(after) >= 3
+    assert all(q.orbit.event_max[0] > 0 and q.orbit.n_events == 2 for q in after)
+    assert np.all(np.diff([q.orbit.event_max[0] for q in after]) > 0)  # deeper and deeper
+    for q in (after[0], after[-1]):
+        o = q.orbit
+        # the orbit closes under an independent forward run
+        end = integrate(forced_impact, o.y0, o.p, (0.0, o.period), method="dopri5",
+                        rtol=1e-12, atol=1e-14, max_samples=0).y_final
+        assert np.max(np.abs(end - o.y0)) < 1e-8
+        # its monodromy (saltation at both wall crossings) = differences of the period map
+        # (the variational run at the branch's rtol 1e-10 controls the state's error only)
+        fd = flow_map(forced_impact, o.y0, o.p, 0.0, o.period, tangent="fd").phi
+        np.testing.assert_allclose(o.monodromy, fd, rtol=0, atol=1e-5 * np.max(np.abs(fd)))
 
 
 def test_bad_continuation_input_names_the_problem(duffing_branch):
