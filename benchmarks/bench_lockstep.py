@@ -17,16 +17,15 @@ the same 32 trajectories over the same steps):
 * C, gcc -O3: the anchor of benchmarks/c_anchor.py, one trajectory after the other;
 * scalar: the generated rhs in the bare numba RK4 loop of benchmarks/loops.py, one after the
   other (the scalar path without observers);
-* lockstep L = 4, 8, 16, 32 (``lanes``): :func:`pipsym.lanes.run_lanes`, the lane module's
-  RK4 with the lane kernel of the generated rhs (:mod:`pipsym.lanes`), as numba compiles and
-  caches it; LLVM vectorizes the lane loop from L = 16 on;
-* the same modules compiled again with the loop vectorizer's thresholds raised (``tuned``):
-  process-wide LLVM options (:data:`TUNED_LLVM_OPTIONS`) set after the other rows are compiled,
-  which vectorize L = 4 and 8 too.
+* lockstep L = 16, 32 (``lanes``): the lane module ``pipsym derive`` emits next to the kernel
+  (``generated/lanes/pip_viv.py``, :mod:`pipsym.derive.emit_lanes`), its ``rk4_<L>`` driver
+  with ``rhs_<L>``, as numba compiles and caches it (:func:`pipsym.lanes.run_lanes` runs the
+  same functions).
 
 For each lockstep row: lane-steps per CPU second, the ratio to the scalar row (the issue's
 keep rule: >= 1.5), the ratio to C, the number of packed (ymm/zmm) and scalar double instructions
-in the rhs' assembly, and whether every lane's final state equals the scalar run's bit for bit.
+in the rhs' assembly, the vector selects (``select <4 x i1>``) and libm calls in its LLVM IR, and
+whether every lane's final state equals the scalar run's bit for bit.
 Results go to ``benchmarks/results/lockstep.json``.
 """
 
@@ -49,16 +48,11 @@ from c_anchor import gcc_available, load_anchor  # noqa: E402
 from common import machine_info, median_times  # noqa: E402
 from loops import rk4_loop  # noqa: E402
 
-from pipsym.lanes import lane_block, lane_module  # noqa: E402
+from pipsym.lanes import LANE_COUNTS, lane_block, lane_module  # noqa: E402
 
 RESULTS = HERE / "results" / "lockstep.json"
-LANES = (4, 8, 16, 32)
+LANES = LANE_COUNTS
 N_TRAJ = 32
-#: The loop vectorizer refuses the lane loop without these: a constant trip count below 16
-#: forbids runtime alias checks, and ``out`` against 39 rows of ``y`` and ``p`` needs more
-#: checks than the default threshold (8).
-TUNED_LLVM_OPTIONS = ("-vectorizer-min-trip-count=2", "-runtime-memory-check-threshold=4096",
-                      "-memory-check-merge-threshold=4096")
 
 
 def fig8_lanes(n_traj: int) -> tuple[np.ndarray, np.ndarray, float, float, np.ndarray]:
@@ -84,48 +78,52 @@ def fig8_lanes(n_traj: int) -> tuple[np.ndarray, np.ndarray, float, float, np.nd
     return P, Y0, dt, n_first * dt, grid[picks]
 
 
-def vector_counts(module) -> dict[str, int]:
+def vector_counts(module, lanes: int) -> dict[str, dict[str, int]]:
     """Packed (ymm/zmm) and scalar double-precision instructions in a lane module's compiled
-    rhs and RK4 driver (the rhs may be inlined into the driver)."""
+    rhs and RK4 driver (the rhs may be inlined into the driver), and in the rhs' LLVM IR the
+    vector selects (the Piecewise switches) and the calls left (libm)."""
     counts = {}
-    for name in ("rhs_lanes", "rk4"):
+    for name in (f"rhs_{lanes}", f"rk4_{lanes}"):
         fn = getattr(module, name)
         if not fn.signatures:  # called only from the driver: compile it on its own
             fn.compile("void(float64, float64[::1], float64[::1], float64[::1])")
         asm = fn.inspect_asm(fn.signatures[0])
-        counts[name] = {"packed": len(re.findall(r"\bv\w+pd\s+[^\n]*%[yz]mm", asm)),
-                        "scalar": len(re.findall(r"\bv\w+sd\s", asm))}
+        ir = fn.inspect_llvm(fn.signatures[0])
+        counts[name.rsplit("_", 1)[0]] = {
+            "packed": len(re.findall(r"\bv\w+pd\s+[^\n]*%[yz]mm", asm)),
+            "scalar": len(re.findall(r"\bv\w+sd\s", asm)),
+            "vector_selects": len(re.findall(r"select <\d+ x i1>", ir)),
+            "calls": sorted(set(re.findall(r"call[^@\n]*@(sin|cos|sincos|llvm\.\w+\.v\d+f64)\b",
+                                           ir)))}
     return counts
 
 
 def recompiled(module):
-    """The same lane module compiled again, uncached, under the current LLVM options (numba
+    """The same lane module compiled again, uncached (numba
     cannot show the assembly of cached code)."""
     source = Path(module.__file__).read_text(encoding="utf-8").replace("cache=True", "cache=False")
     namespace: dict = {}
-    exec(compile(source, f"{module.__file__} (tuned)", "exec"), namespace)  # noqa: S102
+    exec(compile(source, f"{module.__file__} (probe)", "exec"), namespace)  # noqa: S102
     return SimpleNamespace(**namespace)
 
 
-def build_jobs(P, Y0, dt, t0, steps: int, tuned: bool) -> tuple[dict, dict]:
+def build_jobs(P, Y0, dt, t0, steps: int) -> tuple[dict, dict]:
     """Warm lockstep jobs (one per L) and their assembly counts and final states."""
     jobs, info = {}, {}
     m = Y0.shape[1]
-    tag = "tuned" if tuned else "lanes"
+    module = lane_module("pip_viv")
+    probe = recompiled(module)
     for L in LANES:
-        module = lane_module("pip_viv", L)
-        if tuned:
-            module = recompiled(module)
         groups = [(lane_block(Y0[g:g + L], L), lane_block(P[g:g + L], L))
                   for g in range(0, len(P), L)]
-        module.rk4(t0, groups[0][0], groups[0][1], dt, 2)
+        rk4 = getattr(module, f"rk4_{L}")
+        rk4(t0, groups[0][0], groups[0][1], dt, 2)
 
-        def job(rk4=module.rk4, groups=groups, L=L):
+        def job(rk4=rk4, groups=groups, L=L):
             return np.concatenate([rk4(t0, y, p, dt, steps).reshape(m, L).T for y, p in groups])
-        jobs[f"{tag} L={L}"] = job
-        probe = module if tuned else recompiled(module)
-        probe.rk4(t0, groups[0][0], groups[0][1], dt, 2)
-        info[f"{tag} L={L}"] = {"lanes": L, "asm": vector_counts(probe), "final": job()}
+        jobs[f"lanes L={L}"] = job
+        getattr(probe, f"rk4_{L}")(t0, groups[0][0], groups[0][1], dt, 2)
+        info[f"lanes L={L}"] = {"lanes": L, "asm": vector_counts(probe, L), "final": job()}
     return jobs, info
 
 
@@ -176,15 +174,8 @@ def main(argv: list[str] | None = None) -> int:
                                        for y, p in zip(Y0, P, strict=True)])
     reference = jobs["scalar"]()
     sweep = bench_sweep(16 if args.quick else 32, 5.0 if args.quick else 30.0, repeats)
-    lane_jobs, info = build_jobs(P, Y0, dt, t0, steps, tuned=False)
-    import llvmlite.binding as llvm
-
-    for option in TUNED_LLVM_OPTIONS:
-        llvm.set_option("", option)
-    tuned_jobs, tuned_info = build_jobs(P, Y0, dt, t0, steps, tuned=True)
+    lane_jobs, info = build_jobs(P, Y0, dt, t0, steps)
     jobs.update(lane_jobs)
-    jobs.update(tuned_jobs)
-    info.update(tuned_info)
     times = median_times(jobs, repeats)
     lane_steps = N_TRAJ * steps
     rows = {}
@@ -212,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{'packed (rhs/rk4)':>17} {'bitwise':>8}")
     for key, r in rows.items():
         asm = r.get("asm")
-        packed = f"{asm['rhs_lanes']['packed']}/{asm['rk4']['packed']}" if asm else ""
+        packed = f"{asm['rhs']['packed']}/{asm['rk4']['packed']}" if asm else ""
         print(f"{key:<18} {r['lane_steps_per_cpu_s'] / 1e6:>9.2f} {r['ns_per_lane_step']:>8.0f} "
               f"{r['throughput_over_scalar']:>9.2f} "
               f"{(r['throughput_over_c'] or float('nan')):>6.2f} "
@@ -228,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
           f"(keep rule >= 1.5x): {'KEEP' if keep else 'REMOVE'}")
     result = {"date": _dt.datetime.now().isoformat(timespec="seconds"), "machine": machine,
               "steps": steps, "repeats": repeats, "trajectories": N_TRAJ, "dt": dt, "t0": t0,
-              "drives": drives.tolist(), "tuned_llvm_options": list(TUNED_LLVM_OPTIONS),
+              "drives": drives.tolist(),
               "rows": rows, "best": best, "keep": keep, "sweep": sweep}
     if not args.quick:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
