@@ -11,13 +11,16 @@ instead of the numba printer -- and wraps them in the classical RK4 loop that
 y += h/6 (k1 + 2 (k2 + k3) + k4)``, with ``t = t0 + i h``.
 
 Numerics. The C printer reuses the numba printer's number literals (``repr`` of the double) and
-mirrors its special forms (``x**2`` as ``x*x``, ``x**-1`` as ``1.0/x``, ``sqrt``, ``sign`` and
-``Heaviside`` as branches), so every operation is the same IEEE operation in the same order. The
-library is built with ``gcc -O3 -march=native -ffp-contract=off -fno-math-errno``: no fast-math
-(no reassociation), no fused multiply-add contraction (numba/LLVM does not contract either), and
-no ``errno`` for ``sqrt`` (numba's ``math.sqrt`` is LLVM's ``sqrt`` intrinsic, which sets no
-``errno``; the value is the same, correctly rounded). ``sin``/``cos``/``atan2`` are glibc's, as
-for numba. So the C and numba RK4 agree bit for bit or to rounding (tests/test_c_anchor.py).
+mirrors its special forms (``x**2`` as ``x*x``, ``x**-1`` as ``1.0/x``, small integer powers as
+the same products, ``sqrt``, ``sign`` and ``Heaviside`` as branches), so every operation is the
+same IEEE operation in the same order. The library is built with ``gcc -O3 -march=native
+-ffp-contract=off -fno-math-errno``: no fast-math (no reassociation), no fused multiply-add
+contraction (numba/LLVM does not contract either), and no ``errno`` for ``sqrt`` (numba's
+``math.sqrt`` is LLVM's ``sqrt`` intrinsic, which sets no ``errno``; the value is the same,
+correctly rounded). ``sin``/``cos``/``atan2`` are glibc's, as for numba; gcc fuses ``sin(a)``,
+``cos(a)`` into one ``sincos`` call, and so does LLVM for the kernel, whose emitter puts the two
+side by side (glibc's ``sincos`` returns the values of its ``sin`` and ``cos``). So the C and
+numba RK4 agree bit for bit or to rounding (tests/test_c_anchor.py).
 
 Caching. Deriving the SymPy system takes about 10 s per variant, compiling about 1 s. The C
 source is cached under ``benchmarks/build/`` (git-ignored) by a key made of the generated
@@ -63,7 +66,7 @@ def gcc_available() -> bool:
 def _c_printer():
     """A SymPy C99 printer whose output matches :class:`pipsym.derive.emit.KernelPrinter`."""
     import sympy as sp
-    from pipsym.derive.emit import KernelPrinter
+    from pipsym.derive.emit import INTEGER_POWERS, KernelPrinter, integer_power
     from sympy.printing.c import C99CodePrinter
 
     class AnchorPrinter(C99CodePrinter):
@@ -86,6 +89,8 @@ def _c_printer():
                 return f"sqrt({b})"
             if exp == -sp.S.Half:
                 return f"(1.0/sqrt({b}))"
+            if exp in INTEGER_POWERS:
+                return integer_power(b, int(exp))
             return f"pow({b}, {self._print(exp)})"
 
         def _print_sign(self, expr):

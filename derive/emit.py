@@ -26,8 +26,10 @@ from sympy.printing.pycode import PythonCodePrinter
 from .model import FirstOrderSystem, ModelDefinition, first_order
 
 __all__ = [
+    "INTEGER_POWERS",
     "KernelPrinter",
     "generator_hash",
+    "integer_power",
     "kernel_source",
     "load_kernel",
     "read_stamp",
@@ -44,6 +46,18 @@ def generator_hash() -> str:
     for name in _GENERATOR_FILES:
         h.update((here / name).read_bytes())
     return h.hexdigest()
+
+
+#: Integer exponents printed as products (with ``2``, ``-1`` and the square roots above):
+#: a ``pow`` call costs a libm call and does not round like the product.
+INTEGER_POWERS = (3, 4, -2, -3, -4)
+
+
+def integer_power(base: str, n: int) -> str:
+    """``base**n`` as a left-to-right product, ``1.0/(...)`` for ``n < 0`` (the same text, hence
+    the same IEEE operations, in Python for numba and in C for the anchor)."""
+    product = "*".join([f"({base})"] * abs(n))
+    return f"({product})" if n > 0 else f"(1.0/({product}))"
 
 
 class KernelPrinter(PythonCodePrinter):
@@ -79,6 +93,8 @@ class KernelPrinter(PythonCodePrinter):
             return f"math.sqrt({self._print(base)})"
         if exp == -sp.S.Half:
             return f"(1.0/math.sqrt({self._print(base)}))"
+        if exp in INTEGER_POWERS:
+            return integer_power(self._print(base), int(exp))
         return f"(({self._print(base)})**({self._print(exp)}))"
 
     def _print_Rational(self, expr: sp.Rational) -> str:
@@ -102,7 +118,7 @@ def _drop_dirac(expr: sp.Expr) -> sp.Expr:
     return expr.replace(lambda e: isinstance(e, sp.DiracDelta), lambda e: sp.S.Zero)
 
 
-_RESERVED = frozenset({"t", "y", "p", "out", "math", "numba", "abs", "float", "int", "min",
+_RESERVED = frozenset({"t", "y", "p", "dy", "out", "math", "numba", "abs", "float", "int", "min",
                        "max", "pow", "round"}) | frozenset(keyword.kwlist)
 
 

@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Body hash:             a4bef357fc106456462cfb1f85b8d35e5d66a5f7fc2beaf036d6ce4d0d39fa49
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Body hash:             f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
+GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -296,7 +296,7 @@ def jac(t, y, p, out):
     c94 = ((c38*c89 + c60*c88 + c61*c86 + c73 + c92) if c46 else (c48*c89 + c77 + c88*c93 + c92) if c45 else (0.0))
     c95 = (Omega_td*Omega_td)
     c96 = (dpsi*dpsi)
-    c97 = c44*c96*((e_star)**(3.0))
+    c97 = c44*c96*((e_star)*(e_star)*(e_star))
     c98 = c52*c96
     c99 = 2.0*zeta_td
     c100 = Omega_td*c99

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='literal', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Body hash:             add57ea0635102b89158a3ef3e218a72f56c41714328fa6c2bf13eb86adc97d2
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Body hash:             9b6849a407669491168ce8c96e7994fc4ee24e25ee6844d57798defb67aac851
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e6'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'literal', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
+GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -300,7 +300,7 @@ def jac(t, y, p, out):
     c41 = (Omega_ld*Omega_ld)
     c42 = c21*c25
     c43 = -c13
-    c44 = ((R_0)**(-2.0))
+    c44 = (1.0/((R_0)*(R_0)))
     c45 = c12*c15
     c46 = c44*c45*c9
     c47 = c21*c24
@@ -343,7 +343,7 @@ def jac(t, y, p, out):
     c85 = ((c83) if c34 else (c84) if c33 else (0.0))
     c86 = (Omega_td*Omega_td)
     c87 = (dpsi*dpsi)
-    c88 = c32*c87*((e_star)**(3.0))
+    c88 = c32*c87*((e_star)*(e_star)*(e_star))
     c89 = c40*c87
     c90 = 2.0*zeta_td
     c91 = Omega_td*c90

@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Body hash:             fcc192ea354e21e433ad11bd67d20a775312a89a51235b2fdacb94582290c4ec
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Body hash:             3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
+GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -63,7 +63,7 @@ def rhs(t, y, p, out):
     gamma = p[3]
     Omega = p[4]
     out[0] = dx
-    out[1] = -alpha*x - beta*((x)**(3.0)) - delta*dx + gamma*math.cos(Omega*t)
+    out[1] = -alpha*x - beta*((x)*(x)*(x)) - delta*dx + gamma*math.cos(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -104,7 +104,7 @@ def outputs(t, y, p, out):
     dx = y[1]
     alpha = p[1]
     beta = p[2]
-    out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)**(4.0)) + 2.0*(dx*dx))
+    out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)*(x)*(x)*(x)) + 2.0*(dx*dx))
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -118,5 +118,5 @@ def rhs_outputs(t, y, p, dy, out):
     gamma = p[3]
     Omega = p[4]
     dy[0] = dx
-    dy[1] = -alpha*x - beta*((x)**(3.0)) - delta*dx + gamma*math.cos(Omega*t)
-    out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)**(4.0)) + 2.0*(dx*dx))
+    dy[1] = -alpha*x - beta*((x)*(x)*(x)) - delta*dx + gamma*math.cos(Omega*t)
+    out[0] = ((0.25))*(2.0*alpha*(x*x) + beta*((x)*(x)*(x)*(x)) + 2.0*(dx*dx))

@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Body hash:             7f5c366a81276cb912a41eb7258a9e566b4946b3040c3a3b0b96b8da2dd0095a
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Body hash:             f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad'
+GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -74,7 +74,7 @@ def rhs(t, y, p, out):
     """dy/dt of the model's first-order system; writes ``out`` in place."""
     y_ = y[0]
     q = y[1]
-    dy = y[2]
+    dy_ = y[2]
     dq = y[3]
     delta = p[0]
     xi = p[1]
@@ -85,8 +85,8 @@ def rhs(t, y, p, out):
     eps = p[6]
     A = p[7]
     c0 = (1.0/(mu))
-    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
-    out[0] = dy
+    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy_*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+    out[0] = dy_
     out[1] = dq
     out[2] = c1
     out[3] = A*c1 - dq*eps*((q*q) - 1.0) - q
@@ -107,8 +107,8 @@ def jac(t, y, p, out):
     eps = p[6]
     A = p[7]
     c0 = (delta*delta)
-    c1 = ((math.pi)**(-2.0))
-    c2 = ((St)**(-2.0))
+    c1 = (1.0/((math.pi)*(math.pi)))
+    c2 = (1.0/((St)*(St)))
     c3 = (1.0/(mu))
     c4 = -(0.25)*C_D*c3/(math.pi*St) - 2.0*delta*xi
     out[0, 2] = 1.0
@@ -153,7 +153,7 @@ def rhs_outputs(t, y, p, dy, out):
     """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
     y_ = y[0]
     q = y[1]
-    dy = y[2]
+    dy_ = y[2]
     dq = y[3]
     delta = p[0]
     xi = p[1]
@@ -164,8 +164,8 @@ def rhs_outputs(t, y, p, dy, out):
     eps = p[6]
     A = p[7]
     c0 = (1.0/(mu))
-    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
-    dy[0] = dy
+    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy_*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+    dy[0] = dy_
     dy[1] = dq
     dy[2] = c1
     dy[3] = A*c1 - dq*eps*((q*q) - 1.0) - q
