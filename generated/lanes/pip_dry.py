@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      a4bef357fc106456462cfb1f85b8d35e5d66a5f7fc2beaf036d6ce4d0d39fa49
-Body hash:             e851a2d0c947df37ebd612f259f992dcae9247a503a87c722df402b27a91be7a
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98
+Body hash:             610af93e4782841b1f21bb20730c4142e3a658c73976b04cfbe4d582c7583ed5
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = 'a4bef357fc106456462cfb1f85b8d35e5d66a5f7fc2beaf036d6ce4d0d39fa49'
+KERNEL_BODY_HASH = 'f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

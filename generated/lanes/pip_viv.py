@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      494b762db9586bd82c8273f4c4662b0c2894003ab13ac1a8a85dc9a112b42205
-Body hash:             54041250e0a49d941b8e352250c501f11e74cb0432f4529bdd9eef4e80bc3c7e
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      fe9d9d9e7a28a60592e6fa508d806ed12bc9ef61ea1f16cca6ede3fa328a2829
+Body hash:             02b168f0e8a932ad3640cf2aea308c56713e3ef39dab77e000dad9debf5f46eb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '494b762db9586bd82c8273f4c4662b0c2894003ab13ac1a8a85dc9a112b42205'
+KERNEL_BODY_HASH = 'fe9d9d9e7a28a60592e6fa508d806ed12bc9ef61ea1f16cca6ede3fa328a2829'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      7d3da86f0a5523f838ad7b704683e8021a2aa4d64ce4a3049981af0ec0768da8
-Body hash:             689b54ac0efdda7c88f0bef5401956f7a4ece8d0db50700e05553086058b8e77
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      036e4acf4ecf08b9fb1c38176df1b82b386536be69e56bff021bb177cb6848ca
+Body hash:             40d118129cb0e4f4ce9aca4f2341b7c0c08a373e1d044b88664ea9c4c88de1f7
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '7d3da86f0a5523f838ad7b704683e8021a2aa4d64ce4a3049981af0ec0768da8'
+KERNEL_BODY_HASH = '036e4acf4ecf08b9fb1c38176df1b82b386536be69e56bff021bb177cb6848ca'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

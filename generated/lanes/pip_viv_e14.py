@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      bacd7b69f7a859bd1ad3b365e357c2f73790047e5213e7d5065e420bbc4048e6
-Body hash:             bdc1842759418ad13003a203ef14bedf32681731c0844857bfad1ff75b28a037
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      c428d12bae087ab17ce6cbd9a7e0841a6e1f06ad26d0aff1cfe862e991bc0b3e
+Body hash:             7efeeb002666ed64f2fb6695784c2a12fdee1dbeea07030b072da24ae59ca1ac
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'bacd7b69f7a859bd1ad3b365e357c2f73790047e5213e7d5065e420bbc4048e6'
+KERNEL_BODY_HASH = 'c428d12bae087ab17ce6cbd9a7e0841a6e1f06ad26d0aff1cfe862e991bc0b3e'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

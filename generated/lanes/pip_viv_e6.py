@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      add57ea0635102b89158a3ef3e218a72f56c41714328fa6c2bf13eb86adc97d2
-Body hash:             21f7a857d998f81a0f9451ee2b2f83b37084493127eb4a2234f7e78fbb0ca457
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      9b6849a407669491168ce8c96e7994fc4ee24e25ee6844d57798defb67aac851
+Body hash:             91fe7977e420b28bf280ed784a485731152722551d395d06e7d60719601a29de
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = 'add57ea0635102b89158a3ef3e218a72f56c41714328fa6c2bf13eb86adc97d2'
+KERNEL_BODY_HASH = '9b6849a407669491168ce8c96e7994fc4ee24e25ee6844d57798defb67aac851'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      0a1ddbc14d9d9da0b1ffa8a917206c80e5bfc5cd641e0d60dd436457f7e7407c
-Body hash:             2e3ebf8deb2ae124e96b3d4626ab086c9eea988c207299f54bb8c39630f6232f
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      7b2e17b6580eb2f4cb3954f6613bb8b50d1600c158a2349a5cb2f92d8ac39488
+Body hash:             a3e41da057627baf9b363deb0a548dc03da8619030ae87e0e5905d29e4d4c4b1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '0a1ddbc14d9d9da0b1ffa8a917206c80e5bfc5cd641e0d60dd436457f7e7407c'
+KERNEL_BODY_HASH = '7b2e17b6580eb2f4cb3954f6613bb8b50d1600c158a2349a5cb2f92d8ac39488'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

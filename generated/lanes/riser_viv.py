@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      4741426b49b4ed8912d153e9eb2229481bdd07886fb692918409bd725bbdb748
-Body hash:             783b926e54323b895e9062a239df1dec3ed0e8b4882958f59198d788968ef8e1
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      3e13c44e5e7f26b3bbef830c4a9f0e9a9c51e890b058777d611c054bfabbdcc6
+Body hash:             ee64762296f2665387e44a418044811fd72b48427b4566134a7cf06e4cc19c58
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '4741426b49b4ed8912d153e9eb2229481bdd07886fb692918409bd725bbdb748'
+KERNEL_BODY_HASH = '3e13c44e5e7f26b3bbef830c4a9f0e9a9c51e890b058777d611c054bfabbdcc6'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

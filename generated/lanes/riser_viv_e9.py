@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      4790af6f6eebcb841ad60dad429ad3bc0076c433e4b3901b42b9485ea271d52f
-Body hash:             f410532dcb73386053a365e51c428e11e89a9623ec37e22a7ab2b1cdc3951928
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      e4189929aaa4e3831f010bf053569bb1746f5389332ad137a881b67ecfb3cdfa
+Body hash:             e9020574e8a925af852527a77cc007ba2c86be11d00201e8fb24be4fb1d6965d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '4790af6f6eebcb841ad60dad429ad3bc0076c433e4b3901b42b9485ea271d52f'
+KERNEL_BODY_HASH = 'e4189929aaa4e3831f010bf053569bb1746f5389332ad137a881b67ecfb3cdfa'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

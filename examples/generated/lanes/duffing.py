@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      fcc192ea354e21e433ad11bd67d20a775312a89a51235b2fdacb94582290c4ec
-Body hash:             ddc0b861b5ea07e918a8cc2580f73bc1cfb1e296fff05de989c44564c070bdfd
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b
+Body hash:             24f0199ca9a1f2c02ef0eb61bf94d3be415a8480850d548f3e5092d2d3d34c75
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'fcc192ea354e21e433ad11bd67d20a775312a89a51235b2fdacb94582290c4ec'
+KERNEL_BODY_HASH = '3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
@@ -36,7 +36,7 @@ def rhs_16(t, y, p, out):
         gamma = p[48 + lane]
         Omega = p[64 + lane]
         out[lane] = dx
-        out[16 + lane] = -alpha*x - beta*((x)**(3.0)) - delta*dx + gamma*math.cos(Omega*t)
+        out[16 + lane] = -alpha*x - beta*((x)*(x)*(x)) - delta*dx + gamma*math.cos(Omega*t)
 
 
 @numba.njit(cache=True)
@@ -80,7 +80,7 @@ def rhs_32(t, y, p, out):
         gamma = p[96 + lane]
         Omega = p[128 + lane]
         out[lane] = dx
-        out[32 + lane] = -alpha*x - beta*((x)**(3.0)) - delta*dx + gamma*math.cos(Omega*t)
+        out[32 + lane] = -alpha*x - beta*((x)*(x)*(x)) - delta*dx + gamma*math.cos(Omega*t)
 
 
 @numba.njit(cache=True)

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      d351d6496dc7821c9794c99163ae1bfb0bf118894984a6adda8744d2b7be339c
-Body hash:             091fafb6bc2d8fa26f3cb305a7a7ab5c9f1185bfa12a60cb704a476b40854dd0
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      4d6a05b38cb8b5bf5e813aa6e04bae2474cf0cf135675b07eb1babd4a360babe
+Body hash:             545a33a4f178f878a83fdcd665dfb343e5510e1d35f2c9ac12a5b7a018c3e5cd
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = 'd351d6496dc7821c9794c99163ae1bfb0bf118894984a6adda8744d2b7be339c'
+KERNEL_BODY_HASH = '4d6a05b38cb8b5bf5e813aa6e04bae2474cf0cf135675b07eb1babd4a360babe'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

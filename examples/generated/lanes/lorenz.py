@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      692ec56dbbb60b9aeeef8197746c5f6a8fe906cce51f745aff6838fe357c5c33
-Body hash:             0a4a9ba4d3aa3a57248e291d480b8e7f05220a1dce3c84b55ead86d8afee726d
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      bd3c926a4ff7a8479763073a35fad893a7b16dfe8725e092f3efcffa764bf1f3
+Body hash:             26b101ef601e66277e372c8b4edd6637d3b85a98ca94392edcb2117cee664a7c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = '692ec56dbbb60b9aeeef8197746c5f6a8fe906cce51f745aff6838fe357c5c33'
+KERNEL_BODY_HASH = 'bd3c926a4ff7a8479763073a35fad893a7b16dfe8725e092f3efcffa764bf1f3'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

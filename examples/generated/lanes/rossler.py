@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      67bf60e3aa84cff9e38adb71ff6254ca96989ee02a1bcdfcb9a61d6a8c632eaf
-Body hash:             d8fb789162f403b4b35992ffe693dedd9c8c8950f03041b0ec70d8d403f8d7f9
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      01b7ca4946b0d30b6fd7adeea8db9fd0ca378aff17586b671ffefcdfd413fb50
+Body hash:             04890c6f33110166cbea0e330cac82e98407bf867e3681e82fe063df28d9ecf6
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '67bf60e3aa84cff9e38adb71ff6254ca96989ee02a1bcdfcb9a61d6a8c632eaf'
+KERNEL_BODY_HASH = '01b7ca4946b0d30b6fd7adeea8db9fd0ca378aff17586b671ffefcdfd413fb50'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      7f5c366a81276cb912a41eb7258a9e566b4946b3040c3a3b0b96b8da2dd0095a
-Body hash:             3ec83a3e3378809f57e6356b1b41710b211edd371dbcabbf0cfceb51c4b75f02
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec
+Body hash:             f674ca7772c08bfba5896d1f81450b3c45b594ae395b03623bff1a4128eb8d2f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '7f5c366a81276cb912a41eb7258a9e566b4946b3040c3a3b0b96b8da2dd0095a'
+KERNEL_BODY_HASH = 'f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8
@@ -30,7 +30,7 @@ def rhs_16(t, y, p, out):
     for lane in range(16):
         y_ = y[lane]
         q = y[16 + lane]
-        dy = y[32 + lane]
+        dy_ = y[32 + lane]
         dq = y[48 + lane]
         delta = p[lane]
         xi = p[16 + lane]
@@ -41,8 +41,8 @@ def rhs_16(t, y, p, out):
         eps = p[96 + lane]
         A = p[112 + lane]
         c0 = (1.0/(mu))
-        c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
-        out[lane] = dy
+        c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy_*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+        out[lane] = dy_
         out[16 + lane] = dq
         out[32 + lane] = c1
         out[48 + lane] = A*c1 - dq*eps*((q*q) - 1.0) - q
@@ -83,7 +83,7 @@ def rhs_32(t, y, p, out):
     for lane in range(32):
         y_ = y[lane]
         q = y[32 + lane]
-        dy = y[64 + lane]
+        dy_ = y[64 + lane]
         dq = y[96 + lane]
         delta = p[lane]
         xi = p[32 + lane]
@@ -94,8 +94,8 @@ def rhs_32(t, y, p, out):
         eps = p[192 + lane]
         A = p[224 + lane]
         c0 = (1.0/(mu))
-        c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
-        out[lane] = dy
+        c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy_*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+        out[lane] = dy_
         out[32 + lane] = dq
         out[64 + lane] = c1
         out[96 + lane] = A*c1 - dq*eps*((q*q) - 1.0) - q

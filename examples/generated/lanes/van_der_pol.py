@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      c6213b1ab6fb83c8b39e2dd0f6429c539d51fdeae26474133a9a513464d16715
-Body hash:             338655afb12ab9125be0eb94e89b6cc935459d9a62a45813faa5937ff298e724
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      0ec3e5067cdc2b46f47c98b13e16408f6405d31b19633c4f9268d8e67ffe67bd
+Body hash:             b0dcd5151ea6974d62725ebdb07a2061b390ca9b6895460c6682a477403972ed
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = 'c6213b1ab6fb83c8b39e2dd0f6429c539d51fdeae26474133a9a513464d16715'
+KERNEL_BODY_HASH = '0ec3e5067cdc2b46f47c98b13e16408f6405d31b19633c4f9268d8e67ffe67bd'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

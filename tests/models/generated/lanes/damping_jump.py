@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      75f675b5d03f10807daa19fad9c3ffefb43c7ab0384dc8a72ca44b0faed6d2f7
-Body hash:             5fb896599e3c60eb4b4133da3ec6da7582e0b81e91cd87db7f3db39470f36416
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      5e505bfebdf802dbb52866d864091db218cbd32001118ab9679996c5c4d3b975
+Body hash:             46816f1544d5ac935750c22b64a7c61de4604d88cf21fad2e736a54b71634276
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = '75f675b5d03f10807daa19fad9c3ffefb43c7ab0384dc8a72ca44b0faed6d2f7'
+KERNEL_BODY_HASH = '5e505bfebdf802dbb52866d864091db218cbd32001118ab9679996c5c4d3b975'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

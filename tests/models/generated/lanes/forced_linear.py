@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        97c1ab31ced852a54a05e4d95c9f7202558c58b0911f1bec86332f8572f3f3ad
-Lanes generator hash:  02fa1bf9142653ba711a90f6f1194d244a0a6804ce22832f6de20c24a9761ff9
-Kernel body hash:      56afb4907c279f9670cd301a656ea1261ff77854b2a80028870f54192a41fcab
-Body hash:             fc9b8bdc2122724f653e65d8ffc358a9329a96b6c26149ac784ac472b7c8e892
+Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
+Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
+Kernel body hash:      19971e5827a4ad9b16140de98f2450ca8f84c78b2ddbf4c4552b3f3a00c03fe6
+Body hash:             ed6fe74d41f7ca6fc9a906dbd49609d92924e6fb0bdfb747c0a7a0dd448c5a28
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '56afb4907c279f9670cd301a656ea1261ff77854b2a80028870f54192a41fcab'
+KERNEL_BODY_HASH = '19971e5827a4ad9b16140de98f2450ca8f84c78b2ddbf4c4552b3f3a00c03fe6'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
