@@ -202,20 +202,73 @@ def cross_grazing(eng: _Continuer, a: BranchPoint, graze: BranchPoint, which: tu
 
     At the grazing orbit Z_g the shooting residual is continuous but only piecewise smooth:
     on the old side the orbit does not reach the switching surface, on the new side it
-    crosses it (a contact phase) and its monodromy carries the saltation matrices of the two
-    crossings. The two sides are smooth branches meeting at Z_g at an angle, so the
-    pseudo-arclength predictor, which follows the old side's tangent, cannot be corrected
-    there. The other side is reached by Newton's method at a fixed parameter
-    lambda_g + delta from Z_g (its Jacobian is that of the side each iterate lies on),
-    with delta = f ds |d lambda / ds|, f = 0.05, 0.2, 0.5, 1, first in the direction of travel,
-    then (a branch that turns back at the grazing, a nonsmooth fold) in the other. An orbit is
-    accepted when the grazing monitor ``which`` (event, min/max) has left the old side by more
-    than ``locate_tol``; its tangent is oriented along the secant from Z_g, so the branch
-    moves away from the grazing. Returns (point, Z, dR/dZ, iterations) or None.
+    crosses it (a contact phase, with the saltation matrices of the crossings in its
+    monodromy) or, when the whole orbit touches the surface at once (the PIP's circular
+    synchronous whirl meeting the wall), lies in it. The two sides are smooth branches that
+    meet at Z_g at an angle, so the old side's predictor cannot be corrected there. Two ways
+    across, tried in turn (the first that gives an orbit with the grazing monitor ``which``
+    beyond the old side by more than ``locate_tol`` is taken):
+
+    1. :func:`_cross_by_tangent`: the new side's tangent from the Jacobian evaluated just
+       across the surface, then the usual predictor and corrector;
+    2. :func:`_cross_at_fixed_parameter`: Newton's method at lambda_g + delta from Z_g.
+
+    Returns (point, Z, dR/dZ, iterations) or None.
     """
     old = np.sign(_psi(a, "grazing", which))
+
+    def across(pt: BranchPoint) -> bool:
+        g = _psi(pt, "grazing", which)
+        return bool(np.sign(g) != old and abs(g) > eng.locate_tol)
+
+    return (_cross_by_tangent(eng, a, graze, which, ds, across)
+            or _cross_at_fixed_parameter(eng, graze, ds, across))
+
+
+def _cross_by_tangent(eng: _Continuer, a: BranchPoint, graze: BranchPoint,
+                      which: tuple[int, int], ds: float, across: Any):
+    """Across a grazing along the new side's tangent.
+
+    The residual's Jacobian dR/dZ is evaluated at Z_in = Z_g + eps t_g, a little way along
+    the old tangent t_g, where the trajectory lies across the surface (eps = 1.5 |g'|^-1 |g|
+    plus 1 % of ds, g' = dg/ds from the last two points); its null vector, oriented along
+    t_g, is the tangent t_new of the new side at Z_g to O(eps). Then Z_g + sigma t_new
+    (sigma = 0.1, 0.3, 1 times ds) is corrected in the plane normal to t_new with that
+    matrix (chord, refreshed when slow).
+    """
     Zg = eng.z_of(graze)
-    travel = np.sign(graze.tangent[-1]) or np.sign(a.tangent[-1]) or 1.0
+    g_a, g_g = _psi(a, "grazing", which), _psi(graze, "grazing", which)
+    slope = abs(g_g - g_a) / max(abs(graze.s - a.s), 1e-300)
+    eps = 1.5 * abs(g_g) / max(slope, 1e-300) + 0.01 * ds
+    if eng.sh.autonomous:
+        eng.sh.set_phase_reference(Zg[:-1], eng.params(Zg[-1]))
+    try:
+        _, DG_in, _ = eng.full(Zg + eps * graze.tangent)
+        t_new = eng.tangent(DG_in, graze.tangent)
+    except (ShootingError, np.linalg.LinAlgError):
+        return None
+    for frac in (0.1, 0.3, 1.0):
+        sigma = frac * ds
+        try:
+            Z1, it = eng.correct(Zg + sigma * t_new, t_new, DG_in, bound=sigma)
+            pt, DG = eng.point(Z1, t_new, graze.s + sigma, it)
+        except (ShootingError, np.linalg.LinAlgError):
+            continue
+        if across(pt):
+            return pt, Z1, DG, it
+    return None
+
+
+def _cross_at_fixed_parameter(eng: _Continuer, graze: BranchPoint, ds: float, across: Any):
+    """Across a grazing by Newton's method at a fixed parameter lambda_g + delta from Z_g.
+
+    Each iterate's Jacobian is that of the side it lies on. delta = f ds |d lambda / ds|
+    (1 + |lambda_g|), f = 0.05, 0.2, 0.5, 1, first in the direction of travel, then (a branch
+    that turns back at the grazing, a nonsmooth fold) in the other. The new point's tangent is
+    oriented along the secant from Z_g, so the branch moves away from the grazing.
+    """
+    Zg = eng.z_of(graze)
+    travel = np.sign(graze.tangent[-1]) or 1.0
     scale = ds * max(abs(float(graze.tangent[-1])), 0.05) * (1.0 + abs(Zg[-1]))
     for direction in (travel, -travel):
         for frac in (0.05, 0.2, 0.5, 1.0):
@@ -224,13 +277,12 @@ def cross_grazing(eng: _Continuer, a: BranchPoint, graze: BranchPoint, which: tu
                 eng.sh.set_phase_reference(Zg[:-1], eng.params(Zg[-1]))
             try:
                 X, _, it, _ = eng.sh.newton(Zg[:-1].copy(), eng.params(lam), tol=eng.tol,
-                                            max_iter=2 * eng.max_iter)
+                                            max_iter=eng.max_iter)
                 Z1 = np.append(X, lam)
                 dist = eng.distance(Zg, Z1)
                 pt, DG = eng.point(Z1, (Z1 - Zg) / max(dist, 1e-300), graze.s + dist, it)
-            except ShootingError:
+            except (ShootingError, np.linalg.LinAlgError):
                 continue
-            g = _psi(pt, "grazing", which)
-            if np.sign(g) != old and abs(g) > eng.locate_tol:
+            if across(pt):
                 return pt, Z1, DG, it
     return None
