@@ -3,8 +3,9 @@
 ``python benchmarks/plot_continuation.py fig5 SWEEP.zarr BRANCH.zarr [BRANCH.zarr ...]``
 draws Gamma_max / R_0 of pip_dry branches (continued in Omega_0) over the Fig. 5 sweep;
 ``python benchmarks/plot_continuation.py fig14 SWEEP.zarr BRANCH.zarr ...`` draws the single
-riser's cross-flow amplitude max y_r of riser_viv branches (continued in Omega_lr, shown as
-Ur = 1 / (St Omega_lr)) over the Fig. 14 sweep.
+riser's cross-flow amplitude max y_r of riser_viv branches (continued in Omega_lr, shown on
+the single riser's Ur axis, Ur = (Omega_c / Omega_lr,PIP) / (St Omega_lr)) over the Fig. 14
+sweep.
 Writes ``benchmarks/results/continuation_<fig>.png``.
 Branch stores come from ``pipsym continue ... --out`` or ``Branch.to_zarr``.
 """
@@ -19,6 +20,16 @@ import numpy as np
 
 RESULTS = Path(__file__).parent / "results"
 COLORS = ("tab:red", "tab:blue", "tab:green", "tab:purple", "tab:orange")
+
+
+def _single_riser_ur(omega_lr, St: float):
+    """Fig. 14's Ur axis of the single riser tuned to Omega_c (``single_riser_groups``):
+    Omega_lr = (Omega_c / Omega_lr,PIP) / (St Ur), so Ur = 0.9212 / (St Omega_lr), not
+    1 / (St Omega_lr) (that is the untuned riser's axis of ``paper_groups("riser_viv")``)."""
+    from pipsym.pip.params import single_riser_groups
+
+    ratio = float(single_riser_groups(Ur=1.0, St=St)["Omega_lr"]) * St
+    return ratio / (St * omega_lr)
 
 
 def main(argv: list[str]) -> Path:
@@ -52,7 +63,7 @@ def main(argv: list[str]) -> Path:
             xlabel, ylabel = r"$\Omega_0/\Omega_{ld}$", r"$\Gamma_{max}/R_0$"
         else:
             St = float(ds.attrs["p_St"])
-            ds = ds.assign_coords(Omega_lr=1.0 / (St * ds["Omega_lr"]))
+            ds = ds.assign_coords(Omega_lr=_single_riser_ur(ds["Omega_lr"], St))
             ds["y"] = ds["y_max"].sel(state="y_r")
             sweep = None
             if i == 0:
