@@ -12,13 +12,14 @@ from __future__ import annotations
 import math
 import sys
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
-from .config import ACC, ANGLE, CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
-from .driver import JAC_ARGS, driver
+from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
+from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
 from .methods import METHODS, Method, RosenbrockMethod
+from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
 from .validate import (
     check_kernel_function,
@@ -26,6 +27,7 @@ from .validate import (
     index_of,
     kernel_module,
     no_jac,
+    no_rhs_outputs,
     pos_float,
 )
 
@@ -118,17 +120,46 @@ def _window_start(t_transient: Any, t0: float, t1: float) -> float:
     return max(t_obs, t0)
 
 
-def _kernel_functions(mod: Any) -> Any:
-    """Check rhs, events, outputs and jac against the contract; the jac to pass (a NaN
-    placeholder for kernels without one)."""
+class _Layout(NamedTuple):
+    """What a kernel module declares about its vectors."""
+
+    state_names: tuple[str, ...]
+    event_names: tuple[str, ...]
+    n_out: int
+    angle_index: tuple[int, ...]
+
+
+def _layout(mod: Any) -> _Layout:
+    """The kernel's names and angle outputs, checked."""
+    n_out = len(getattr(mod, "OUTPUT_NAMES", ()))
+    angle_index = tuple(int(a) for a in getattr(mod, "ANGLE_OUTPUTS", ()))
+    for a in angle_index:
+        if not 0 <= a < n_out:
+            raise TypeError(f"ANGLE_OUTPUTS entry {a} is not an output index (0..{n_out - 1})")
+    return _Layout(tuple(mod.STATE_NAMES), tuple(getattr(mod, "EVENT_NAMES", ())), n_out,
+                   angle_index)
+
+
+def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, bool]:
+    """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns ``(jac,
+    rhs_outputs, fused)``: placeholders for what the kernel lacks, and whether the driver
+    takes the outputs at step ends from the fused ``rhs_outputs`` (outputs observed, an
+    explicit method, a kernel with HAS_RHS_OUTPUTS)."""
     check_kernel_function(mod.rhs, "rhs")
     check_kernel_function(mod.events, "events")
     check_kernel_function(mod.outputs, "outputs")
     jac = getattr(mod, "jac", None)
     if jac is None:
+        if isinstance(meth, RosenbrockMethod):
+            raise ValueError(f"method = {meth.name!r} uses the kernel's Jacobian, and the kernel "
+                             f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
         jac = no_jac
     check_kernel_function(jac, "jac", JAC_ARGS)
-    return jac
+    fused = (outputs and not isinstance(meth, RosenbrockMethod)
+             and bool(getattr(mod, "HAS_RHS_OUTPUTS", False)))
+    rhs_out = mod.rhs_outputs if fused else no_rhs_outputs
+    check_kernel_function(rhs_out, "rhs_outputs", RHS_OUT_ARGS)
+    return jac, rhs_out, fused
 
 
 def _method(method: Any) -> Method:
@@ -236,6 +267,33 @@ def check_memory(budget: int, *, t_span: tuple[float, float], step: float, sampl
         f"only)" + ("" if not outputs else ", outputs=False (fewer values per sample)")
         + ", or a larger memory_budget=."
     )
+
+
+def _config(meth: Method, *, t0: float, t_end: float, rtol: float, t_obs: float, fixed: bool,
+            evmode: int, has_events: bool, dt_out: float, every: int, outputs: bool,
+            poincare: dict, h_max: Any, h_min: Any, runaway: Any, event_tol: Any,
+            min_event_gap: Any, max_rapid_events: Any, max_steps: Any) -> np.ndarray:
+    """The CONFIG record of a run (one-element array), the remaining options validated. The
+    step ``dt`` and ``fused`` are filled in by the caller."""
+    cfg_a = np.zeros(1, dtype=CONFIG)
+    cfg = cfg_a[0]
+    cfg["t0"], cfg["t_end"], cfg["rtol"], cfg["t_obs"] = t0, t_end, rtol, t_obs
+    cfg["h_max"] = pos_float("h_max", h_max, allow_inf=True)
+    cfg["h_min"] = pos_float("h_min", h_min, allow_zero=True)
+    cfg["runaway"] = sys.float_info.max if runaway is None else pos_float("runaway", runaway)
+    cfg["ttol"] = pos_float("event_tol", event_tol, allow_zero=True)
+    cfg["event_gap"] = pos_float("min_event_gap", min_event_gap, allow_zero=True)
+    cfg["max_rapid"] = count("max_rapid_events", max_rapid_events)
+    cfg["max_steps"] = 2**62 if max_steps is None else count("max_steps", max_steps)
+    cfg["dt_out"], cfg["every"] = dt_out, every
+    for k, v in poincare.items():
+        cfg[k] = v
+    cfg["err_exponent"] = meth.error_exponent
+    cfg["n_stages"] = meth.stages
+    cfg["adaptive"] = 0 if fixed else 1
+    cfg["evmode"] = evmode if has_events else EV_OFF
+    cfg["track_outputs"] = 1 if outputs else 0
+    return cfg_a
 
 
 def integrate(
@@ -363,77 +421,48 @@ def integrate(
         With ``raise_on_failure=True`` when the run fails.
     """
     mod = kernel_module(kernel)
-    state_names = tuple(mod.STATE_NAMES)
-    n = len(state_names)
-    event_names = tuple(getattr(mod, "EVENT_NAMES", ()))
-    n_out = len(getattr(mod, "OUTPUT_NAMES", ()))
-    angle_index = tuple(int(a) for a in getattr(mod, "ANGLE_OUTPUTS", ()))
-    for a in angle_index:
-        if not 0 <= a < n_out:
-            raise TypeError(f"ANGLE_OUTPUTS entry {a} is not an output index (0..{n_out - 1})")
+    lay = _layout(mod)
+    n = len(lay.state_names)
     y0a, pa, t0, t1 = _check_inputs(mod, y0, p, t_span)
-
     meth = _method(method)
     fixed, step, rtol_f, atol_a = _step_control(meth, adaptive, dt, h0, rtol, atol, n)
-    evmode, term = _event_mode(events, meth, terminal, event_names)
+    evmode, term = _event_mode(events, meth, terminal, lay.event_names)
     t_obs = _window_start(t_transient, t0, t1)
     dt_out_f, every_i, ms = plan_samples(
         t_obs, t1, dt_out=dt_out, every=every, max_samples=max_samples,
         fixed_step=step if fixed and evmode != EV_LOCATE else None)
-    sec = _poincare(poincare, state_names)
     mq = count("max_poincare", max_poincare) if poincare is not None else 0
     me = count("max_events", max_events) if evmode != EV_OFF else 0
-    n_ang = len(angle_index) if outputs else 0
-    n_o = n_out if outputs else 0
-    budget = count("memory_budget", memory_budget)
-    check_memory(budget, t_span=(t0, t1), step=step if fixed else h0 or math.nan, samples=ms,
+    n_o, n_ang = (lay.n_out, len(lay.angle_index)) if outputs else (0, 0)
+    check_memory(count("memory_budget", memory_budget), t_span=(t0, t1),
+                 step=step if fixed else h0 or math.nan, samples=ms,
                  sample_width=1 + n + n_o + n_ang, poincare=mq, poincare_width=1 + n + n_o,
-                 events=me, event_width=3 + n, outputs=outputs and n_out > 0)
-
-    cfg_a = np.zeros(1, dtype=CONFIG)
-    cfg = cfg_a[0]
-    cfg["t0"], cfg["t_end"], cfg["rtol"], cfg["t_obs"] = t0, t1, rtol_f, t_obs
-    cfg["h_max"] = pos_float("h_max", h_max, allow_inf=True)
-    cfg["h_min"] = pos_float("h_min", h_min, allow_zero=True)
-    cfg["runaway"] = sys.float_info.max if runaway is None else pos_float("runaway", runaway)
-    cfg["ttol"] = pos_float("event_tol", event_tol, allow_zero=True)
-    cfg["event_gap"] = pos_float("min_event_gap", min_event_gap, allow_zero=True)
-    cfg["max_rapid"] = count("max_rapid_events", max_rapid_events)
-    cfg["max_steps"] = 2**62 if max_steps is None else count("max_steps", max_steps)
-    cfg["dt_out"], cfg["every"] = dt_out_f, every_i
-    for k, v in sec.items():
-        cfg[k] = v
-    cfg["err_exponent"] = meth.error_exponent
-    cfg["n_stages"] = meth.stages
-    cfg["adaptive"] = 0 if fixed else 1
-    cfg["evmode"] = evmode if event_names else EV_OFF
-    cfg["track_outputs"] = 1 if outputs else 0
-
-    jac = _kernel_functions(mod)
-    if isinstance(meth, RosenbrockMethod) and getattr(mod, "jac", None) is None:
-        raise ValueError(f"method = {method!r} uses the kernel's Jacobian, and the kernel "
-                         f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
+                 events=me, event_width=3 + n, outputs=outputs and lay.n_out > 0)
+    cfg_a = _config(
+        meth, t0=t0, t_end=t1, rtol=rtol_f, t_obs=t_obs, fixed=fixed, evmode=evmode,
+        has_events=bool(lay.event_names), dt_out=dt_out_f, every=every_i, outputs=outputs,
+        poincare=_poincare(poincare, lay.state_names), h_max=h_max, h_min=h_min,
+        runaway=runaway, event_tol=event_tol, min_event_gap=min_event_gap,
+        max_rapid_events=max_rapid_events, max_steps=max_steps)
+    jac, rhs_out, cfg_a[0]["fused"] = _kernel_functions(mod, meth, outputs)
     if not fixed and step == 0.0:
-        step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg["h_max"]), rtol_f, atol_a,
+        step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg_a[0]["h_max"]), rtol_f, atol_a,
                              meth.order)
-    cfg["dt"] = step
+    cfg_a[0]["dt"] = step
 
-    aidx = np.array(angle_index[:n_ang], dtype=np.int64)
-    acc = np.zeros(n + n_out, dtype=ACC)
-    ang = np.zeros(n_ang, dtype=ANGLE)
-    S = np.empty((ms, 1 + n + n_o + n_ang))
-    Q = np.empty((mq, 1 + n + n_o))
+    ob = allocate(n, lay.n_out, lay.angle_index, outputs=outputs, max_samples=ms,
+                  max_poincare=mq)
     E = np.empty((me, 3 + n))
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
-    driver(evmode == EV_LOCATE)(mod.rhs, jac, mod.events, mod.outputs, y0a, pa, meth.packed(),
-                                cfg_a, atol_a, term, aidx, acc, ang, S, Q, E, st, yo)
+    driver(evmode == EV_LOCATE)(mod.rhs, rhs_out, jac, mod.events, mod.outputs, y0a, pa,
+                                meth.packed(), cfg_a, atol_a, term, ob, E, st, yo)
 
     res = collect(
-        st[0], acc, ang, S, Q, E, yo, state_names=state_names, n_out=n_out, outputs=outputs,
-        angle_index=angle_index, t_end=t1, method=method,
+        st[0], ob, E, yo, state_names=lay.state_names, n_out=lay.n_out, outputs=outputs,
+        angle_index=lay.angle_index, t_end=t1, method=method,
         limits={"max_samples": ms, "max_poincare": mq, "max_events": me,
-                "max_steps": int(cfg["max_steps"]), "runaway": float(cfg["runaway"])},
+                "max_steps": int(cfg_a[0]["max_steps"]), "runaway": float(cfg_a[0]["runaway"])},
         options={"dt": dt, "rtol": rtol_f, "atol": atol, "adaptive": not fixed,
                  "events": ("off", "detect", "locate")[evmode], "dt_out": dt_out,
                  "every": every_i or None, "t_transient": t_obs, "poincare": poincare},

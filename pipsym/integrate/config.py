@@ -52,6 +52,7 @@ CONFIG = np.dtype([
     ("n_stages", I8), ("adaptive", I8), ("evmode", I8), ("max_steps", I8),
     ("every", I8), ("section_index", I8), ("section_direction", I8), ("track_outputs", I8),
     ("max_rapid", I8),
+    ("fused", I8),  # outputs at step ends from the kernel's rhs_outputs (explicit methods)
 ], align=True)
 
 #: The state and counters of a run (one record): written by the compiled loop.
@@ -64,6 +65,7 @@ STATE = np.dtype([
     ("t", F8), ("t_fail", F8), ("h", F8), ("h_fail", F8),
     # observers
     ("started", I8), ("every_count", I8), ("grid_k", I8), ("strobe_k", I8),
+    ("out_fresh", I8),  # the outputs workspace holds the outputs at the last step end
     ("t_start", F8), ("t_prev", F8),
     # the step loop (see driver.py)
     ("pending", I8),  # a nudge across a located switch is due
@@ -81,15 +83,19 @@ STATE = np.dtype([
     ("cnt_rhs", I8), ("cnt_events", I8),  # scratch counters of the event locator
 ], align=True)
 
-#: Running statistics, one record per observed column (states, then outputs).
-ACC = np.dtype([("min", F8), ("max", F8), ("integral", F8), ("last", F8)], align=True)
+#: Rows of the running-statistics array (4, n + n_out): columns are the states, then the
+#: outputs (one row per statistic, so the per-step update is a vectorizable loop).
+STAT_MIN = 0
+STAT_MAX = 1
+STAT_INTEGRAL = 2
+STAT_LAST = 3
+STAT_ROWS = 4
 
 #: Unwrapped angle outputs, one record per ANGLE_OUTPUTS entry.
 ANGLE = np.dtype([("raw", F8), ("unwrapped", F8), ("start", F8)], align=True)
 
 CONFIG_T = numba.from_dtype(CONFIG)
 STATE_T = numba.from_dtype(STATE)
-ACC_T = numba.from_dtype(ACC)
 ANGLE_T = numba.from_dtype(ANGLE)
 
 # Compiled helpers: no Python wrappers (they are only called from compiled code) and no cache
@@ -136,5 +142,8 @@ def crossed(ga, gb):
 
 @jit_hot
 def wrap(d):
-    """``d`` reduced to [-pi, pi)."""
+    """``d`` reduced to [-pi, pi) (returned as is when it is in range already: the common case
+    of an angle increment over one step, without the division)."""
+    if -math.pi <= d < math.pi:
+        return d
     return d - TWO_PI * math.floor((d + math.pi) / TWO_PI)

@@ -41,8 +41,6 @@ import numpy as np
 from numba import types
 
 from .config import (
-    ACC_T,
-    ANGLE_T,
     CONFIG_T,
     EPS,
     EV_LOCATE,
@@ -59,11 +57,11 @@ from .config import (
     jit_hot,
 )
 from .events import G0, G1, G_ROWS, GN, GP, locate_step, nudge, record_events, terminal_hit
-from .methods import build_rc, line_rc, trial
-from .observers import needs_dense, observe_dense, observe_point, observe_start
+from .methods import build_rc, embedded_error, explicit_stages, line_rc, trial
+from .observers import BUFFERS_T, needs_dense, observe_dense, observe_point, observe_start
 
-__all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "step_control",
-           "warmup"]
+__all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "loop_start",
+           "step_control", "warmup"]
 
 # PI step control (Hairer's dopri5 defaults); the exponent 1 / (q + 1) comes with the method
 _SAFE = 0.9
@@ -150,10 +148,31 @@ def step_control(cfg, st, t, err, h_try, y, yo):
     return _ACCEPT
 
 
+@jit_hot
+def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
+    """The method's trial step (methods.trial). Inside the observation window of a run that
+    observes outputs (``cfg.fused``: an explicit method and a kernel with ``rhs_outputs``),
+    the last stage f(t + h, ynew) comes from ``rhs_out`` with the outputs at the step end in
+    ``wo`` (``st.out_fresh``); the error estimate only for an adaptive step."""
+    if rhs_out is not None:  # (compiled out for callers without it)
+        if cfg.fused != 0 and st.started != 0:
+            s = T.shape[1] - 1
+            explicit_stages(rhs, T, t, y, h, p, K, ynew)
+            rhs_out(t + h, ynew, p, K[s], wo)
+            if cfg.adaptive != 0:
+                embedded_error(T, h, K, yerr)
+            st.out_fresh = 1
+            st.n_rhs += s
+            return
+    st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+
+
 def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yerr, rc, G, wy,
-                    yo, Wk):
+                    yo, Wk, rhs_out=None, wo=None):
     """One method step from (t, y): trial, event location (a step that crosses a switching
-    surface is replaced by one that ends on it), error control, runaway check.
+    surface is replaced by one that ends on it), error control, runaway check. ``rhs_out``
+    and ``wo``: the kernel's fused rhs_outputs and the outputs workspace (see :func:`_trial`;
+    callers that observe no outputs, such as the tangent loop, leave them out).
 
     Returns ``(outcome, h, last)``: _ACCEPT with the step (t, y) -> (t + h, ynew) in the
     arrays (``last``: it ends at t_end), _RETRY (rejected, or the switch is at t: the nudge is
@@ -165,13 +184,14 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
         return _STOP, 0.0, False
     h_try, last = _choose_step(cfg, st, t)
     st.h_orig = h_try
-    st.n_rhs += trial(rhs, jac, T, t, y, h_try, p, K, ynew, yerr, Wk)
+    _trial(rhs, jac, T, cfg, st, p, t, y, h_try, K, ynew, yerr, Wk, rhs_out, wo)
     st.code = 0
     if cfg.evmode != EV_OFF:
         events(t + h_try, ynew, p, G[G1])  # non-finite values count as no switch
         if WITH_LOCATE and cfg.evmode == EV_LOCATE and st.suspend == 0 and crossed(G[G0], G[G1]):
             st.cnt_rhs = 0
             st.cnt_events = 0
+            st.out_fresh = 0  # the located step ends elsewhere: its outputs are evaluated anew
             code, h_e, width, kev, slope = locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y,
                                                        ynew, yerr, rc, G, wy, cfg.ttol, st, Wk)
             st.n_rhs += st.cnt_rhs
@@ -216,19 +236,17 @@ def _cross_switch(events, p, t, y, k0, G, cfg, st, yb, term, E):
 
 
 @jit_hot
-def _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, aidx, acc, ang, S, Q, st, wy,
-             wo):
+def _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy):
     """Observe the interval (t, t_b] and its end point (observers.py)."""
     obs = 1 if st.started != 0 else 0
-    if needs_dense(cfg, st, acc, t_b, y_b):
+    if needs_dense(cfg, st, ob, t_b, y_b):
         if is_step:
             build_rc(T, y, y_b, K, t_b - t, rc)
         else:
             line_rc(y, y_b, rc)
-        obs = observe_dense(outputs, p, t, t_b - t, rc, t_b, cfg, aidx, acc, ang, S, Q, st, wy,
-                            wo)
+        obs = observe_dense(outputs, p, t, t_b - t, rc, t_b, cfg, ob, st, wy)
     if obs == 1:
-        observe_point(outputs, p, t_b, y_b, cfg, aidx, acc, ang, S, st, wo)
+        observe_point(outputs, p, t_b, y_b, cfg, ob, st)
 
 
 @jit
@@ -276,12 +294,12 @@ def _commit_step_py(cfg, st, t_a, t, y, K, G, E, term):
     return False
 
 
-def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, ang, S, Q, E, st,
-             yo, K, Y, V, rc, wo, G, Wk):
-    """The integration loop on preallocated workspace (see :func:`_driver_py`)."""
-    n = y0.shape[0]
-    y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
-    for i in range(n):
+@jit
+def loop_start(rhs, events, y0, p, cfg, st, y, K, G):
+    """The start of every step loop (this driver's and the tangent loop's): ``y`` = y0, f and
+    the event values at t0 (K[0], G[G0]), the first step and the step controller's state.
+    Returns t0."""
+    for i in range(y0.shape[0]):
         y[i] = y0[i]
     st.status = RUNNING
     t = cfg.t0
@@ -289,14 +307,23 @@ def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, an
     st.n_rhs = 1
     if cfg.evmode != EV_OFF:
         events(t, y, p, G[G0])
-    if cfg.t_obs <= t:
-        observe_start(outputs, p, t, y, cfg, aidx, acc, ang, S, Q, st, wo)
     st.h = min(cfg.dt, cfg.h_max) if cfg.adaptive != 0 else cfg.dt
     st.h_orig = st.h
     st.facold = 1e-4
     st.t_base = t
     st.t_last_event = -np.inf
     st.kev = -1
+    return t
+
+
+def _loop_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg, atol, term, ob, E, st, yo, K,
+             Y, V, rc, G, Wk):
+    """The integration loop on preallocated workspace (see :func:`_driver_py`)."""
+    n = y0.shape[0]
+    y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
+    t = loop_start(rhs, events, y0, p, cfg, st, y, K, G)
+    if cfg.t_obs <= t:
+        observe_start(outputs, p, t, y, cfg, ob, st)
     while True:
         if st.pending != 0:
             outcome, d = _cross_switch(events, p, t, y, K[0], G, cfg, st, yb, term, E)
@@ -305,7 +332,7 @@ def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, an
             y_b = yb
         else:
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
-                                                Y, ynew, yerr, rc, G, wy, yo, Wk)
+                                                Y, ynew, yerr, rc, G, wy, yo, Wk, rhs_out, ob.wo)
             is_step = True
             t_b = cfg.t_end if last else t + h_try
             y_b = ynew
@@ -313,8 +340,7 @@ def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, an
             break
         if outcome == _RETRY:
             continue
-        _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, aidx, acc, ang, S, Q, st,
-                 wy, wo)
+        _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy)
         t_a = t
         t = t_b
         for i in range(n):
@@ -331,23 +357,24 @@ def _loop_py(rhs, jac, events, outputs, y0, p, T, cfg, atol, term, aidx, acc, an
         yo[0, i] = y[i]
 
 
-def _driver_py(rhs, jac, events, outputs, y0, p, T, cfg_a, atol, term, aidx, acc, ang, S, Q, E,
-               st_a, yo):
-    """Integrate from cfg.t0 to cfg.t_end; results go into the output arrays and the STATE
-    record (see api.integrate). Allocates the workspace once and runs :func:`_loop_py`, which
-    (like every helper) is compiled without reference counting. ``jac`` is accepted for
-    methods and tangent integrations that use it; the explicit methods do not."""
+def _driver_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a, atol, term, ob, E, st_a,
+               yo):
+    """Integrate from cfg.t0 to cfg.t_end; results go into the observer buffers ``ob``
+    (observers.ObserverBuffers), the event record ``E``, ``yo`` and the STATE record (see
+    api.integrate). Allocates the workspace once and runs :func:`_loop_py`, which (like every
+    helper) is compiled without reference counting. ``jac`` is accepted for methods that use
+    it; the explicit methods do not. ``rhs_out`` is the kernel's fused rhs + outputs (a
+    placeholder, with cfg.fused = 0, for kernels without one)."""
     n = y0.shape[0]
     s = T.shape[1] - 1
     K = np.zeros((s + 1, n))  # stage derivatives; K[s] = f at the step end
     Y = np.zeros((s, n))  # stage states
     V = np.zeros((5, n))  # y, ynew, yerr, the nudged state, scratch
     rc = np.zeros((5, n))  # dense-output coefficients
-    wo = np.zeros((1, acc.shape[0] - n))[0]  # outputs
     G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
     Wk = np.zeros((2 * n + 6, n))  # Rosenbrock workspace (rosenbrock.workspace_rows)
-    _loop(rhs, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, aidx, acc, ang, S, Q, E,
-          st_a[0], yo, K, Y, V, rc, wo, G, Wk)
+    _loop(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, ob, E, st_a[0],
+          yo, K, Y, V, rc, G, Wk)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -360,14 +387,15 @@ _A2 = types.Array(_F8, 2, "C")
 _I1 = types.Array(types.int64, 1, "C")
 KERNEL_ARGS = (_F8, _A1, _A1, _A1)
 JAC_ARGS = (_F8, _A1, _A1, _A2)
+RHS_OUT_ARGS = (_F8, _A1, _A1, _A1, _A1)
 KERNEL_FN = types.FunctionType(types.void(*KERNEL_ARGS))
 JAC_FN = types.FunctionType(types.void(*JAC_ARGS))
+RHS_OUT_FN = types.FunctionType(types.void(*RHS_OUT_ARGS))
 DRIVER_SIG = types.void(
-    KERNEL_FN, JAC_FN, KERNEL_FN, KERNEL_FN,  # rhs, jac, events, outputs
+    KERNEL_FN, RHS_OUT_FN, JAC_FN, KERNEL_FN, KERNEL_FN,  # rhs, rhs_outputs, jac, events, outputs
     _A1, _A1, _A2, types.Array(CONFIG_T, 1, "C"),  # y0, p, packed tableau, config
-    _A1, _I1, _I1,  # atol, terminal flags, angle output indices
-    types.Array(ACC_T, 1, "C"), types.Array(ANGLE_T, 1, "C"),  # running statistics, angles
-    _A2, _A2, _A2,  # samples S, Poincare Q, events E
+    _A1, _I1,  # atol, terminal flags
+    BUFFERS_T, _A2,  # observer buffers, events E
     types.Array(STATE_T, 1, "C"), _A2,  # state record, final/failed state yo
 )
 

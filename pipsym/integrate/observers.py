@@ -13,22 +13,82 @@ event code, :mod:`pipsym.integrate.events`.)
 The driver calls three hooks: :func:`observe_start` at the window start, :func:`observe_dense`
 for an interval (t_a, t_b] when :func:`needs_dense` says an interpolated time falls in it, and
 :func:`observe_point` at every observation point t_b. Each observer is one compiled function
-called from these hooks; its buffers and configuration fields are named in config.py and its
-results are read back in api.py.
+called from these hooks. Its buffers travel through the driver in one record,
+:class:`ObserverBuffers` (allocated by :func:`allocate`), which the driver passes on without
+naming its fields: adding an observer is a field here, its code in the hooks, its options in
+CONFIG (config.py) and its read-back in raw.py; the driver's signature does not change.
 
-Buffers: ``acc`` (n + n_out records of config.ACC: min, max, time integral, last value) for
-the states and outputs; ``ang`` (config.ANGLE: raw, unwrapped, start) per angle output;
-``S`` (max_samples, 1 + n + n_out + n_ang): t, y, outputs, unwrapped angles;
-``Q`` (max_poincare, 1 + n + n_out): t, y, outputs; ``E`` (max_events, 3 + n): t, component,
-direction, y.
+Buffers (:class:`ObserverBuffers`): ``stats`` (config.STAT_ROWS, n + n_out): min, max, time
+integral and last value of every state and output (one row per statistic: the update at each
+step is one vectorizable loop without branches); ``ang`` (config.ANGLE: raw, unwrapped, start)
+per angle output, ``aidx`` their output indices; ``S`` (max_samples, 1 + n + n_out + n_ang):
+t, y, outputs, unwrapped angles; ``Q`` (max_poincare, 1 + n + n_out): t, y, outputs; ``wo``
+the outputs at the current point. (The event record E, (max_events, 3 + n): t, component,
+direction, y, is written by the event code.)
+
+*Outputs only where observed.* The outputs are evaluated at observation points only: at
+interpolated sample times, section crossings and, for their running statistics, at every
+step end. There, with an explicit method and a kernel that has ``rhs_outputs`` (the rhs and
+the outputs in one pass over their common subexpressions), the driver evaluates them together
+with the step's last stage f(t + h, y_new) (``CONFIG.fused``; ``STATE.out_fresh`` says that
+``wo`` holds them), so observing the outputs costs only what the outputs do not share with the
+rhs.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
-from .config import EPS, jit, jit_hot, wrap
+import numpy as np
+from numba import types
+
+from .config import (
+    ANGLE,
+    ANGLE_T,
+    EPS,
+    STAT_INTEGRAL,
+    STAT_LAST,
+    STAT_MAX,
+    STAT_MIN,
+    STAT_ROWS,
+    jit,
+    jit_hot,
+    wrap,
+)
 from .methods import dense, dense1
+
+
+class ObserverBuffers(NamedTuple):
+    """The observers' buffers of one run (module docstring), one argument of the driver."""
+
+    stats: np.ndarray
+    ang: np.ndarray
+    aidx: np.ndarray
+    S: np.ndarray
+    Q: np.ndarray
+    wo: np.ndarray
+
+
+_A1 = types.Array(types.float64, 1, "C")
+_A2 = types.Array(types.float64, 2, "C")
+#: The numba type of :class:`ObserverBuffers` (part of the driver's signature).
+BUFFERS_T = types.NamedTuple((_A2, types.Array(ANGLE_T, 1, "C"),
+                              types.Array(types.int64, 1, "C"), _A2, _A2, _A1), ObserverBuffers)
+
+
+def allocate(n: int, n_out: int, angle_index: tuple[int, ...], *, outputs: bool,
+             max_samples: int, max_poincare: int) -> ObserverBuffers:
+    """The buffers of a run with n states, n_out outputs (observed if ``outputs``) and the
+    angle outputs ``angle_index``, with room for ``max_samples`` samples and ``max_poincare``
+    Poincare samples."""
+    n_ang = len(angle_index) if outputs else 0
+    n_o = n_out if outputs else 0
+    return ObserverBuffers(
+        stats=np.zeros((STAT_ROWS, n + n_out)), ang=np.zeros(n_ang, dtype=ANGLE),
+        aidx=np.array(angle_index[:n_ang], dtype=np.int64),
+        S=np.empty((max_samples, 1 + n + n_o + n_ang)), Q=np.empty((max_poincare, 1 + n + n_o)),
+        wo=np.zeros(n_out))
 
 
 @jit
@@ -55,19 +115,19 @@ def push(buf, stored, dropped, t, y, wo, track, ang, aidx):
 
 
 @jit
-def _push_sample(S, st, t, y, wo, track, ang, aidx):
-    st.n_samples, st.n_samples_dropped = push(S, st.n_samples, st.n_samples_dropped, t, y, wo,
-                                              track, ang, aidx)
+def _push_sample(ob, st, t, y, track):
+    st.n_samples, st.n_samples_dropped = push(ob.S, st.n_samples, st.n_samples_dropped, t, y,
+                                              ob.wo, track, ob.ang, ob.aidx)
 
 
 @jit
-def _push_poincare(Q, st, t, y, wo, track, ang, aidx):
-    st.n_poincare, st.n_poincare_dropped = push(Q, st.n_poincare, st.n_poincare_dropped, t, y,
-                                                wo, track, ang, aidx)
+def _push_poincare(ob, st, t, y, track):
+    st.n_poincare, st.n_poincare_dropped = push(ob.Q, st.n_poincare, st.n_poincare_dropped, t,
+                                                y, ob.wo, track, ob.ang, ob.aidx)
 
 
 @jit
-def _strobe_start(cfg, t, y, wo, track, ang, aidx, Q, st):
+def _strobe_start(cfg, t, y, track, ob, st):
     """Stroboscopic samples: the first index k with phase + k T >= t (a sample at t itself)."""
     period = cfg.strobe_period
     ph = cfg.strobe_phase
@@ -75,29 +135,51 @@ def _strobe_start(cfg, t, y, wo, track, ang, aidx, Q, st):
     if ph + (k0 - 1) * period >= t - 1e-12 * period:
         k0 -= 1
     if ph + k0 * period <= t + 1e-12 * period:
-        _push_poincare(Q, st, t, y, wo, track, ang, aidx)
+        _push_poincare(ob, st, t, y, track)
         k0 += 1
     st.strobe_k = k0
 
 
+@jit_hot
+def _stats_start(A, off, v):
+    """Running statistics of the columns off .. off + len(v) start at the values ``v``."""
+    for i in range(v.shape[0]):
+        c = off + i
+        A[STAT_MIN, c] = v[i]
+        A[STAT_MAX, c] = v[i]
+        A[STAT_INTEGRAL, c] = 0.0
+        A[STAT_LAST, c] = v[i]
+
+
+@jit_hot
+def _stats_update(A, off, v, half_dt):
+    """Extrema and the trapezoidal integral of the columns off .. off + len(v) at a new point
+    (branch-free selects: LLVM vectorizes the loop; a NaN value leaves the extrema as they
+    are)."""
+    for i in range(v.shape[0]):
+        c = off + i
+        x = v[i]
+        lo = A[STAT_MIN, c]
+        hi = A[STAT_MAX, c]
+        A[STAT_MIN, c] = x if x < lo else lo
+        A[STAT_MAX, c] = x if x > hi else hi
+        A[STAT_INTEGRAL, c] += half_dt * (A[STAT_LAST, c] + x)
+        A[STAT_LAST, c] = x
+
+
 @jit
-def observe_start(outputs, p, t, y, cfg, aidx, acc, ang, S, Q, st, wo):
+def observe_start(outputs, p, t, y, cfg, ob, st):
     """The first observation point (the window start): initialise every observer."""
     track = cfg.track_outputs != 0
-    n = y.shape[0]
-    n_out = wo.shape[0]
+    wo, ang, aidx = ob.wo, ob.ang, ob.aidx
     st.started = 1
     st.t_start = t
     st.t_prev = t
     if track:
         outputs(t, y, p, wo)
-    for c in range(n + n_out):
-        v = y[c] if c < n else wo[c - n]
-        a = acc[c]
-        a.min = v
-        a.max = v
-        a.integral = 0.0
-        a.last = v
+        st.out_fresh = 0
+    _stats_start(ob.stats, 0, y)
+    _stats_start(ob.stats, y.shape[0], wo)  # (not read back if the outputs are not observed)
     if track:
         for j in range(aidx.shape[0]):
             raw = wo[aidx[j]]
@@ -105,15 +187,15 @@ def observe_start(outputs, p, t, y, cfg, aidx, acc, ang, S, Q, st, wo):
             ang[j].unwrapped = raw
             ang[j].start = raw
     if cfg.dt_out > 0.0 or cfg.every > 0:
-        _push_sample(S, st, t, y, wo, track, ang, aidx)
+        _push_sample(ob, st, t, y, track)
         st.grid_k = 1
         st.every_count = 0
     if cfg.strobe_period > 0.0:
-        _strobe_start(cfg, t, y, wo, track, ang, aidx, Q, st)
+        _strobe_start(cfg, t, y, track, ob, st)
 
 
 @jit_hot
-def needs_dense(cfg, st, acc, t_b, y_b):
+def needs_dense(cfg, st, ob, t_b, y_b):
     """Whether an interpolated observation (grid, stroboscopic or section sample, or the window
     start) falls in the interval ending at t_b."""
     if st.started == 0:
@@ -125,15 +207,15 @@ def needs_dense(cfg, st, acc, t_b, y_b):
         return True
     i = cfg.section_index
     if i >= 0:
-        va = acc[i].last - cfg.section_value
+        va = ob.stats[STAT_LAST, i] - cfg.section_value
         vb = y_b[i] - cfg.section_value
         return (va < 0.0 and vb >= 0.0) or (va > 0.0 and vb <= 0.0)
     return False
 
 
 @jit
-def _uniform_samples(outputs, p, t_a, h, rc, t_b, base, step, k, buf, counts_poincare, st,
-                     aidx, ang, track, wy, wo):
+def _uniform_samples(outputs, p, t_a, h, rc, t_b, base, step, k, counts_poincare, st, ob,
+                     track, wy):
     """Samples at base + k step in (t_prev, t_b] from the dense output; returns the next k."""
     slack = 1e-9 * step
     while True:
@@ -142,11 +224,12 @@ def _uniform_samples(outputs, p, t_a, h, rc, t_b, base, step, k, buf, counts_poi
             break
         dense(rc, (tk - t_a) / h, wy)
         if track:
-            outputs(tk, wy, p, wo)
+            outputs(tk, wy, p, ob.wo)
+            st.out_fresh = 0
         if counts_poincare:
-            _push_poincare(buf, st, tk, wy, wo, track, ang, aidx)
+            _push_poincare(ob, st, tk, wy, track)
         else:
-            _push_sample(buf, st, tk, wy, wo, track, ang, aidx)
+            _push_sample(ob, st, tk, wy, track)
         k += 1
     return k
 
@@ -192,13 +275,12 @@ def _section_root(rc, i, value, a, b, tol):
 
 
 @jit
-def _section_sample(outputs, p, t_a, h, rc, t_b, t_prev, cfg, acc, Q, st, aidx, ang, track,
-                    wy, wo):
+def _section_sample(outputs, p, t_a, h, rc, t_b, t_prev, cfg, ob, st, track, wy):
     """A Poincare section crossing of y[idx] through the value in (t_prev, t_b] (y at t_b is
     rc0 + rc1), located on the dense output."""
     idx = cfg.section_index
     val = cfg.section_value
-    va = acc[idx].last - val
+    va = ob.stats[STAT_LAST, idx] - val
     vb = rc[0, idx] + rc[1, idx] - val
     dirn = cfg.section_direction
     if (dirn >= 0 and va < 0.0 and vb >= 0.0) or (dirn <= 0 and va > 0.0 and vb <= 0.0):
@@ -208,12 +290,13 @@ def _section_sample(outputs, p, t_a, h, rc, t_b, t_prev, cfg, acc, Q, st, aidx, 
         ts = t_a + th * h
         dense(rc, th, wy)
         if track:
-            outputs(ts, wy, p, wo)
-        _push_poincare(Q, st, ts, wy, wo, track, ang, aidx)
+            outputs(ts, wy, p, ob.wo)
+            st.out_fresh = 0
+        _push_poincare(ob, st, ts, wy, track)
 
 
 @jit
-def observe_dense(outputs, p, t_a, h, rc, t_b, cfg, aidx, acc, ang, S, Q, st, wy, wo):
+def observe_dense(outputs, p, t_a, h, rc, t_b, cfg, ob, st, wy):
     """The observers of the open interval (t_a, t_b) that need the dense output ``rc``: the
     window start, the uniform output grid, stroboscopic and section Poincare samples. (The
     end point t_b is observed by :func:`observe_point`.) Returns 0 if the window has not
@@ -225,50 +308,41 @@ def observe_dense(outputs, p, t_a, h, rc, t_b, cfg, aidx, acc, ang, S, Q, st, wy
         if t_obs > t_b:
             return 0
         dense(rc, (t_obs - t_a) / h, wy)
-        observe_start(outputs, p, t_obs, wy, cfg, aidx, acc, ang, S, Q, st, wo)
+        observe_start(outputs, p, t_obs, wy, cfg, ob, st)
         if t_obs >= t_b:
             return 2
     t_prev = st.t_prev
     if cfg.dt_out > 0.0:
         st.grid_k = _uniform_samples(outputs, p, t_a, h, rc, t_b, st.t_start, cfg.dt_out,
-                                     st.grid_k, S, False, st, aidx, ang, track, wy, wo)
+                                     st.grid_k, False, st, ob, track, wy)
     if cfg.strobe_period > 0.0:
         st.strobe_k = _uniform_samples(outputs, p, t_a, h, rc, t_b, cfg.strobe_phase,
-                                       cfg.strobe_period, st.strobe_k, Q, True, st, aidx, ang,
-                                       track, wy, wo)
+                                       cfg.strobe_period, st.strobe_k, True, st, ob, track, wy)
     if cfg.section_index >= 0:
-        _section_sample(outputs, p, t_a, h, rc, t_b, t_prev, cfg, acc, Q, st, aidx, ang, track,
-                        wy, wo)
+        _section_sample(outputs, p, t_a, h, rc, t_b, t_prev, cfg, ob, st, track, wy)
     return 1
 
 
 @jit
-def observe_point(outputs, p, t_b, y_b, cfg, aidx, acc, ang, S, st, wo):
-    """An observation point t_b: extrema, trapezoidal integrals, every-k samples, angles."""
-    n = y_b.shape[0]
+def observe_point(outputs, p, t_b, y_b, cfg, ob, st):
+    """An observation point t_b: extrema, trapezoidal integrals, every-k samples, angles.
+    The outputs are evaluated here unless the step already did (``st.out_fresh``)."""
     track = cfg.track_outputs != 0
-    n_obs = n
-    if track:
-        outputs(t_b, y_b, p, wo)
-        n_obs = n + wo.shape[0]
     half_dt = 0.5 * (t_b - st.t_prev)
-    for c in range(n_obs):
-        v = y_b[c] if c < n else wo[c - n]
-        a = acc[c]
-        if v < a.min:
-            a.min = v
-        if v > a.max:
-            a.max = v
-        a.integral += half_dt * (a.last + v)
-        a.last = v
-    if cfg.every > 0:
-        st.every_count += 1
-        if st.every_count >= cfg.every:
-            _push_sample(S, st, t_b, y_b, wo, track, ang, aidx)
-            st.every_count = 0
+    _stats_update(ob.stats, 0, y_b, half_dt)
     if track:
+        wo, ang, aidx = ob.wo, ob.ang, ob.aidx
+        if st.out_fresh == 0:
+            outputs(t_b, y_b, p, wo)
+        st.out_fresh = 0
+        _stats_update(ob.stats, y_b.shape[0], wo, half_dt)
         for j in range(aidx.shape[0]):
             raw = wo[aidx[j]]
             ang[j].unwrapped += wrap(raw - ang[j].raw)
             ang[j].raw = raw
+    if cfg.every > 0:
+        st.every_count += 1
+        if st.every_count >= cfg.every:
+            _push_sample(ob, st, t_b, y_b, track)
+            st.every_count = 0
     st.t_prev = t_b

@@ -10,7 +10,17 @@ from typing import Any
 
 import numpy as np
 
-from .config import FAIL_MAX_STEPS, FAIL_NONFINITE, FAIL_RUNAWAY, FAIL_UNDERFLOW
+from .config import (
+    FAIL_MAX_STEPS,
+    FAIL_NONFINITE,
+    FAIL_RUNAWAY,
+    FAIL_UNDERFLOW,
+    STAT_INTEGRAL,
+    STAT_LAST,
+    STAT_MAX,
+    STAT_MIN,
+)
+from .observers import ObserverBuffers
 
 __all__ = ["RawResult", "SimulationError"]
 
@@ -173,7 +183,7 @@ def _status_message(st: Any, yo: np.ndarray, names: Sequence[str], t_end: float,
     return msg + ("; " + "; ".join(notes) if notes else "")
 
 
-def _window_statistics(st: Any, acc: np.ndarray, ang: np.ndarray, n: int, n_out: int,
+def _window_statistics(st: Any, stats: np.ndarray, ang: np.ndarray, n: int, n_out: int,
                        n_angles: int, outputs: bool) -> dict:
     """Extrema, time averages and angle rates over the observation window."""
     started = bool(st["started"])
@@ -186,9 +196,9 @@ def _window_statistics(st: Any, acc: np.ndarray, ang: np.ndarray, n: int, n_out:
         if not started:
             v = nan(size, np.nan)
             return v, v, v
-        a = acc[sl]
-        mean = a["integral"] / span if span > 0 else a["last"].copy()
-        return a["min"].copy(), a["max"].copy(), mean
+        a = stats[:, sl]
+        mean = a[STAT_INTEGRAL] / span if span > 0 else a[STAT_LAST].copy()
+        return a[STAT_MIN].copy(), a[STAT_MAX].copy(), mean
 
     r["y_min"], r["y_max"], r["y_mean"] = block(slice(0, n), n)
     if started and outputs:
@@ -202,17 +212,18 @@ def _window_statistics(st: Any, acc: np.ndarray, ang: np.ndarray, n: int, n_out:
     return r
 
 
-def collect(st: Any, acc: np.ndarray, ang: np.ndarray, S: np.ndarray, Q: np.ndarray,
-            E: np.ndarray, yo: np.ndarray, *, state_names: Sequence[str], n_out: int,
-            outputs: bool, angle_index: tuple[int, ...], t_end: float, limits: dict,
-            method: str, options: dict) -> RawResult:
-    """The :class:`RawResult` of a finished driver call (``st`` is the STATE record)."""
+def collect(st: Any, ob: ObserverBuffers, E: np.ndarray, yo: np.ndarray, *,
+            state_names: Sequence[str], n_out: int, outputs: bool, angle_index: tuple[int, ...],
+            t_end: float, limits: dict, method: str, options: dict) -> RawResult:
+    """The :class:`RawResult` of a finished driver call (``st`` is the STATE record, ``ob``
+    the observers' buffers, ``E`` the event record)."""
+    S, Q = ob.S, ob.Q
     n = len(state_names)
     n_o = n_out if outputs else 0
     ns, nq = int(st["n_samples"]), int(st["n_poincare"])
     ne = int(st["n_events"] - st["n_events_dropped"])
     status = int(st["status"])
-    stats = _window_statistics(st, acc, ang, n, n_out, len(angle_index), outputs)
+    stats = _window_statistics(st, ob.stats, ob.ang, n, n_out, len(angle_index), outputs)
     return RawResult(
         t=S[:ns, 0], y=S[:ns, 1:1 + n], out=S[:ns, 1 + n:1 + n + n_o],
         angle=S[:ns, 1 + n + n_o:], angle_index=angle_index,

@@ -19,7 +19,7 @@ from numba import types
 # absolute import: tests/test_compile_cache.py runs a copy of this package under another name
 from pipsym.validation import ParameterError, check_int, check_real
 
-from .driver import JAC_ARGS, KERNEL_ARGS
+from .driver import JAC_ARGS, KERNEL_ARGS, RHS_OUT_ARGS
 
 _CHECKED_FUNCS: dict[int, Any] = {}
 
@@ -29,6 +29,12 @@ def no_jac(t, y, p, out):  # pragma: no cover - placeholder for kernels without 
     for i in range(out.shape[0]):
         for j in range(out.shape[1]):
             out[i, j] = np.nan
+
+
+@numba.njit(cache=True)
+def no_rhs_outputs(t, y, p, dy, out):  # pragma: no cover - placeholder (CONFIG.fused = 0)
+    for i in range(dy.shape[0]):
+        dy[i] = np.nan
 
 
 def kernel_module(kernel: Any) -> Any:
@@ -50,13 +56,14 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
         raise TypeError(
             f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
         )
-    out = "float64[:, ::1]" if args == JAC_ARGS else "float64[::1]"
+    last = {JAC_ARGS: "out: float64[:, ::1]",
+            RHS_OUT_ARGS: "dy: float64[::1], out: float64[::1]"}.get(args, "out: float64[::1]")
     try:
         func.compile(args)
     except Exception as exc:  # numba's typing errors are many classes
         raise TypeError(
             f"kernel function {name!r} does not compile for {name}(t: float64, y: float64[::1], "
-            f"p: float64[::1], out: {out}): {exc}"
+            f"p: float64[::1], {last}): {exc}"
         ) from exc
     cres = func.overloads[args]
     if cres.signature.return_type != types.none:
