@@ -229,28 +229,29 @@ def _cross_by_tangent(eng: _Continuer, a: BranchPoint, graze: BranchPoint,
                       which: tuple[int, int], ds: float, across: Any):
     """Across a grazing along the new side's tangent.
 
-    The residual's Jacobian dR/dZ is evaluated at Z_in = Z_g + eps t_g, a little way along
-    the old tangent t_g, where the trajectory lies across the surface (eps = 1.5 |g'|^-1 |g|
-    plus 1 % of ds, g' = dg/ds from the last two points); its null vector, oriented along
-    t_g, is the tangent t_new of the new side at Z_g to O(eps). Then Z_g + sigma t_new
-    (sigma = 0.1, 0.3, 1 times ds) is corrected in the plane normal to t_new with that
-    matrix (chord, refreshed when slow).
+    The grazing monitor g is extrapolated linearly along the old tangent t_g (slope g' from
+    the last two points) to Z_in = Z_g + eps t_g with eps = |g| (1 + 1e-3) / |g'|: just
+    across the surface (by 1e-3 of the located |g|, so the contact phase is shallow and the
+    new side's forces are those of the branch's start). The residual's Jacobian dR/dZ at
+    Z_in gives, as its null vector oriented along t_g, the new side's tangent t_new. Then
+    Z_in + sigma t_new (sigma = 0.1, 0.3, 1 times ds) is corrected in the plane normal to
+    t_new with that matrix (chord, refreshed when slow).
     """
     Zg = eng.z_of(graze)
     g_a, g_g = _psi(a, "grazing", which), _psi(graze, "grazing", which)
     slope = abs(g_g - g_a) / max(abs(graze.s - a.s), 1e-300)
-    eps = 1.5 * abs(g_g) / max(slope, 1e-300) + 0.01 * ds
+    Z_in = Zg + abs(g_g) * (1.0 + 1e-3) / max(slope, 1e-300) * graze.tangent
     if eng.sh.autonomous:
         eng.sh.set_phase_reference(Zg[:-1], eng.params(Zg[-1]))
     try:
-        _, DG_in, _ = eng.full(Zg + eps * graze.tangent)
+        _, DG_in, _ = eng.full(Z_in)
         t_new = eng.tangent(DG_in, graze.tangent)
     except (ShootingError, np.linalg.LinAlgError):
         return None
     for frac in (0.1, 0.3, 1.0):
         sigma = frac * ds
         try:
-            Z1, it = eng.correct(Zg + sigma * t_new, t_new, DG_in, bound=sigma)
+            Z1, it = eng.correct(Z_in + sigma * t_new, t_new, DG_in, bound=sigma)
             pt, DG = eng.point(Z1, t_new, graze.s + sigma, it)
         except (ShootingError, np.linalg.LinAlgError):
             continue
