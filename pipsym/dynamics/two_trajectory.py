@@ -253,25 +253,45 @@ def two_trajectory(
     t_start = float(t0)
     t_tr = max(_float("t_transient", t_transient, -math.inf), t_start)
     t_stop = _float("t_end", t_end, t_tr)
-    tau = _float("renorm_dt", renorm_dt, 0.0)
     dist0 = _float("d0", d0, 0.0)
+    n_int, tau, dt = _intervals(method, adaptive, dt, _float("renorm_dt", renorm_dt, 0.0),
+                                t_stop - t_tr)
+    kw = dict(method=method, dt=dt, rtol=rtol, atol=atol, adaptive=adaptive, events=events,
+              outputs=False, max_samples=0, max_events=0, raise_on_failure=True)
+    if t_tr > t_start:
+        y = integrate(k, y, p, (t_start, t_tr), **kw).y_final.copy()
+    sep = dist0 * _direction(k.n_states, direction, seed)
+    growth, reference, directions, y = _renormalized_pairs(k, p, y, sep, t_tr, tau, n_int,
+                                                           dist0, kw)
+    return _result(growth, reference, directions, y, t_tr, tau, dist0, method,
+                   {"dt": dt, "rtol": rtol, "atol": atol, "adaptive": adaptive,
+                    "events": events, "seed": seed})
+
+
+def _intervals(method: str, adaptive: bool, dt: float | None, tau: float, span: float
+               ) -> tuple[int, float, float | None]:
+    """``(n_int, tau, dt)``: the number and length of the renormalization intervals (a whole
+    number of them in the window, each a whole number of fixed steps) and the fixed step."""
     fixed = method == "rk4" or not adaptive
     if fixed:
         if dt is None:
             raise ValueError(f"method {method!r} with a fixed step needs dt")
         h = _float("dt", dt, 0.0)
         tau = max(1, round(tau / h)) * h
-    n_int = max(1, round((t_stop - t_tr) / tau))
-    tau = (t_stop - t_tr) / n_int
+    n_int = max(1, round(span / tau))
+    tau = span / n_int
     if fixed:
-        steps = max(1, round(tau / h))
-        dt = tau / steps
-    kw = dict(method=method, dt=dt, rtol=rtol, atol=atol, adaptive=adaptive, events=events,
-              outputs=False, max_samples=0, max_events=0, raise_on_failure=True)
+        dt = tau / max(1, round(tau / h))
+    return n_int, tau, dt
 
-    if t_tr > t_start:
-        y = integrate(k, y, p, (t_start, t_tr), **kw).y_final.copy()
-    sep = dist0 * _direction(k.n_states, direction, seed)
+
+def _renormalized_pairs(k: Kernel, p: np.ndarray, y: np.ndarray, sep: np.ndarray,
+                        t_tr: float, tau: float, n_int: int, dist0: float, kw: dict
+                        ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The reference and the perturbed trajectory over ``n_int`` intervals of length tau from
+    (t_tr, y), the separation rescaled to ``dist0`` after each (module docstring). Returns the
+    log growth per interval, the reference states at the interval ends (with the start), the
+    unit separation at each interval's start, and the final reference state."""
     growth = np.empty(n_int)
     reference = np.empty((n_int + 1, k.n_states))
     directions = np.empty((n_int, k.n_states))
@@ -296,7 +316,14 @@ def two_trajectory(
         y = ref.y_final + (y - ys)
         reference[i + 1] = y
         t = t_next
+    return growth, reference, directions, y
 
+
+def _result(growth: np.ndarray, reference: np.ndarray, directions: np.ndarray,
+            y: np.ndarray, t_tr: float, tau: float, dist0: float, method: str,
+            options: dict) -> TwoTrajectoryResult:
+    """The estimate, its blocked error bar and the running mean from the interval growths."""
+    n_int = growth.size
     rates = growth / tau
     blocks = blocking(rates, min_blocks=8 if n_int >= 32 else 4) if n_int >= 8 else None
     t_run = t_tr + tau * np.arange(1, n_int + 1)
@@ -307,8 +334,5 @@ def two_trajectory(
     return TwoTrajectoryResult(
         lambda1=lam, stderr=blocks.stderr, independent=blocks.independent, rates=rates,
         t_running=t_run, running=running_mean(rates), reference=reference,
-        separation=directions, tau=tau, d0=dist0, t_final=t,
-        y_final=y, method=method, blocks=blocks,
-        options={"dt": dt, "rtol": rtol, "atol": atol, "adaptive": adaptive,
-                 "events": events, "seed": seed},
-    )
+        separation=directions, tau=tau, d0=dist0, t_final=t_tr + n_int * tau,
+        y_final=y, method=method, blocks=blocks, options=options)
