@@ -2,145 +2,190 @@
 
 Run from the repository root::
 
-    python benchmarks/bench_limit.py
+    python benchmarks/bench_limit.py            # 5e5 steps, median of 7, both cases
+    python benchmarks/bench_limit.py --quick    # 1e5 steps, median of 3, no results file
 
-Five versions of the same RK4 loop over the same equations (Fig. 9 case, pip_viv,
-dt = 2e-3), timed round-robin (CPU time, median of 7), all bit-identical to each other:
+The same RK4 loop over the same equations, compiled seven ways and timed round-robin (CPU time;
+a busy period of the shared machine hits all rows alike), every row bit-identical to the anchor
+after 2e4 steps (checked, printed):
 
-1. the C anchor (gcc -O3, benchmarks/c_anchor.py);
-2. the same C without gcc's ``sin``/``cos`` builtins (``-fno-builtin-sin -fno-builtin-cos``):
-   gcc otherwise fuses the kernel's ``sin(psi)`` and ``cos(psi)`` into one ``sincos`` call;
-3. the generated numba rhs in the bare numba loop (benchmarks/loops.py);
-4. the same rhs with ``sin(psi), cos(psi)`` computed by one call of libm's ``sincos`` (a
-   numba intrinsic, see :func:`sincos_source`), still called through the loop's argument;
-5. that rhs inlined into a loop compiled for it (``inline="always"``).
+``c``               the C anchor: gcc -O3, the rhs inlined into the loop (benchmarks/c_anchor.py);
+``c_called``        the same C with the rhs a called (``noinline``) function;
+``c_called_split``  that, with ``sin`` and ``cos`` two libm calls (``-fno-builtin-sin/cos``);
+``numba``           the generated rhs in the bare numba loop (benchmarks/loops.py), as shipped;
+``numba_split``     the same rhs with ``cos(psi)`` back at its first use, as the previous emitter
+                    printed it: the Piecewise branches between ``sin`` and ``cos`` put the two
+                    calls in different basic blocks, so LLVM cannot fuse them into ``sincos``;
+``numba_inlined``   the rhs inlined into a loop compiled for it (``inline="always"``), p an array;
+``numba_tuple``     that loop with ``p`` passed as a tuple: the parameters are values, not loads.
 
-It also counts the ``sincos``/``sin``/``cos`` call sites in the C library's machine code
-(objdump). The rewritten kernels are written to a temporary folder; ``generated/`` is not
-touched.
+Static counts from the machine code of each build go with the times: divisions (``divsd``)
+and libm calls (``sin``/``cos``/``sincos``) in the loop function and the rhs it calls, and the
+size of the rhs' stack frame. Results: ``benchmarks/results/limit.json`` (run_all.py puts the
+table into speed_of_light.md). The rewritten kernels live in a temporary folder; ``generated/``
+is not touched.
 """
 
 from __future__ import annotations
 
+import argparse
+import datetime as _dt
 import importlib
+import json
+import re
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
+import numba
 import numpy as np
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import c_anchor as ca  # noqa: E402
-from common import case_inputs, median_times  # noqa: E402
+from common import case_inputs, machine_info, median_times  # noqa: E402
 from loops import rk4_loop  # noqa: E402
 
-_SINCOS = '''
-import ctypes
-import ctypes.util
-
-import llvmlite.binding as llb
-from llvmlite import ir
-from numba import types
-from numba.core import cgutils
-from numba.extending import intrinsic
-
-llb.load_library_permanently(ctypes.util.find_library("m"))
-
-
-@intrinsic
-def sincos(typingctx, x):
-    """(sin x, cos x) by one call of libm's sincos (what gcc emits for the C anchor)."""
-    sig = types.UniTuple(types.float64, 2)(types.float64)
-
-    def codegen(context, builder, signature, args):
-        d = ir.DoubleType()
-        fnty = ir.FunctionType(ir.VoidType(), [d, d.as_pointer(), d.as_pointer()])
-        fn = builder.module.globals.get("sincos") or ir.Function(builder.module, fnty, "sincos")
-        s = cgutils.alloca_once(builder, d)
-        c = cgutils.alloca_once(builder, d)
-        builder.call(fn, [args[0], s, c])
-        return context.make_tuple(builder, signature.return_type,
-                                  [builder.load(s), builder.load(c)])
-
-    return sig, codegen
-'''
+RESULTS = HERE / "results" / "limit.json"
+LABELS = {
+    "c": "C anchor: rhs inlined into the loop (gcc -O3)",
+    "c_called": "C: rhs a called function (noinline)",
+    "c_called_split": "C: called rhs, sin and cos two calls",
+    "numba": "numba: generated rhs, bare loop (as shipped)",
+    "numba_split": "numba: previous emitter (sin, cos in two blocks)",
+    "numba_inlined": "numba: rhs inlined into the loop, p an array",
+    "numba_tuple": "numba: rhs inlined, p a tuple (values)",
+}
+_LIBM = ("sincos", "sin", "cos")
 
 
-def sincos_source(inline: bool) -> str:
-    """The generated pip_viv rhs with ``sin(psi)``, ``cos(psi)`` from one ``sincos`` call, and
-    (with ``inline``) an RK4 loop compiled around it."""
-    module = importlib.import_module("pipsym.generated.pip_viv")
+def _rhs_source(module) -> str:
+    """The text of a generated kernel's ``def rhs`` (decorator excluded)."""
     src = Path(module.__file__).read_text()
     a = src.index("\ndef rhs(")
-    body = src[a:src.index("\n@numba.njit", a)]
-    lines = [ln for ln in body.splitlines() if "math.cos(psi)" not in ln]
-    sin_line = next(ln for ln in lines if "math.sin(psi)" in ln)
-    cos_name = next(ln for ln in body.splitlines() if "math.cos(psi)" in ln).split("=")[0].strip()
-    sin_name = sin_line.split("=")[0].strip()
-    lines[lines.index(sin_line)] = f"    {sin_name}, {cos_name} = sincos(psi)"
-    opts = "error_model='numpy'" + (", inline='always'" if inline else "")
-    out = f"import math\n\nimport numba\nimport numpy as np\n\nfrom _sincos import sincos\n\n\n" \
-          f"@numba.njit({opts})" + "\n".join(lines) + "\n"
-    if inline:
-        loop = Path(HERE / "loops.py").read_text()
-        i = loop.index("@numba.njit\ndef rk4_loop")
-        j = loop.index("@numba.njit\ndef rk4_trajectory")
-        out += "\n\n" + loop[i:j].replace("def rk4_loop(rhs, t0", "def rk4_inlined(t0")
+    return src[a + 1:src.index("\n@numba.njit", a)]
+
+
+def _split_sincos(rhs: str) -> str:
+    """The rhs with every ``cK = math.cos(a)`` moved down to just before its first use (the
+    previous emitter's order), the values unchanged."""
+    lines = rhs.splitlines()
+    for line in [ln for ln in lines if "= math.cos(" in ln]:
+        name = line.split("=")[0].strip()
+        lines.remove(line)
+        use = next(i for i, ln in enumerate(lines) if re.search(rf"\b{name}\b", ln))
+        lines.insert(use, line)
+    return "\n".join(lines) + "\n"
+
+
+def numba_variants(module) -> dict:
+    """The rhs as shipped, in the previous order, and the two inlined loops (compiled from
+    text in this process, without the on-disk cache, so their machine code can be read)."""
+    loops = (HERE / "loops.py").read_text()
+    loop = loops[loops.index("@numba.njit\ndef rk4_loop"):loops.index("@numba.njit\ndef rk4_traj")]
+    rhs = _rhs_source(module)
+    head = "import math\nimport numba\nimport numpy as np\n\n"
+    ns_split: dict = {}
+    exec(compile(head + "@numba.njit(error_model='numpy')\n" + _split_sincos(rhs), "split",
+                 "exec"), ns_split)
+    ns_inl: dict = {}
+    exec(compile(head + "@numba.njit(error_model='numpy', inline='always')\n" + rhs + "\n"
+                 + loop.replace("def rk4_loop(rhs, t0", "def rk4_inlined(t0"), "inlined", "exec"),
+         ns_inl)
+    return {"shipped": numba.njit(error_model="numpy")(module.rhs.py_func),
+            "split": ns_split["rhs"], "inlined": ns_inl["rk4_inlined"]}
+
+
+def _numba_counts(dispatcher, sig=None) -> dict:
+    """divsd and libm calls in a compiled dispatcher's machine code, and its first stack frame
+    (for an rhs: the spill area of its registers)."""
+    asm = dispatcher.inspect_asm(sig or dispatcher.signatures[0])
+    calls = re.findall(r"movabsq\t\$(\w+), %r", asm)
+    out = {"divsd": asm.count("vdivsd") + asm.count("\tdivsd"),
+           **{f: calls.count(f) for f in _LIBM}}
+    frame = re.search(r"subq\t\$(\d+), %rsp", asm)
+    out["frame_bytes"] = int(frame.group(1)) if frame else 0
     return out
 
 
-def _c_variant(source: str, extra: list[str], folder: Path) -> ca.CAnchor:
-    src = folder / "anchor.c"
-    src.write_text(source)
-    lib = folder / f"anchor{len(extra)}.so"
-    subprocess.run(["gcc", *ca.CFLAGS, *extra, "-o", str(lib), str(src), "-lm"], check=True)
-    return ca.CAnchor("pip_viv", 12, 27, lib)
+def _c_counts(lib: Path) -> dict:
+    """divsd and libm call sites in ``anchor_rk4`` and the rhs it calls (objdump)."""
+    asm = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(lib)], capture_output=True,
+                         text=True, check=True).stdout
+    funcs = re.split(r"\n(?=[0-9a-f]+ <)", asm)
+    body = "\n".join(f for f in funcs if re.match(r"[0-9a-f]+ <(anchor_rk4|rhs[.\w]*)>:", f))
+    return {"divsd": len(re.findall(r"\bv?divsd\b", body)),
+            **{f: len(re.findall(rf"call.*<{f}@plt>", body)) for f in _LIBM}}
 
 
-def _calls(lib: Path) -> dict:
-    asm = subprocess.run(["objdump", "-d", str(lib)], capture_output=True, text=True).stdout
-    return {f: sum(f"<{f}@plt>" in ln for ln in asm.splitlines() if "call" in ln)
-            for f in ("sincos", "sin", "cos")}
-
-
-def main() -> int:
-    variant, p, y0, dt = case_inputs("fig9")
+def _runners(case: str) -> tuple[dict, dict]:
+    """``key -> run(n)`` (the state after ``n`` steps) for every row, and the compiled builds."""
+    variant, p, y0, dt = case_inputs(case)
     module = importlib.import_module(f"pipsym.generated.{variant}")
-    n = 500_000
-    with tempfile.TemporaryDirectory() as tmp:
-        folder = Path(tmp)
-        (folder / "_sincos.py").write_text(_SINCOS)
-        (folder / "rhs_sincos.py").write_text(sincos_source(False))
-        (folder / "rk4_inlined.py").write_text(sincos_source(True))
-        sys.path.insert(0, tmp)
-        rhs_sc = importlib.import_module("rhs_sincos").rhs
-        rk4_inl = importlib.import_module("rk4_inlined").rk4_inlined
-        source = ca.c_source(variant)
-        c_fused = ca.load_anchor(variant)
-        c_plain = _c_variant(source, ["-fno-builtin-sin", "-fno-builtin-cos"], folder)
-        ref = rk4_loop(module.rhs, 0.0, y0, p, dt, 20_000)
-        same = all(np.array_equal(ref, y) for y in (
-            c_fused.rk4(y0, p, 0.0, dt, 20_000), c_plain.rk4(y0, p, 0.0, dt, 20_000),
-            rk4_loop(rhs_sc, 0.0, y0, p, dt, 20_000), rk4_inl(0.0, y0, p, dt, 20_000)))
-        jobs = {
-            "C anchor (gcc fuses sin, cos into sincos)": lambda: c_fused.rk4(y0, p, 0.0, dt, n),
-            "C, -fno-builtin-sin/cos (no fusion)": lambda: c_plain.rk4(y0, p, 0.0, dt, n),
-            "numba: generated rhs, bare loop": lambda: rk4_loop(module.rhs, 0.0, y0, p, dt, n),
-            "numba: rhs with one sincos call": lambda: rk4_loop(rhs_sc, 0.0, y0, p, dt, n),
-            "numba: sincos + rhs inlined in the loop": lambda: rk4_inl(0.0, y0, p, dt, n),
-        }
-        times = median_times(jobs, 7)
-        calls = {"C anchor": _calls(c_fused.library), "C no builtins": _calls(c_plain.library)}
-    c = times[next(iter(times))]["cpu"][0]
-    print(f"bit-identical states after 2e4 steps: {same}")
-    print(f"{'per RK4 step (CPU, median of 7)':<44} {'ns':>7} {'x C':>6}")
-    for k, v in times.items():
-        print(f"{k:<44} {1e9 * v['cpu'][0] / n:7.0f} {v['cpu'][0] / c:6.2f}")
-    print(f"libm call sites in the C library (the RK4 loop with 4 inlined rhs, and anchor_rhs):"
-          f" {calls}")
+    anchors = {"c": ca.load_anchor(variant),
+               "c_called": ca.load_anchor(variant, inline=False),
+               "c_called_split": ca.load_anchor(variant, inline=False, sincos=False)}
+    nb = numba_variants(module)
+    pt = tuple(float(x) for x in p)
+    run = {k: (lambda n, a=a: a.rk4(y0, p, 0.0, dt, n)) for k, a in anchors.items()}
+    run["numba"] = lambda n: rk4_loop(module.rhs, 0.0, y0, p, dt, n)
+    run["numba_split"] = lambda n: rk4_loop(nb["split"], 0.0, y0, p, dt, n)
+    run["numba_inlined"] = lambda n: nb["inlined"](0.0, y0, p, dt, n)
+    run["numba_tuple"] = lambda n: nb["inlined"](0.0, y0, pt, dt, n)
+    nb["shipped"](0.0, y0, p, np.empty(y0.size))
+    return run, {**anchors, **nb}
+
+
+def _counts(builds: dict) -> dict:
+    """The static counts of every row's machine code."""
+    counts = {k: _c_counts(builds[k].library) for k in ("c", "c_called", "c_called_split")}
+    counts["numba"] = _numba_counts(builds["shipped"])
+    counts["numba_split"] = _numba_counts(builds["split"])
+    inlined = builds["inlined"]
+    for sig in inlined.signatures:
+        key = "numba_inlined" if isinstance(sig[2], numba.types.Array) else "numba_tuple"
+        counts[key] = _numba_counts(inlined, sig)
+    return counts
+
+
+def measure(case: str, steps: int, repeats: int) -> dict:
+    """Time every row of one case (round-robin) and read its machine code."""
+    run, builds = _runners(case)
+    ref = run["c"](20_000)
+    same = {k: bool(np.array_equal(ref, f(20_000))) for k, f in run.items()}
+    times = median_times({k: (lambda f=f: f(steps)) for k, f in run.items()}, repeats)
+    counts = _counts(builds)
+    c = times["c"]["cpu"][0]
+    return {k: {"label": LABELS[k], "ns_median": 1e9 * t["cpu"][0] / steps,
+                "ns_min": 1e9 * t["cpu"][1] / steps, "ratio_to_c": t["cpu"][0] / c,
+                "bit_identical": same[k], **counts[k]} for k, t in times.items()}
+
+
+def report(case: str, rows: dict) -> list[str]:
+    lines = [f"\n== {case}: CPU ns per RK4 step (median), x C anchor, static counts",
+             f"{'':<52} {'ns':>6} {'x C':>6} {'divsd':>6} {'sincos':>6} {'sin':>4} {'cos':>4}"
+             f" {'bits':>5}"]
+    for r in rows.values():
+        lines.append(f"{r['label']:<52} {r['ns_median']:6.0f} {r['ratio_to_c']:6.2f} "
+                     f"{r['divsd']:6d} {r['sincos']:6d} {r['sin']:4d} {r['cos']:4d} "
+                     f"{'same' if r['bit_identical'] else 'DIFF':>5}")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="1e5 steps, median of 3, not saved")
+    args = ap.parse_args(argv)
+    steps, repeats = (100_000, 3) if args.quick else (500_000, 7)
+    result = {"date": _dt.datetime.now().isoformat(timespec="seconds"),
+              "machine": machine_info(), "steps": steps, "repeats": repeats, "cases": {}}
+    for case in ("fig9", "dry"):
+        result["cases"][case] = measure(case, steps, repeats)
+        print("\n".join(report(case, result["cases"][case])))
+    if not args.quick:
+        RESULTS.write_text(json.dumps(result, indent=2) + "\n")
+        print(f"\nwritten {RESULTS.relative_to(HERE.parent)}")
     return 0
 
 

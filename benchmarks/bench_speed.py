@@ -10,6 +10,8 @@ For the Fig. 9 case (pip_viv, Ur = 6, mu0 = 0.2, 1.04 Omega_ld, dt = 2e-3) and U
 rows are timed round-robin (a busy period of the shared machine hits all of them alike):
 
 * C, gcc -O3: benchmarks/c_anchor.py, the generated equations printed as C, same RK4 loop;
+* the same C with the rhs a called (``noinline``) function, as the numba kernel is a called
+  function for every numba loop (benchmarks/bench_limit.py shows what the call boundary costs);
 * the generated rhs in the bare numba RK4 loop (benchmarks/loops.py);
 * ``integrate(method="rk4", outputs=False)`` and ``integrate(method="rk4")`` with defaults;
 * ``simulate()`` with its defaults (decimated trajectory, observers, outputs);
@@ -34,17 +36,33 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from common import machine_info, median_times  # noqa: E402
-from runners import ROWS, build_row, sweep_point_ns  # noqa: E402
+from runners import ROWS, sweep_point_ns  # noqa: E402
 
 RESULTS = HERE / "results" / "speed.json"
 TARGETS = {"bare": 1.1, "simulate": 1.3, "sweep_point": 1.3}
 
 
+def c_called(case: str, steps: int):
+    """The C anchor with the rhs a called (``noinline``) function."""
+    from c_anchor import load_anchor
+    from common import case_inputs
+
+    variant, p, y0, dt = case_inputs(case)
+    anchor = load_anchor(variant, inline=False)
+    anchor.rk4(y0, p, 0.0, dt, 10)
+    return lambda: anchor.rk4(y0, p, 0.0, dt, steps)
+
+
+#: runners.ROWS with the called-rhs C row after the anchor.
+SPEED_ROWS = {"c": ROWS["c"], "c_called": ("C, rhs a called function (noinline)", c_called),
+              **{k: v for k, v in ROWS.items() if k != "c"}}
+
+
 def measure_case(case: str, steps: int, repeats: int, sweep: bool) -> dict:
     """ns per step (median, min) of every row of one case, and the ratios to the C anchor."""
-    jobs = {key: build_row(key, case, steps) for key in ROWS}
+    jobs = {key: SPEED_ROWS[key][1](case, steps) for key in SPEED_ROWS}
     times = median_times(jobs, repeats)
-    rows = {k: {"label": ROWS[k][0], "ns_median": 1e9 * t["cpu"][0] / steps,
+    rows = {k: {"label": SPEED_ROWS[k][0], "ns_median": 1e9 * t["cpu"][0] / steps,
                 "ns_min": 1e9 * t["cpu"][1] / steps, "wall_ns_median": 1e9 * t["wall"][0] / steps}
             for k, t in times.items()}
     if sweep:

@@ -54,8 +54,14 @@ BUILD_DIR = Path(os.environ.get("PIPSYM_C_ANCHOR_DIR", HERE / "build" / "c_ancho
 CFLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-std=gnu11",
           "-shared", "-fPIC")
 
-__all__ = ["BUILD_DIR", "CFLAGS", "CAnchor", "c_source", "gcc_available", "kernel_key",
-           "load_anchor"]
+#: gcc flags that keep ``sin(a)`` and ``cos(a)`` two libm calls (no ``sincos`` fusion).
+NO_SINCOS = ("-fno-builtin-sin", "-fno-builtin-cos")
+_INLINE = "inline __attribute__((always_inline))"
+_CALLED = "__attribute__((noinline))"
+
+
+__all__ = ["BUILD_DIR", "CFLAGS", "NO_SINCOS", "CAnchor", "c_source", "gcc_available",
+           "kernel_key", "load_anchor"]
 
 
 def gcc_available() -> bool:
@@ -140,7 +146,7 @@ _TEMPLATE = """\
 
 #define N_STATES {n}
 
-static inline __attribute__((always_inline)) void
+static {inline} void
 rhs(const double t, const double *restrict y, const double *restrict p, double *restrict out)
 {{
 {body}
@@ -181,7 +187,7 @@ def _derive_c_source(variant: str, model_hash: str) -> str:
     n = len(fo.states)
     body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], fo.states, fo.params,
                           fo.tau, _c_printer())
-    return _TEMPLATE.format(variant=variant, model_hash=model_hash, n=n,
+    return _TEMPLATE.format(variant=variant, model_hash=model_hash, n=n, inline="{inline}",
                             body=_c_statements(body))
 
 
@@ -198,8 +204,9 @@ def kernel_key(variant: str) -> tuple[str, object]:
     return h.hexdigest()[:16], module
 
 
-def c_source(variant: str) -> str:
-    """The C translation unit of the anchor for a shipped variant (cached under BUILD_DIR)."""
+def c_source(variant: str, inline: bool = True) -> str:
+    """The C translation unit of the anchor for a shipped variant (cached under BUILD_DIR);
+    ``inline=False``: the rhs a called (``noinline``) function."""
     key, module = kernel_key(variant)
     path = BUILD_DIR / f"{variant}-{key}.c"
     if not path.is_file():
@@ -207,7 +214,7 @@ def c_source(variant: str) -> str:
         tmp = path.with_suffix(f".{os.getpid()}.tmp")
         tmp.write_text(_derive_c_source(variant, module.MODEL_HASH[:16]), encoding="utf-8")
         tmp.replace(path)
-    return path.read_text(encoding="utf-8")
+    return path.read_text(encoding="utf-8").replace("{inline}", _INLINE if inline else _CALLED)
 
 
 def _gcc_version() -> str:
@@ -215,12 +222,13 @@ def _gcc_version() -> str:
                           check=True).stdout.splitlines()[0]
 
 
-def _compile(source: str, name: str) -> Path:
+def _compile(source: str, name: str, extra: tuple[str, ...] = ()) -> Path:
     """Compile ``source`` into a shared library cached by content hash; return its path."""
     if not gcc_available():
         raise RuntimeError("the C anchor needs gcc on the PATH (Debian: apt-get install gcc)")
+    flags = (*CFLAGS, *extra)
     h = hashlib.sha256(source.encode())
-    h.update(" ".join(CFLAGS).encode())
+    h.update(" ".join(flags).encode())
     h.update(_gcc_version().encode())
     lib = BUILD_DIR / f"{name}-{h.hexdigest()[:16]}.so"
     if lib.is_file():
@@ -229,7 +237,7 @@ def _compile(source: str, name: str) -> Path:
     src = lib.with_suffix(".c")
     src.write_text(source, encoding="utf-8")
     tmp = lib.with_suffix(f".{os.getpid()}.tmp")
-    proc = subprocess.run(["gcc", *CFLAGS, "-o", str(tmp), str(src), "-lm"],
+    proc = subprocess.run(["gcc", *flags, "-o", str(tmp), str(src), "-lm"],
                           capture_output=True, text=True)
     if proc.returncode != 0:
         raise RuntimeError(f"gcc failed on {src}:\n{proc.stderr[-4000:]}")
@@ -293,9 +301,22 @@ class CAnchor:
         return y
 
 
-def load_anchor(variant: str) -> CAnchor:
-    """Build (or load from the cache) the C anchor of a shipped variant."""
-    source = c_source(variant)
+def load_anchor(variant: str, inline: bool = True, sincos: bool = True) -> CAnchor:
+    """Build (or load from the cache) the C anchor of a shipped variant.
+
+    Parameters
+    ----------
+    variant : str
+        A shipped variant (``pipsym.generated.<variant>``).
+    inline : bool
+        Inline the rhs into the RK4 loop (the anchor). ``False`` keeps it a called function
+        (``noinline``), as the numba kernel is for the numba loop: gcc can then neither hoist
+        the parameter-only work out of the loop nor keep the stages in registers.
+    sincos : bool
+        Let gcc fuse ``sin(a)``, ``cos(a)`` into one ``sincos`` call (the default).
+    """
+    source = c_source(variant, inline)
     module = importlib.import_module(f"pipsym.generated.{variant}")
-    lib = _compile(source, variant)
+    suffix = ("" if inline else "-called") + ("" if sincos else "-nosincos")
+    lib = _compile(source, variant + suffix, () if sincos else NO_SINCOS)
     return CAnchor(variant, int(module.N_STATES), int(module.N_PARAMS), lib)

@@ -9,14 +9,15 @@ In order, each as a fresh process: ``bench_speed.py`` (per RK4 step, ratios to t
 ``bench_compare.py`` (base revision 7332ae6 against the working tree),
 ``bench_work_precision.py`` (DOPRI5+events, RK4, solve_ivp, JiTCODE, numbalsoda),
 ``bench_stiff.py`` (Rodas4 against DOPRI5+events at three v_st) and ``bench_limit.py`` (where
-the bare loop loses against C; printed only). Then ``benchmarks/results/speed_of_light.png``:
+the bare loop loses against C). Then ``benchmarks/results/speed_of_light.png``:
 
 (a) CPU ns per RK4 step of each layer, as a multiple of the C anchor, Fig. 9 and Ur = 0;
 (b) base revision against the working tree (per-step, sweep throughput, first result);
 (c) CPU/wall seconds to error 1e-6 on the Fig. 9, Fig. 10 and Ur = 0 windows, for our DOPRI5
     with and without event location and the fastest run of every peer;
 (d) Rodas4 against DOPRI5+events: seconds to error 1e-6 (or the best reached) at v_st,
-    v_st / 10 and v_st / 100.
+    v_st / 10 and v_st / 100;
+(e) the bare loop against C, the rhs inlined or called, in C and in numba (bench_limit.py).
 """
 
 from __future__ import annotations
@@ -54,7 +55,8 @@ def _load(name: str):
     return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _panel_speed(ax, speed) -> None:
+def _panel_speed(ax, speed, title: str = "(a) per RK4 step, ratio to C (gcc -O3)",
+                 legend: str = "lower right") -> None:
     cases = list(speed["cases"])
     keys = list(speed["cases"][cases[0]])
     width = 0.8 / len(cases)
@@ -72,8 +74,13 @@ def _panel_speed(ax, speed) -> None:
     ax.axvline(1.1, color="0.4", lw=0.7, ls="--", label="target 1.1 (bare loop)")
     ax.axvline(1.3, color="0.6", lw=0.7, ls=":", label="target 1.3 (simulate, sweep point)")
     ax.set_xlabel("CPU time per RK4 step / C anchor")
-    ax.set_title("(a) per RK4 step, ratio to C (gcc -O3)", fontsize=8)
-    ax.legend(fontsize=6, loc="lower right")
+    ax.set_title(title, fontsize=8)
+    ax.legend(fontsize=6, loc=legend)
+
+
+def _panel_limit(ax, limit) -> None:
+    _panel_speed(ax, limit, "(e) where the bare loop loses: the rhs called vs inlined, in C and "
+                 "numba (bench_limit.py)", legend="upper right")
 
 
 def _panel_compare(ax, comp) -> None:
@@ -146,10 +153,14 @@ def plot(path: Path) -> None:
     import matplotlib.pyplot as plt
 
     sys.path.insert(0, str(HERE))
-    fig, axs = plt.subplots(2, 2, figsize=(13, 8.5), constrained_layout=True)
+    fig = plt.figure(figsize=(13, 12), constrained_layout=True)
+    grid = fig.add_gridspec(3, 2, height_ratios=(1.0, 1.0, 0.75))
+    axs = [fig.add_subplot(grid[i, j]) for i in range(2) for j in range(2)]
+    axs.append(fig.add_subplot(grid[2, :]))
     panels = ((_panel_speed, "speed.json"), (_panel_compare, "compare.json"),
-              (_panel_peers, "work_precision.json"), (_panel_stiff, "stiff.json"))
-    for ax, (draw, name) in zip(axs.ravel(), panels, strict=True):
+              (_panel_peers, "work_precision.json"), (_panel_stiff, "stiff.json"),
+              (_panel_limit, "limit.json"))
+    for ax, (draw, name) in zip(axs, panels, strict=True):
         data = _load(name)
         if data is None:
             ax.text(0.5, 0.5, f"no results/{name}", ha="center")
@@ -158,6 +169,26 @@ def plot(path: Path) -> None:
     fig.savefig(path, dpi=130)
     plt.close(fig)
     print(f"written {path.relative_to(HERE.parent)}")
+
+
+def _limit_table(limit) -> list[str]:
+    """bench_limit.py's rows: ns per step (x C anchor) per case, static counts of fig9."""
+    if not limit:
+        return []
+    cases = list(limit["cases"])
+    out = [f"Where the bare loop loses (bench_limit.py; CPU ns per RK4 step, median of "
+           f"{limit['repeats']} rounds of {limit['steps']:.0e} steps, {limit['date']}, load "
+           f"average at start {limit['machine']['loadavg_at_start'][0]}; static counts of the "
+           f"{cases[0]} build: divisions and libm calls in the loop and the rhs it calls):", "",
+           "| build | " + " | ".join(cases) + " | divsd | sincos | sin + cos | bits |",
+           "|---|" + "---|" * (len(cases) + 4)]
+    for key, r in limit["cases"][cases[0]].items():
+        cells = [f"{c[key]['ns_median']:.0f} ns ({c[key]['ratio_to_c']:.2f})"
+                 for c in limit["cases"].values()]
+        same = all(c[key]["bit_identical"] for c in limit["cases"].values())
+        out.append(f"| {r['label']} | " + " | ".join(cells) + f" | {r['divsd']} | {r['sincos']} "
+                   f"| {r['sin'] + r['cos']} | {'same' if same else 'DIFF'} |")
+    return out + [""]
 
 
 def tables() -> str:
@@ -179,6 +210,7 @@ def tables() -> str:
                 cells.append(f"{r['ns_median']:.0f} ns ({r['ratio_to_c']:.2f})" if r else "-")
             out.append(f"| {row['label']} | " + " | ".join(cells) + " |")
         out.append("")
+    out += _limit_table(_load("limit.json"))
     comp = _load("compare.json")
     if comp:
         from bench_compare import METRICS
