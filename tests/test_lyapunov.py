@@ -45,6 +45,24 @@ def test_rk4_and_dopri5_agree_within_the_stated_error(lorenz_rk4):
         d.exponents, lorenz_rk4.exponents, err)
 
 
+def test_lorenz_stable_fixed_point_with_dopri5():
+    """Lorenz at rho = 10: the orbit settles on a fixed point (on the plane of its own section
+    event), so the exponents are the real parts of J's eigenvalues there (computed here), the
+    complex pair's twice. Adaptive steps grow once the state has settled; without the tangent
+    vectors in the error control the exponents come out near 0."""
+    s, rho, b = 10.0, 10.0, 8.0 / 3.0
+    xf = math.sqrt(b * (rho - 1.0))
+    J = np.array([[-s, s, 0.0], [1.0, -1.0, -xf], [xf, xf, -b]])
+    exact = np.sort(np.linalg.eigvals(J).real)[::-1]
+    kw = dict(t_end=1020.0, t_transient=20.0, method="dopri5", rtol=1e-8, atol=1e-10)
+    r = lyapunov(EXAMPLES / "lorenz.py", {"rho": rho}, [1.0, 1.0, 1.0], **kw)
+    assert r.status == 0
+    assert np.allclose(r.exponents, exact, rtol=0.01), (r.exponents, exact)
+    plain = lyapunov(EXAMPLES / "lorenz.py", {"rho": rho}, [1.0, 1.0, 1.0],
+                     error_control=False, **kw)
+    assert plain.exponents[0] > 0.5 * exact[0]  # about 0: wrong
+
+
 def test_rossler_spectrum():
     """Rossler (0.2, 0.2, 5.7): 0.0714, 0, -5.3943 (Sprott 2003)."""
     r = lyapunov(EXAMPLES / "rossler.py", t_end=10100.0, t_transient=100.0, method="rk4",

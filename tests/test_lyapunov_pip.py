@@ -87,6 +87,28 @@ def test_region_i_following_whirl_lyapunov_equals_two_trajectory():
     assert np.median(np.abs(r.rates[1:] - var[1:])) < 1e-3
 
 
+def test_rk4_and_dopri5_agree_at_converged_settings_in_the_stick_band():
+    """Fig. 10's case (many stick/slip and contact switches): the first six exponents over one
+    window from one start by RK4 at dt = 2.5e-4 and by DOPRI5+events at rtol 1e-8 and 1e-10
+    (measured: within 4e-4 and 1e-6). The paper's RK4 step 2e-3 is far from converged for the
+    tangent dynamics (it does not resolve the stick mode: exponents of O(10))."""
+    import pipsym
+
+    k = load("pip_viv")
+    p = np.asarray(paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64).to_array())
+    y = integrate(k, family_of(k).default_state(k, p), p, (0.0, 40.0), method="dopri5",
+                  max_samples=0, outputs=False, **TOL).y_final
+
+    def lam(method, **kw):
+        return pipsym.lyapunov(k, p, y, t0=40.0, t_end=48.0, n_exponents=6, method=method,
+                               renorm_dt=0.5, **kw).exponents
+
+    ref = lam("dopri5", rtol=1e-10, atol=1e-12)
+    assert np.abs(lam("dopri5", **TOL) - ref).max() < 1e-4
+    assert np.abs(lam("rk4", dt=2.5e-4) - ref).max() < 2e-3
+    assert np.abs(lam("rk4", dt=2e-3) - ref).max() > 0.05
+
+
 def test_large_separation_leaves_the_linear_regime():
     """The interval-by-interval check has teeth: a separation outside the linear regime
     (d0 = 1e-3, beyond the stick band v_st = 6.6e-4) misses the variational rates by more than

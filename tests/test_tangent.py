@@ -126,6 +126,34 @@ def test_trace_identity_on_a_pip_run_with_contact():
     assert total == pytest.approx(r.trace_integral + r.log_det_saltation, rel=1e-6)
 
 
+def test_trace_identity_in_the_stick_band():
+    """Fig. 10's case (drive 3.64 Omega_ld, backward whirl in the stick band most of the time):
+    the stiff stick mode (rate ~ -2000) is resolved only with the tangent vectors in the error
+    control, and its exponent only with the extra QR at a large orthogonality defect. With both
+    the identity holds to 1e-6; with the state's error control only it misses (~2e-3)."""
+    pip = pytest.importorskip("pipsym.pip")
+    from pipsym.kernels import load
+    from pipsym.plugins import family_of
+
+    k = load("pip_viv")
+    fam = family_of(k)
+    p = fam.build_params(k, pip.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=3.64))
+    kw = dict(method="dopri5", rtol=1e-8, atol=1e-10)
+    y = integrate(k.module, fam.default_state(k, p), p, (0.0, 40.0), max_samples=0,
+                  outputs=False, **kw).y_final
+    slip = list(k.module.EVENT_NAMES).index("slip")
+    gaps = {}
+    for control in (True, False):
+        r = tangent(k.module, y, p, (40.0, 42.0), renorm_dt=0.05, error_control=control, **kw)
+        assert r.status == 0 and r.n_grazing == 0
+        assert r.event_min[slip] < 0.0 < r.event_max[slip] and r.n_events >= 1  # sticks, slips
+        assert r.exponents[-1] < -500.0  # the stick mode
+        identity = r.trace_integral + r.log_det_saltation
+        gaps[control] = abs(r.log_sum.sum() - identity) / abs(identity)
+    assert gaps[True] < 1e-6, gaps
+    assert gaps[False] > 1e-5, gaps
+
+
 def test_harmonic_transition_matrix_is_the_rotation():
     w, T = 2.0, 1.3
     fm = tangent(harmonic, [1.0, 0.0], [w], (0.0, T), rtol=1e-12, atol=1e-14, events=False,

@@ -29,7 +29,7 @@ import numpy as np
 
 from pipsym.dynamics.statistics import mean_and_stderr
 from pipsym.integrate import integrate
-from pipsym.integrate.tangent import tangent
+from pipsym.integrate.tangent import MAX_STEPS, tangent
 from pipsym.kernels import load
 from pipsym.plugins import family_of
 
@@ -128,8 +128,9 @@ def _window(t_end: Any, t_transient: Any, t_start: float = 0.0) -> tuple[float, 
 def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
              t_transient: float = 0.0, n_exponents: int | None = None, method: str = "rk4",
              dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
-             renorm_dt: float = 1.0, saltation: bool = True, t0: float = 0.0
-             ) -> LyapunovResult:
+             renorm_dt: float = 1.0, saltation: bool = True, t0: float = 0.0,
+             error_control: bool = True, events: Any = True,
+             max_steps: int | None = MAX_STEPS) -> LyapunovResult:
     """The Lyapunov spectrum (first ``n_exponents``) of the orbit from ``y0``.
 
     Parameters
@@ -156,6 +157,15 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
     t0 : float
         The time of ``y0`` (default 0; ``t_transient`` and ``t_end`` are absolute times, and a
         ``t_transient`` before ``t0`` means no transient).
+    error_control : bool
+        Adaptive methods: the step size controls the tangent vectors' error too (default; off
+        only to see that it matters: the exponents of an orbit that settles on an equilibrium
+        come out near 0 without it).
+    events : True, False or "detect"
+        Event handling (default: locate the switches, needed for the saltation matrices;
+        False for a smooth model whose events are only Poincare sections).
+    max_steps : int or None
+        Step budget of the tangent run (``pipsym.integrate.tangent.MAX_STEPS``; None: none).
 
     Returns
     -------
@@ -176,11 +186,12 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
     kw = {"dt": dt} if fixed else {"rtol": rtol, "atol": atol}
     if t0 > t_start:
         pre = integrate(k.module, y, p, (t_start, t0), method=method, max_samples=0,
-                        outputs=False, events=True, raise_on_failure=True,
+                        outputs=False, events=events, raise_on_failure=True,
                         **({"adaptive": False} if fixed and method != "rk4" else {}), **kw)
         y = pre.y_final
     r = tangent(k.module, y, p, (t0, t1), method=method, n_vectors=n_exponents,
-                renorm_dt=renorm_dt, saltation=saltation, **kw)
+                renorm_dt=renorm_dt, saltation=saltation, error_control=error_control,
+                events=events, max_steps=max_steps, **kw)
     if r.status < 0 or len(r.tau) == 0:
         raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
     span = float(np.sum(r.tau))
@@ -205,7 +216,8 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         params=dict(zip(k.param_names, (float(v) for v in p), strict=False)),
         status=r.status, message=r.message,
         options={"dt": dt, "rtol": None if fixed else rtol, "renorm_dt": renorm_dt,
-                 "saltation": saltation})
+                 "saltation": saltation, "error_control": error_control and not fixed,
+                 "events": events, "n_qr": r.info["n_qr"]})
 
 
 def _parse_params(items: list[str]) -> dict[str, float]:
@@ -225,7 +237,8 @@ def _cmd_lyapunov(args: Any) -> int:
     params = _parse_params(args.param) or None
     r = lyapunov(args.kernel, params, t_end=args.t_end, t_transient=args.t_transient,
                  n_exponents=args.n_exponents, method=args.method, dt=args.dt, rtol=args.rtol,
-                 atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation)
+                 atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation,
+                 error_control=not args.no_error_control, max_steps=args.max_steps)
     print(f"Lyapunov exponents of {args.kernel} over t = {r.t_transient:g} .. {r.t_end:g} "
           f"({r.method}, {r.n_steps} steps, {r.n_events} switches):")
     for j, (lam, se, ok) in enumerate(zip(r.exponents, r.stderr, r.independent, strict=True)):
@@ -256,5 +269,8 @@ def register_cli(sub: Any) -> None:
     c.add_argument("--atol", type=float, default=1e-10)
     c.add_argument("--renorm-dt", type=float, default=1.0)
     c.add_argument("--no-saltation", action="store_true")
+    c.add_argument("--no-error-control", action="store_true",
+                   help="step size from the state's error only (not the tangent vectors')")
+    c.add_argument("--max-steps", type=int, default=MAX_STEPS)
     c.add_argument("--out", default=None, help="write the result as NetCDF")
     c.set_defaults(func=_cmd_lyapunov)

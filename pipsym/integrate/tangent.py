@@ -57,19 +57,21 @@ import numpy as np
 
 from .api import (
     _check_inputs,
+    _config,
     _event_mode,
     _initial_step,
     _kernel_functions,
     _method,
+    _poincare,
     _step_control,
 )
-from .config import CONFIG, EV_OFF, STATE
+from .config import FAIL_MAX_STEPS, STATE
 from .driver import JAC_ARGS
 from .raw import _status_message
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
 from .validate import check_kernel_function, count, kernel_module, no_jac, pos_float
 
-__all__ = ["TangentResult", "flow_map", "tangent"]
+__all__ = ["MAX_STEPS", "TangentResult", "flow_map", "tangent"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -165,12 +167,17 @@ def _initial_vectors(phi0: Any, n_vectors: Any, n: int) -> np.ndarray:
     return phi
 
 
+#: The default step budget of a tangent run (``max_steps``): a run that needs more is stopped
+#: with a message naming it instead of crawling (e.g. an attractor on a switching surface).
+MAX_STEPS = 10_000_000
+
+
 def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
             method: str = "dopri5", dt: float | None = None, rtol: float = 1e-8,
             atol: float = 1e-10, phi0: Any = None, n_vectors: int | None = None,
             renorm_dt: float | None = None, saltation: bool = True, events: Any = True,
-            max_renorm: int | None = None, max_steps: int | None = None,
-            runaway: float = 1e12) -> TangentResult:
+            error_control: bool = True, max_renorm: int | None = None,
+            max_steps: int | None = MAX_STEPS, runaway: float = 1e12) -> TangentResult:
     """Integrate the state and k tangent vectors from ``t_span[0]`` to ``t_span[1]``.
 
     Parameters
@@ -188,8 +195,14 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
         Apply the saltation matrix at located switches (module docstring).
     events : True, False or "detect"
         Event handling of the state (default: locate switches, needed for saltation).
+    error_control : bool
+        Adaptive methods: the step size controls the tangent vectors' error as well as the
+        state's (module docstring, "Error control"); False: the state's only.
     max_renorm : int, optional
         Capacity of the per-interval record (default: all intervals).
+    max_steps : int or None
+        Step budget (default :data:`MAX_STEPS`; None: unlimited). A run that reaches it stops
+        with ``status`` -1 and a message naming it.
 
     Returns
     -------
@@ -216,24 +229,24 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     if 8 * cap * (k + 1) > 2**30:
         raise ValueError(f"renorm_dt = {renorm_dt} over t = {t0} .. {t1} gives {cap} intervals; "
                          "pass a larger renorm_dt or max_renorm=")
-    jac = _kernel_functions(mod)
+    jac = _kernel_functions(mod, meth, False)[0]
     ej, ed = _kernel_v2(mod, saltation)
     if not fixed:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, math.inf, rtol_f, atol_a, meth.order)
-
-    cfg_a = np.zeros(1, dtype=CONFIG)
-    cfg = cfg_a[0]
-    for name, v in {"t0": t0, "t_end": t1, "dt": step, "rtol": rtol_f, "h_max": math.inf,
-                    "err_exponent": meth.error_exponent, "runaway": pos_float("runaway", runaway),
-                    "t_obs": t1 + 1.0, "section_index": -1, "event_gap": 1e-10, "max_rapid": 20,
-                    "max_steps": 2**62 if max_steps is None else count("max_steps", max_steps),
-                    "n_stages": meth.stages, "adaptive": 0 if fixed else 1,
-                    "evmode": evmode if event_names else EV_OFF}.items():
-        cfg[name] = v
+    cfg_a = _config(meth, t0=t0, t_end=t1, rtol=rtol_f, t_obs=t1 + 1.0, fixed=fixed,
+                    evmode=evmode, has_events=bool(event_names), dt_out=0.0, every=0,
+                    outputs=False, poincare=_poincare(None, ()), h_max=math.inf, h_min=0.0,
+                    runaway=runaway, event_tol=0.0, min_event_gap=1e-10, max_rapid_events=20,
+                    max_steps=max_steps)
+    cfg_a[0]["dt"] = step
     tc = np.zeros(1, dtype=TCONFIG)
     tc[0]["renorm_dt"] = rdt
     tc[0]["saltation"] = 1 if saltation else 0
+    tc[0]["error_control"] = 1 if error_control else 0
     ts = np.zeros(1, dtype=TSTATE)
+    if k == n:  # the orthogonality defect's reference: log|det Phi| = log|det phi0| + ...
+        with np.errstate(divide="ignore"):
+            ts[0]["log_det_ref"] = -math.log(abs(np.linalg.det(phi))) if np.any(phi) else 0.0
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
     lsum = np.zeros(k)
@@ -242,24 +255,39 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
     tangent_driver()(mod.rhs, jac, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc, ts,
                      st, yo, phi, lsum, logr, taus, gext)
-    s0, t0s = st[0], ts[0]
+    return _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
+        cfg_a[0]["max_steps"]), float(cfg_a[0]["runaway"]),
+        {"method": method, "dt": step if fixed else None, "rtol": rtol_f,
+         "renorm_dt": renorm_dt, "saltation": saltation,
+         "error_control": bool(error_control and not fixed)})
+
+
+def _result(mod: Any, s0: Any, t0s: Any, yo: np.ndarray, phi: np.ndarray, lsum: np.ndarray,
+            logr: np.ndarray, taus: np.ndarray, gext: np.ndarray, t0: float, t1: float,
+            max_steps: int, runaway: float, info: dict) -> TangentResult:
+    """The :class:`TangentResult` from the compiled run's records."""
     nr = int(t0s["n_renorm"] - t0s["n_renorm_dropped"])
     s0["n_events_dropped"] = 0  # switches are counted, not recorded, in a tangent run
     msg = _status_message(s0, yo, tuple(mod.STATE_NAMES), t1,
                           {"max_samples": 0, "max_poincare": 0, "max_events": 0,
-                           "max_steps": int(cfg["max_steps"]), "runaway": float(cfg["runaway"])})
+                           "max_steps": max_steps, "runaway": runaway})
+    if int(s0["fail"]) == FAIL_MAX_STEPS:
+        msg += (" (the tangent run's step budget: pass a larger max_steps=, or None for no "
+                "limit; steps that shrink without end mean the orbit lives on a switching "
+                "surface: pass events=False if the events are sections, not switches)")
     if t0s["n_grazing"]:
         msg += f"; {int(t0s['n_grazing'])} grazing switches (saltation undefined, not applied)"
+    info = {**info, "n_tangent_rejected": int(t0s["n_tangent_rejected"]),
+            "n_qr": int(t0s["n_qr"]),
+            "n_rejected": int(s0["n_rejected"])}
     return TangentResult(
         y=yo[0].copy(), phi=phi, t=float(s0["t"]), t0=t0, log_sum=lsum, log_r=logr[:nr],
         tau=taus[:nr], trace_integral=float(t0s["trace_integral"]),
         log_det_saltation=float(t0s["log_det_saltation"]),
         n_saltations=int(t0s["n_saltations"]), n_grazing=int(t0s["n_grazing"]),
         event_min=gext[0], event_max=gext[1], n_events=int(s0["n_located"]),
-        n_steps=int(s0["n_steps"]),
-        n_rhs=int(s0["n_rhs"]), n_jac=int(t0s["n_jac"]), status=int(s0["status"]),
-        message=msg, info={"method": method, "dt": step if fixed else None, "rtol": rtol_f,
-                           "renorm_dt": renorm_dt, "saltation": saltation})
+        n_steps=int(s0["n_steps"]), n_rhs=int(s0["n_rhs"]), n_jac=int(t0s["n_jac"]),
+        status=int(s0["status"]), message=msg, info=info)
 
 
 def flow_map(kernel: Any, y0: Any, p: Any, t0: float, T: float, *, method: str = "dopri5",

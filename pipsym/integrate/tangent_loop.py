@@ -1,6 +1,16 @@
 """The compiled tangent loop: the driver's own step, event location and nudge, with the
 tangent vectors carried along (the numerics are explained in :mod:`pipsym.integrate.tangent`).
 
+Per accepted step the tangent vectors take the method's own stages (:func:`tangent_trial`)
+*before* the step is accepted, so that their error estimate enters the step-size control
+together with the state's (:func:`tangent_error_norm`, then the driver's ``step_control``
+on the larger of the two norms). The Jacobian at the step end is the next step's
+first-stage Jacobian (first same as last, for every method: the state's step end is the next
+step's start), so an explicit s-stage method costs s Jacobians and s + 1 products J Phi per
+step. The products skip the structural zeros of J (a kernel's Jacobian is mostly zeros: the
+kinematic rows and the uncoupled blocks), and the stage sums run over the n k entries of the
+tangent block at once (:func:`pipsym.integrate.methods.combine`, the state's own stage sum).
+
 Compiled like the driver (config.jit: no reference counting); the cached entry point's name
 carries the package's SOURCE_HASH (driver.py), so an edit anywhere recompiles it.
 """
@@ -14,7 +24,7 @@ import numba
 import numpy as np
 from numba import types
 
-from .config import CONFIG, EV_OFF, RUNNING, STATE, flipped, jit
+from .config import CONFIG, EV_OFF, STATE, flipped, jit, jit_hot
 from .driver import (
     _ACCEPT,
     _RETRY,
@@ -28,20 +38,31 @@ from .driver import (
     _method_step,
     _variant_globals,
     copy_function,
+    error_norm,
+    loop_start,
+    step_control,
 )
 from .events import G0, G_ROWS, GN
-from .methods import stage_states
+from .methods import combine, embedded_error, stage_states
 
-__all__ = ["TCONFIG", "TSTATE", "orthonormalize", "saltation", "tangent_driver", "tangent_step"]
+__all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "tangent_driver",
+           "tangent_error_norm", "tangent_trial"]
 
 #: The tangent run's own configuration and counters (one record each).
-TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64)], align=True)
+TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64),
+                    ("error_control", np.int64)], align=True)
 TSTATE = np.dtype([
     ("n_renorm", np.int64), ("n_renorm_dropped", np.int64), ("n_saltations", np.int64),
-    ("n_grazing", np.int64), ("n_jac", np.int64),
+    ("n_grazing", np.int64), ("n_jac", np.int64), ("n_tangent_rejected", np.int64),
     ("trace_integral", np.float64), ("log_det_saltation", np.float64),
     ("t_last_renorm", np.float64), ("t_next_renorm", np.float64),
+    ("n_qr", np.int64),  # QR factorizations, scheduled and extra (DEFECT_MAX)
+    ("log_det_ref", np.float64),  # int tr J + sum log|det S| - log|det Phi| at the last QR
 ], align=True)
+
+#: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
+#: sum_c log |Phi_c| - log |det Phi| exceeds this (module docstring of tangent.py).
+DEFECT_MAX = 4.0
 
 
 # ----------------------------------------------------------------------------------------------
@@ -49,19 +70,21 @@ TSTATE = np.dtype([
 # ----------------------------------------------------------------------------------------------
 
 
-@jit
+@jit_hot
 def _matmul(J, Z, out):
-    """out = J Z (n x n times n x k)."""
+    """out = J Z (n x n times n x k), skipping the zeros of J; rows of Z in the inner loop."""
     n, k = Z.shape
     for r in range(n):
         for c in range(k):
-            a = 0.0
-            for q in range(n):
-                a += J[r, q] * Z[q, c]
-            out[r, c] = a
+            out[r, c] = 0.0
+        for q in range(n):
+            a = J[r, q]
+            if a != 0.0:
+                for c in range(k):
+                    out[r, c] += a * Z[q, c]
 
 
-@jit
+@jit_hot
 def _trace(J):
     a = 0.0
     for i in range(J.shape[0]):
@@ -70,32 +93,51 @@ def _trace(J):
 
 
 @jit
-def tangent_step(jac, T, t, y, h, p, K, Y, Phi, Z, KP, J):
-    """Phi <- D(step)(y) Phi for the explicit method ``T`` (module docstring), from the stage
-    derivatives ``K`` of the step (t, y) -> t + h. Returns h sum_i b_i tr J(Y_i)."""
+def tangent_trial(jac, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J, Jend, tr0):
+    """The tangent vectors' trial step along the state's trial (t, y) -> (t + h, ynew), with
+    the state's stage derivatives in ``K`` (tangent.py, "the exact derivative of the discrete
+    step"): Phin = D(step)(y) Phi.
+
+    On entry ``KP[0]`` = J(t, y) Phi and ``tr0`` = tr J(t, y) (the previous step's end). Fills
+    the stage products KP[1 .. s - 1], ``Phin``, ``Jend`` = J(t + h, ynew) and KP[s] = Jend Phin
+    (the error estimate's last stage and the next step's first). ``PhiF``, ``PhinF`` and
+    ``KPF`` are the flat (n k) views of Phi, Phin and KP. Returns h sum_i b_i tr J(Y_i), the
+    step's quadrature of the integral of tr J.
+    """
     s = T.shape[1] - 1
-    n, k = Phi.shape
     stage_states(T, y, h, K, Y)
-    tr = 0.0
-    for i in range(s):
-        for r in range(n):
-            for c in range(k):
-                z = Phi[r, c]
-                for j in range(i):
-                    a = h * T[i, j]
-                    if a != 0.0:
-                        z += a * KP[j, r, c]
-                Z[r, c] = z
+    tr = h * T[s, 0] * tr0
+    for i in range(1, s):
+        combine(PhiF, h, T, i, KPF, i, PhinF)  # the stage's tangent vectors Z_i
         jac(t + T[s + 2, i] * h, Y[i], p, J)
-        _matmul(J, Z, KP[i])
+        _matmul(J, Phin, KP[i])
         tr += h * T[s, i] * _trace(J)
-    for i in range(s):
-        b = h * T[s, i]
-        if b != 0.0:
-            for r in range(n):
-                for c in range(k):
-                    Phi[r, c] += b * KP[i, r, c]
+    combine(PhiF, h, T, s, KPF, s, PhinF)
+    jac(t + h, ynew, p, Jend)
+    _matmul(Jend, Phin, KP[s])
     return tr
+
+
+@jit
+def tangent_error_norm(cfg, T, h, KPF, Phi, PhiF, PhinF, atol, errF, scol):
+    """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
+    the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
+    measured relative to its own length at the step start (unit after a renormalization), so
+    a growing or decaying vector is controlled like a unit one."""
+    embedded_error(T, h, KPF, errF)
+    n, k = Phi.shape
+    for c in range(k):
+        a = 0.0
+        for r in range(n):
+            a += Phi[r, c] * Phi[r, c]
+        scol[c] = math.sqrt(a)
+    acc = 0.0
+    for r in range(n):
+        for c in range(k):
+            i = r * k + c
+            e = errF[i] / (atol[r] * scol[c] + cfg.rtol * max(abs(PhiF[i]), abs(PhinF[i])))
+            acc += e * e
+    return math.sqrt(acc / (n * k))
 
 
 @jit
@@ -155,20 +197,45 @@ def orthonormalize(Phi, logr):
 
 
 @jit
-def _renormalize(t, Phi, lsum, logr, taus, ts, wr):
-    """One Benettin renormalization at t: QR, the interval's log R_jj stored and summed."""
+def _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, record):
+    """One Benettin QR at t; log R_jj summed, and with ``record`` the interval's sums (since
+    the last recorded QR: an extra QR in between only adds to them) stored."""
     orthonormalize(Phi, wr)
+    ts.n_qr += 1
+    ts.log_det_ref = ts.trace_integral + ts.log_det_saltation
+    for j in range(wr.shape[0]):
+        lsum[j] += wr[j]
+        lpend[j] += wr[j]
+    if not record:
+        return
     i = ts.n_renorm - ts.n_renorm_dropped
     if i < logr.shape[0]:
         for j in range(wr.shape[0]):
-            logr[i, j] = wr[j]
+            logr[i, j] = lpend[j]
         taus[i] = t - ts.t_last_renorm
     else:
         ts.n_renorm_dropped += 1
     for j in range(wr.shape[0]):
-        lsum[j] += wr[j]
+        lpend[j] = 0.0
     ts.n_renorm += 1
     ts.t_last_renorm = t
+
+
+@jit
+def _orthogonality_defect(Phi, ts):
+    """k = n: sum_c log |Phi_c| - log |det Phi| >= 0 (Hadamard), with log |det Phi| from the
+    trace identity (tangent.py): 0 for orthogonal columns, large when they have turned towards
+    each other, the state in which a QR loses the small exponents to rounding."""
+    n, k = Phi.shape
+    prod = 1.0
+    for c in range(k):
+        a = 0.0
+        for r in range(n):
+            a += Phi[r, c] * Phi[r, c]
+        prod *= a
+    if not (prod > 0.0 and prod < math.inf):
+        return math.inf  # far beyond any threshold: renormalize
+    return 0.5 * math.log(prod) - (ts.trace_integral + ts.log_det_saltation - ts.log_det_ref)
 
 
 @jit
@@ -182,10 +249,10 @@ def _track_extrema(G, gext):
 
 
 @jit
-def _switch(rhs, jac, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, yb, term,
-            E, Phi, Z, J, gj, gd, fm):
-    """The nudge across the located switch at (t, y) with the tangent update (Euler step and
-    saltation). Returns ``(outcome, t)``."""
+def _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, yb, term, E,
+            Phi, Z, J, tr_j, gj, gd, fm):
+    """The nudge across the located switch at (t, y) with the tangent update (Euler step with
+    ``J`` = J(t, y), of trace ``tr_j``, then saltation). Returns ``(outcome, t)``."""
     n = y.shape[0]
     for i in range(n):
         fm[i] = K[0, i]  # f- : the old branch at the event point
@@ -194,9 +261,7 @@ def _switch(rhs, jac, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc,
     outcome, d = _cross_switch(events, p, t, y, K[0], G, cfg, st, yb, term, E)
     if outcome != _ACCEPT:
         return outcome, t
-    jac(t, y, p, J)
-    ts.n_jac += 1
-    ts.trace_integral += d * _trace(J)
+    ts.trace_integral += d * tr_j
     _euler_tangent(J, d, Phi, Z)
     kev = st.kev
     if kev < 0 or not flipped(G[G0, kev], G[GN, kev]):
@@ -213,46 +278,82 @@ def _switch(rhs, jac, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc,
     return _ACCEPT, t
 
 
+@jit
+def _accept_tangent(nk, PhiF, PhinF, KPF, s):
+    """Phi <- Phin; KP[0] <- KP[s] (the step end's product is the next step's first)."""
+    for i in range(nk):
+        PhiF[i] = PhinF[i]
+        KPF[0, i] = KPF[s, i]
+
+
 def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E, st,
-                     yo, tc, ts, Phi, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Z, KP, J, gj,
-                     gd, wr):
-    """The driver's step loop (driver._loop_py without observers) with the tangent updates."""
+                     yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
+                     PhinF, KP, KPF, Jw, gj, gd, wr, lpend, errF, scol):
+    """The driver's step loop (driver._loop_py without observers) with the tangent updates.
+
+    ``Jw[cur]`` holds J at the current point when ``j_ok`` (trace ``tr_j``), and KP[0] = J Phi
+    when ``kp_ok``; ``Jw[1 - cur]`` receives J at a trial's end, ``Jw[2]`` the stages'."""
     n = y0.shape[0]
+    s = T.shape[1] - 1
+    nk = PhiF.shape[0]
     y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
-    for i in range(n):
-        y[i] = y0[i]
-    st.status = RUNNING
-    t = cfg.t0
-    rhs(t, y, p, K[0])
-    st.n_rhs = 1
+    t = loop_start(rhs, events, y0, p, cfg, st, y, K, G)
     if cfg.evmode != EV_OFF:
-        events(t, y, p, G[G0])
         _track_extrema(G, gext)
-    st.h = min(cfg.dt, cfg.h_max) if cfg.adaptive != 0 else cfg.dt
-    st.h_orig = st.h
-    st.facold = 1e-4
-    st.t_base = t
-    st.t_last_event = -np.inf
-    st.kev = -1
     ts.t_last_renorm = t
     ts.t_next_renorm = t + tc.renorm_dt if tc.renorm_dt > 0.0 else np.inf
+    control = cfg.adaptive != 0 and tc.error_control != 0
+    square = tc.renorm_dt > 0.0 and Phi.shape[0] == Phi.shape[1]  # extra QRs (DEFECT_MAX)
+    cur = 0
+    j_ok = False
+    kp_ok = False
+    tr_j = 0.0
     while True:
+        if not j_ok and (st.pending != 0 or not kp_ok):
+            jac(t, y, p, Jw[cur])
+            ts.n_jac += 1
+            tr_j = _trace(Jw[cur])
+            j_ok = True
         if st.pending != 0:
-            outcome, t = _switch(rhs, jac, events, events_jac, events_dt, p, t, y, K, G, cfg, st,
-                                 tc, ts, yb, term, E, Phi, Z, J, gj, gd, V[5])
+            outcome, t = _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc,
+                                 ts, yb, term, E, Phi, Phin, Jw[cur], tr_j, gj, gd, V[5])
             if outcome == _STOP:
                 break
             if outcome == _RETRY:
                 continue
+            j_ok = False
+            kp_ok = False
         else:
+            facold, last_rejected = st.facold, st.last_rejected
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
                                                 Y, ynew, yerr, rc, G, wy, yo, Wk)
             if outcome == _STOP:
                 break
             if outcome == _RETRY:
                 continue
-            ts.trace_integral += tangent_step(jac, T, t, y, h_try, p, K, Y, Phi, Z, KP, J)
-            ts.n_jac += T.shape[1] - 1
+            if not kp_ok:
+                _matmul(Jw[cur], Phi, KP[0])
+                kp_ok = True
+            tr = tangent_trial(jac, T, t, y, ynew, h_try, p, K, Y, PhiF, PhinF, Phin, KPF, KP,
+                               Jw[2], Jw[1 - cur], tr_j)
+            ts.n_jac += s
+            if control:  # the step size from the state's and the tangent vectors' errors
+                err = max(error_norm(cfg, y, ynew, yerr, atol),
+                          tangent_error_norm(cfg, T, h_try, KPF, Phi, PhiF, PhinF, atol, errF,
+                                             scol))
+                st.facold, st.last_rejected = facold, last_rejected
+                outcome = step_control(cfg, st, t, err, h_try, y, yo)
+                if outcome == _STOP:
+                    break
+                if outcome == _RETRY:
+                    ts.n_tangent_rejected += 1
+                    continue
+            ts.trace_integral += tr
+            _accept_tangent(nk, PhiF, PhinF, KPF, s)
+            cur = 1 - cur  # J at the step end is J at the new point
+            tr_j = _trace(Jw[cur])
+            j_ok = True
+            kp_ok = True
             t_a = t
             t = cfg.t_end if last else t + h_try
             for i in range(n):
@@ -262,14 +363,18 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
         if cfg.evmode != EV_OFF:
             _track_extrema(G, gext)
         if t >= ts.t_next_renorm:
-            _renormalize(t, Phi, lsum, logr, taus, ts, wr)
+            _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, True)
+            kp_ok = False
             while ts.t_next_renorm <= t:
                 ts.t_next_renorm += tc.renorm_dt
+        elif square and _orthogonality_defect(Phi, ts) > DEFECT_MAX:
+            _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, False)
+            kp_ok = False
         if t >= cfg.t_end and st.pending == 0:
             st.status = 0
             break
     if tc.renorm_dt > 0.0 and t > ts.t_last_renorm:
-        _renormalize(t, Phi, lsum, logr, taus, ts, wr)  # the last, partial interval
+        _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, True)  # the last, partial one
     st.t = t
     for i in range(n):
         yo[0, i] = y[i]
@@ -277,7 +382,8 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
 
 def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a, atol, term,
                        tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext):
-    """Allocate the workspace and run the tangent loop (compiled without reference counting)."""
+    """Allocate the workspace and run the tangent loop (compiled without reference counting).
+    The tangent block is worked on as (n, k) matrices and as flat (n k) views of them."""
     n = y0.shape[0]
     k = Phi.shape[1]
     m = term.shape[0]
@@ -289,15 +395,19 @@ def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a,
     G = np.zeros((G_ROWS, m))
     Wk = np.zeros((2 * n + 6, n))
     E = np.zeros((0, 3 + n))
-    Z = np.zeros((n, k))
-    KP = np.zeros((s, n, k))
-    J = np.zeros((n, n))
+    PhiF = Phi.reshape(n * k)
+    PhinF = np.zeros(n * k)
+    KPF = np.zeros((s + 1, n * k))  # the stage products J(Y_i) Z_i, flat
+    Jw = np.zeros((3, n, n))
     gj = np.zeros((m, n))
     gd = np.zeros(m)
     wr = np.zeros(k)
+    errF = np.zeros(n * k)
+    scol = np.zeros(k)
     _tangent_loop(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term, E,
-                  st_a[0], yo, tc_a[0], ts_a[0], Phi, lsum, logr, taus, gext, K, Y, V, rc, G, Wk,
-                  Z, KP, J, gj, gd, wr)
+                  st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc,
+                  G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, Jw, gj, gd,
+                  wr, np.zeros(k), errF, scol)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
