@@ -54,41 +54,13 @@ e < r_ir - r_od)."""
 
 
 def from_physical(
-    *,
-    m_d: float,
-    m_r: float,
-    rho: float,
-    L: float,
-    d_or: float,
-    r_id: float,
-    r_od: float,
-    r_ir: float,
-    r_or: float,
-    k_ld: float,
-    k_td: float,
-    k_lr: float,
-    k_rb: float,
-    c_ld: float,
-    c_td: float,
-    c_tf: float,
-    c_lr: float,
-    c_lf: float,
-    c_rb: float,
-    e: float,
-    V: float,
-    w0: float,
-    mu0: float,
-    St: float = 0.2,
-    V_st: float = 2e-3,
-    C_a: float = 1.0,
-    C_L0: float = 0.3,
-    C_D0: float = 1.2,
-    alpha: float = 2.2,
-    eps: float = 0.08,
-    kappa: float = 5.0,
-    A: float = 20.0,
-    added_mass: Literal["potential", "literal"] = "potential",
-    variant: str = "pip_viv",
+    *, m_d: float, m_r: float, rho: float, L: float, d_or: float, r_id: float, r_od: float,
+    r_ir: float, r_or: float, k_ld: float, k_td: float, k_lr: float, k_rb: float, c_ld: float,
+    c_td: float, c_tf: float, c_lr: float, c_lf: float, c_rb: float, e: float, V: float,
+    w0: float, mu0: float, St: float = 0.2, V_st: float = 2e-3, C_a: float = 1.0,
+    C_L0: float = 0.3, C_D0: float = 1.2, alpha: float = 2.2, eps: float = 0.08,
+    kappa: float = 5.0, A: float = 20.0,
+    added_mass: Literal["potential", "literal"] = "potential", variant: str = "pip_viv",
 ) -> Groups:
     """Map physical SI parameters to the dimensionless groups (eqs. 11-12, 27-29).
 
@@ -138,12 +110,24 @@ c_lr, c_lf, c_rb, e, V, w0, V_st : float
         raise ParameterError(
             f"added_mass = {added_mass!r} is not known: allowed 'potential', 'literal' (E10)"
         )
-    raw = {
+    x = _checked_si({
         "m_d": m_d, "m_r": m_r, "rho": rho, "L": L, "d_or": d_or, "r_id": r_id, "r_od": r_od,
         "r_ir": r_ir, "r_or": r_or, "k_ld": k_ld, "k_td": k_td, "k_lr": k_lr, "k_rb": k_rb,
         "c_ld": c_ld, "c_td": c_td, "c_tf": c_tf, "c_lr": c_lr, "c_lf": c_lf, "c_rb": c_rb,
         "e": e, "V": V, "St": St, "w0": w0, "V_st": V_st, "C_a": C_a,
-    }  # fmt: skip
+    }, variant)  # fmt: skip
+    coefficients = {"mu0": mu0, "C_L0": C_L0, "C_D0": C_D0, "alpha": alpha, "eps": eps,
+                    "kappa": kappa, "A": A}
+    g, R_or = _si_groups(x, coefficients, added_mass)
+    values = {n: (float(v) if isinstance(v, np.floating) else v) for n, v in g.items()}
+    return Groups(variant, {n: values[n] for n in PARAM_NAMES[variant]},
+                  R_or=None if variant == "riser_viv" else R_or)
+
+
+def _checked_si(raw: Mapping[str, Any], variant: str) -> dict[str, float]:
+    """The SI inputs of :func:`from_physical` as floats, each checked against
+    :data:`PHYSICAL_BOUNDS`, then the geometry (r_id < r_od < r_ir < r_or, e < r_ir - r_od)
+    and V > 0 for a flow variant. Raises ParameterError naming the input and its range."""
     x = {n: check_bound(n, as_float(n, v), PHYSICAL_BOUNDS) for n, v in raw.items()}
     for inner, outer in (("r_id", "r_od"), ("r_od", "r_ir"), ("r_ir", "r_or")):
         if not x[inner] < x[outer]:
@@ -159,16 +143,7 @@ c_lr, c_lf, c_rb, e, V, w0, V_st : float
         )
     if x["V"] == 0.0 and variant in FLOW_VARIANTS:
         raise _flow_required("V", 0.0, variant, "V = 0, the paper's no-flow convention w_s = 1,")
-    coefficients = {"mu0": mu0, "C_L0": C_L0, "C_D0": C_D0, "alpha": alpha, "eps": eps,
-                    "kappa": kappa, "A": A}
-    g, R_or = _si_groups(x, coefficients, added_mass)
-    values = {n: (float(v) if isinstance(v, np.floating) else v) for n, v in g.items()}
-    names = PARAM_NAMES[variant]
-    return Groups(
-        variant,
-        {n: values[n] for n in names},
-        R_or=None if variant == "riser_viv" else R_or,
-    )
+    return x
 
 
 def _si_groups(x: Mapping[str, float], coefficients: Mapping[str, float], added_mass: str

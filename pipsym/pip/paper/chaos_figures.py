@@ -13,7 +13,7 @@
     (a grid sweep: distributed over local processes or Dask like any sweep).
 
 Run lengths (riser periods): quick 10 transient + 10 window, full 30 + 30 (Fig. 8's); the map
-uses 10 + 10 and 40 x 11 points (quick 12 x 4). lambda_1 is in units of the dimensionless time
+uses 10 + 10 and 30 x 6 points (quick 12 x 4). lambda_1 is in units of the dimensionless time
 tau = w_s t.
 """
 
@@ -53,8 +53,8 @@ def lyap8_sweeps(quick: bool = False) -> dict[str, Sweep]:
 
 def lyap_map_sweeps(quick: bool = False) -> dict[str, Sweep]:
     """lambda_1 over (drive, mu0) at Ur = 6."""
-    drives = np.round(np.linspace(0.5, 6.0, 12) if quick else np.linspace(0.15, 6.0, 40), 6)
-    mus = np.round(np.linspace(0.05, 0.3, 4 if quick else 11), 6)
+    drives = np.round(np.linspace(0.5, 6.0, 12) if quick else np.linspace(0.2, 6.0, 30), 6)
+    mus = np.round(np.linspace(0.05, 0.3, 4 if quick else 6), 6)
     s = grid("pip_viv", {"mu0": mus, "drive": drives}, along="drive", fixed={"Ur": 6.0},
              directions=("up",), run=_run(10.0), name=f"lyap_map{_q(quick)}")
     return {s.name: s}
