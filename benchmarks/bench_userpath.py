@@ -12,6 +12,11 @@ alike):
 
 * ``c``: the C anchor (gcc -O3, benchmarks/c_anchor.py);
 * ``bare``: the generated rhs in the bare numba RK4 loop (benchmarks/loops.py);
+* ``bare_fc``: the same loop compiled with the rhs as a first-class function value (how the
+  driver calls the kernel: one compiled driver for every kernel, an indirect call);
+* ``trial_loop``: a loop of ``methods.trial`` steps (the generic stage loop over the packed
+  tableau, rhs first-class) and the two copies of a step (y, FSAL k1): the stage arithmetic of
+  the driver without its bookkeeping;
 * ``driver``: ``integrate(method="rk4")`` with the observation window starting at t_end (no
   observer runs): the driver's step loop alone (the generic stage loop, step bookkeeping);
 * ``state_stats``: + running extrema and means of the states (``outputs=False,
@@ -23,7 +28,10 @@ alike):
 * ``sweep_observers``: what a sweep point observes (outputs, a ``dt_out`` grid of at most 4096
   samples, section Poincare samples);
 * ``every_step_samples``: ``integrate(method="rk4", outputs=False)`` with its default of a
-  sample at every step (1e6 rows of 1 + n values, written to fresh memory).
+  sample at every step (1e6 rows of 1 + n values, written to fresh memory);
+* ``sweep_point`` (Fig. 9 only): a one-point sweep with the Fig. 8 run length, CPU time of the
+  whole in-memory sweep call per step (runners.sweep_point_ns: parameters, the run, the
+  reductions and spectra, the dataset).
 
 Then the first-touch cost of fresh memory on this machine (CPU ns per 4 KiB page of a new
 buffer of the size of the every-step samples, in this process and in a fresh one), which is
@@ -40,35 +48,92 @@ import os
 import subprocess
 import sys
 import time
-import types
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from types import ModuleType, SimpleNamespace  # noqa: E402
+
+import numba  # noqa: E402
+import numpy as np  # noqa: E402
 from common import case_inputs, machine_info, median_times  # noqa: E402
-from runners import bare_numba, c_anchor  # noqa: E402
+from numba import types  # noqa: E402
+from runners import bare_numba, c_anchor, sweep_point_ns  # noqa: E402
+
+from pipsym.integrate.driver import JAC_FN, KERNEL_FN  # noqa: E402
+from pipsym.integrate.methods import METHODS, trial  # noqa: E402
 
 RESULTS = HERE / "results" / "userpath.json"
 
 LABELS = {
     "c": "C, gcc -O3 (anchor)",
     "bare": "generated rhs, bare numba RK4 loop",
+    "bare_fc": "same loop, rhs as a first-class function",
+    "trial_loop": "loop of methods.trial steps (generic stages)",
     "driver": "integrate: driver loop, no observer",
     "state_stats": "+ state extrema and means",
     "outputs_separate": "+ outputs observed, separate outputs() call",
     "outputs_fused": "+ outputs observed, fused rhs_outputs",
     "sweep_observers": "sweep-point observers (grid, section, outputs)",
     "every_step_samples": "integrate defaults, outputs off (a sample every step)",
+    "sweep_point": "a sweep point (Fig. 8 run length, reductions)",
 }
 
+_F8, _A1, _A2 = types.float64, types.float64[::1], types.float64[:, ::1]
 
-def _without_fused(module: types.ModuleType) -> types.SimpleNamespace:
+
+@numba.njit(types.void(KERNEL_FN, _F8, _A1, _A1, _F8, types.int64, _A1), error_model="numpy")
+def _rk4_first_class(rhs, t0, y0, p, dt, n, out):  # pragma: no cover - compiled
+    """loops.rk4_loop with ``rhs`` a first-class function (final state into ``out``)."""
+    m = y0.size
+    y = np.empty(m)
+    y[:] = y0
+    k1, k2, k3, k4, tmp = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
+    h2 = 0.5 * dt
+    h6 = dt / 6.0
+    for i in range(n):
+        t = t0 + i * dt
+        rhs(t, y, p, k1)
+        for j in range(m):
+            tmp[j] = y[j] + h2 * k1[j]
+        rhs(t + h2, tmp, p, k2)
+        for j in range(m):
+            tmp[j] = y[j] + h2 * k2[j]
+        rhs(t + h2, tmp, p, k3)
+        for j in range(m):
+            tmp[j] = y[j] + dt * k3[j]
+        rhs(t + dt, tmp, p, k4)
+        for j in range(m):
+            y[j] += h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
+    out[:] = y
+
+
+@numba.njit(types.void(KERNEL_FN, JAC_FN, _A2, _F8, _A1, _A1, _F8, types.int64, _A1),
+            error_model="numpy")
+def _trial_steps(rhs, jac, T, t0, y0, p, dt, n, out):  # pragma: no cover - compiled
+    """``n`` steps of methods.trial with the FSAL and state copies of the driver."""
+    m = y0.size
+    s = T.shape[1] - 1
+    K = np.zeros((s + 1, m))
+    y = np.empty(m)
+    y[:] = y0
+    ynew, yerr, Wk = np.empty(m), np.empty(m), np.zeros((2 * m + 6, m))
+    rhs(t0, y, p, K[0])
+    for i in range(n):
+        trial(rhs, jac, T, t0 + i * dt, y, dt, p, K, ynew, yerr, Wk)
+        for j in range(m):
+            y[j] = ynew[j]
+            K[0, j] = K[s, j]
+    out[:] = y
+
+
+def _without_fused(module: ModuleType) -> SimpleNamespace:
     """A view of a kernel module without its fused rhs_outputs."""
     attrs = {k: getattr(module, k) for k in dir(module) if not k.startswith("__")}
     attrs.pop("HAS_RHS_OUTPUTS", None)
     attrs.pop("rhs_outputs", None)
-    return types.SimpleNamespace(**attrs)
+    return SimpleNamespace(**attrs)
 
 
 def _job(kernel, p, y0, dt: float, steps: int, **kw):
@@ -88,9 +153,18 @@ def build_jobs(case: str, steps: int) -> dict:
     module = importlib.import_module(f"pipsym.generated.{variant}")
     section = ("section", module.STATE_NAMES.index("dy_r" if "dy_r" in module.STATE_NAMES
                                                    else "dy_d"), 1)
+    from pipsym.integrate.validate import no_jac
+
+    out = np.empty_like(y0)
+    T = METHODS["rk4"].packed()
+    jac = getattr(module, "jac", no_jac)
+    _rk4_first_class(module.rhs, 0.0, y0, p, dt, 10, out)
+    _trial_steps(module.rhs, jac, T, 0.0, y0, p, dt, 10, out)
     return {
         "c": c_anchor(case, steps),
         "bare": bare_numba(case, steps),
+        "bare_fc": lambda: _rk4_first_class(module.rhs, 0.0, y0, p, dt, steps, out),
+        "trial_loop": lambda: _trial_steps(module.rhs, jac, T, 0.0, y0, p, dt, steps, out),
         "driver": _job(module, p, y0, dt, steps, outputs=False, max_samples=0,
                        t_transient=(steps - 0.5) * dt),
         "state_stats": _job(module, p, y0, dt, steps, outputs=False, max_samples=0),
@@ -128,6 +202,11 @@ def measure(case: str, steps: int, repeats: int) -> dict:
     times = median_times(build_jobs(case, steps), repeats)
     rows = {k: {"label": LABELS[k], "ns_median": 1e9 * t["cpu"][0] / steps,
                 "ns_min": 1e9 * t["cpu"][1] / steps} for k, t in times.items()}
+    if case == "fig9":
+        sweep_point_ns(case, periods=2.0)  # warm
+        cpu = sorted(sweep_point_ns(case)["ns_cpu"] for _ in range(max(3, repeats // 2)))
+        rows["sweep_point"] = {"label": LABELS["sweep_point"], "ns_median": cpu[len(cpu) // 2],
+                               "ns_min": cpu[0]}
     c, bare = rows["c"]["ns_median"], rows["bare"]["ns_median"]
     for r in rows.values():
         r["ratio_to_c"] = r["ns_median"] / c
@@ -136,9 +215,10 @@ def measure(case: str, steps: int, repeats: int) -> dict:
 
 
 #: The row each layer is measured against ("layer adds").
-PARENT = {"driver": "bare", "state_stats": "driver", "outputs_separate": "state_stats",
+PARENT = {"bare_fc": "bare", "trial_loop": "bare_fc", "driver": "trial_loop",
+          "state_stats": "driver", "outputs_separate": "state_stats",
           "outputs_fused": "state_stats", "sweep_observers": "outputs_fused",
-          "every_step_samples": "state_stats"}
+          "every_step_samples": "state_stats", "sweep_point": "sweep_observers"}
 
 
 def report(case: str, rows: dict) -> list[str]:

@@ -600,3 +600,59 @@ def test_simulate_of_a_billion_time_units_fails_in_under_a_second():
     with pytest.raises(MemoryBudgetError, match="t_end = 1e[+]09"):
         pipsym.simulate("pip_viv", g, t_end=1e9)
     assert time.perf_counter() - t0 < 1.0
+
+
+# ------------------------------------------------------------------------------------------
+# outputs from the kernel's fused rhs_outputs at step ends
+# ------------------------------------------------------------------------------------------
+
+
+def _with_fused(module, offset):
+    """A view of a toy kernel with a fused rhs_outputs: dy from its rhs, out from its outputs
+    plus ``offset`` (0: a faithful fusion; otherwise a marker of where it was used)."""
+    rhs, outputs = module.rhs, module.outputs
+
+    @numba.njit
+    def rhs_outputs(t, y, p, dy, out):
+        rhs(t, y, p, dy)
+        outputs(t, y, p, out)
+        for i in range(out.shape[0]):
+            out[i] += offset
+
+    attrs = {k: getattr(module, k) for k in dir(module) if not k.startswith("__")}
+    return types.SimpleNamespace(**attrs, rhs_outputs=rhs_outputs, HAS_RHS_OUTPUTS=True)
+
+
+FUSED_RUNS = [  # located switches (the located step's outputs are evaluated anew), a
+    # transient, a dense-output grid (its samples overwrite the outputs workspace), fixed step
+    dict(method="dopri5", rtol=1e-9, atol=1e-11, every=1, t_transient=2.5),
+    dict(method="rk4", dt=0.01, events=True, dt_out=0.05, t_transient=1.234),
+    dict(method="rk4", dt=0.01, every=1),
+]
+
+
+@pytest.mark.parametrize("kw", FUSED_RUNS)
+def test_fused_rhs_outputs_gives_the_same_run_and_observers(kw):
+    sep = integrate(bouncer, [0.0, 1.0], BOUNCER_P, (0.0, 10.0), **kw)
+    fus = integrate(_with_fused(bouncer, 0.0), [0.0, 1.0], BOUNCER_P, (0.0, 10.0), **kw)
+    assert sep.status == fus.status == 0 and sep.n_rhs == fus.n_rhs
+    for name in ("t", "y", "out", "y_min", "y_max", "y_mean", "out_min", "out_max", "out_mean",
+                 "poincare_t", "event_t", "y_final"):
+        np.testing.assert_array_equal(getattr(fus, name), getattr(sep, name), err_msg=name)
+
+
+def test_fused_outputs_are_used_at_step_ends_only():
+    # the marked fusion adds 1000 to every output it computes: only the step-end samples show
+    # it; the window start and the located event points evaluate the outputs themselves
+    kw = dict(method="rk4", dt=0.01, events=True, every=1, t_transient=0.5)
+    sep = integrate(bouncer, [0.0, 1.0], BOUNCER_P, (0.0, 10.0), **kw)
+    mark = integrate(_with_fused(bouncer, 1000.0), [0.0, 1.0], BOUNCER_P, (0.0, 10.0), **kw)
+    np.testing.assert_array_equal(mark.y, sep.y)  # the rhs part is the rhs
+    shift = mark.out - sep.out
+    marked = np.all(shift == 1000.0, axis=1)
+    assert not marked[0] and np.all(shift[~marked] == 0.0)
+    # unmarked besides the start: each located switch, observed at the end of the step located
+    # on it and at the nudged point just across
+    assert sep.n_located > 0 and (~marked).sum() == 1 + 2 * sep.n_located
+    np.testing.assert_allclose(mark.t[~marked][1:], np.repeat(sep.event_t, 2), rtol=0,
+                               atol=1e-9)

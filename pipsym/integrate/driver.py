@@ -150,21 +150,27 @@ def step_control(cfg, st, t, err, h_try, y, yo):
 
 @jit_hot
 def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
-    """The method's trial step (methods.trial). Inside the observation window of a run that
-    observes outputs (``cfg.fused``: an explicit method and a kernel with ``rhs_outputs``),
-    the last stage f(t + h, ynew) comes from ``rhs_out`` with the outputs at the step end in
-    ``wo`` (``st.out_fresh``); the error estimate only for an adaptive step."""
+    """The method's trial step (methods.trial). For an explicit method the driver runs the
+    stages itself: the last stage f(t + h, ynew) comes from the kernel's fused ``rhs_out``
+    inside the observation window of a run that observes outputs (``cfg.fused``; the outputs
+    at the step end are then in ``wo``, ``st.out_fresh``), and the error estimate is formed
+    only for an adaptive step."""
+    s = T.shape[1] - 1
+    if T.shape[0] > s + 4:  # a Rosenbrock method (methods.trial)
+        st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+        return
+    explicit_stages(rhs, T, t, y, h, p, K, ynew)
+    fused = False
     if rhs_out is not None:  # (compiled out for callers without it)
         if cfg.fused != 0 and st.started != 0:
-            s = T.shape[1] - 1
-            explicit_stages(rhs, T, t, y, h, p, K, ynew)
             rhs_out(t + h, ynew, p, K[s], wo)
-            if cfg.adaptive != 0:
-                embedded_error(T, h, K, yerr)
             st.out_fresh = 1
-            st.n_rhs += s
-            return
-    st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+            fused = True
+    if not fused:
+        rhs(t + h, ynew, p, K[s])
+    if cfg.adaptive != 0:
+        embedded_error(T, h, K, yerr)
+    st.n_rhs += s
 
 
 def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yerr, rc, G, wy,
