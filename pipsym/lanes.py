@@ -10,7 +10,7 @@ float64 array (an ``(n, L)`` C-ordered block, lanes innermost; parameters ``p[k 
 The lane loop is the rhs' only loop, ``L`` a literal, and the Piecewise and ``sign`` switches
 are branch-free selects, so LLVM vectorizes it across lanes; each lane performs the scalar
 kernel's IEEE operations in the same order, so a lane reproduces the scalar ``rhs`` and RK4 bit
-for bit. Measured (``benchmarks/bench_lockstep.py``): about 3x the per-core RK4 throughput of
+for bit. Measured (``benchmarks/bench_lockstep.py``): about 2.8x the per-core RK4 throughput of
 the scalar loop on the Fig. 8 workload at L = 16.
 
 This module only finds, checks and runs lane modules: nothing is built or rewritten at run

@@ -5,10 +5,10 @@ current points (one per line, built by :func:`pipsym.sweep.point.start_task` as 
 sent to a worker as one batch (:func:`run_batch`): the points that share the kernel, the RK4
 step, the start time and the observation start run their unobserved transient together with
 :func:`pipsym.lanes.run_lanes` (the lane kernel ``pipsym derive`` emits next to the kernel, the
-rhs vectorized across trajectories, about 3x the per-core throughput of the scalar loop,
-``benchmarks/bench_lockstep.py``), and each point then
-runs its observation window with :func:`pipsym.sweep.point.run_point` from its lane's state, so
-every stored reduction is computed exactly as in the default executors.
+rhs vectorized across trajectories, about 2.8x the per-core throughput of the scalar loop,
+``benchmarks/bench_lockstep.py``), and each point then runs its observation window with
+:func:`pipsym.sweep.point.run_point` from its lane's state, so every stored reduction is
+computed exactly as in the default executors.
 
 What differs from the default executors:
 
