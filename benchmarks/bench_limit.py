@@ -20,8 +20,10 @@ after 2e4 steps (checked, printed):
 ``numba_tuple``     that loop with ``p`` passed as a tuple: the parameters are values, not loads.
 
 Static counts from the machine code of each build go with the times: divisions (``divsd``)
-and libm calls (``sin``/``cos``/``sincos``) in the loop function and the rhs it calls, and the
-size of the rhs' stack frame. Results: ``benchmarks/results/limit.json`` (run_all.py puts the
+and libm calls (``sin``/``cos``/``sincos``) in the loop function and the rhs it calls, and for
+a called rhs its size (instructions, and those with a stack operand: spills and reloads).
+Hardware counters would say more, but ``perf stat`` has none in this VM (``cycles <not
+supported>``). Results: ``benchmarks/results/limit.json`` (run_all.py puts the
 table into speed_of_light.md). The rewritten kernels live in a temporary folder; ``generated/``
 is not touched.
 """
@@ -97,15 +99,24 @@ def numba_variants(module) -> dict:
             "split": ns_split["rhs"], "inlined": ns_inl["rk4_inlined"]}
 
 
-def _numba_counts(dispatcher, sig=None) -> dict:
-    """divsd and libm calls in a compiled dispatcher's machine code, and its first stack frame
-    (for an rhs: the spill area of its registers)."""
+def _body_counts(instructions: list[str]) -> dict:
+    """Size of a function's machine code: instructions, and those with a stack operand (spills
+    and reloads of a function that runs out of registers)."""
+    return {"instructions": len(instructions),
+            "stack_operands": sum(bool(re.search(r"\(%r[sb]p\)", i)) for i in instructions)}
+
+
+def _numba_counts(dispatcher, sig=None, rhs: bool = True) -> dict:
+    """divsd and libm calls in a compiled dispatcher's machine code; for an rhs also the size
+    of its compiled body (:func:`_body_counts`)."""
     asm = dispatcher.inspect_asm(sig or dispatcher.signatures[0])
     calls = re.findall(r"movabsq\t\$(\w+), %r", asm)
     out = {"divsd": asm.count("vdivsd") + asm.count("\tdivsd"),
            **{f: calls.count(f) for f in _LIBM}}
-    frame = re.search(r"subq\t\$(\d+), %rsp", asm)
-    out["frame_bytes"] = int(frame.group(1)) if frame else 0
+    if rhs:  # the first function of the module is the rhs itself (the wrappers follow)
+        body = asm[asm.index(":\n", asm.index(".type")) + 2:asm.index(".Lfunc_end0")]
+        out.update(_body_counts([ln for ln in body.splitlines()
+                                 if re.match(r"\s+[a-z]", ln) and not ln.strip().startswith(".")]))
     return out
 
 
@@ -115,8 +126,12 @@ def _c_counts(lib: Path) -> dict:
                          text=True, check=True).stdout
     funcs = re.split(r"\n(?=[0-9a-f]+ <)", asm)
     body = "\n".join(f for f in funcs if re.match(r"[0-9a-f]+ <(anchor_rk4|rhs[.\w]*)>:", f))
-    return {"divsd": len(re.findall(r"\bv?divsd\b", body)),
-            **{f: len(re.findall(rf"call.*<{f}@plt>", body)) for f in _LIBM}}
+    out = {"divsd": len(re.findall(r"\bv?divsd\b", body)),
+           **{f: len(re.findall(rf"call.*<{f}@plt>", body)) for f in _LIBM}}
+    rhs = [f for f in funcs if re.match(r"[0-9a-f]+ <rhs[.\w]*>:", f)]
+    if rhs:  # a called rhs
+        out.update(_body_counts([ln for ln in rhs[0].splitlines()[1:] if ln.strip()]))
+    return out
 
 
 def _runners(case: str) -> tuple[dict, dict]:
@@ -133,6 +148,8 @@ def _runners(case: str) -> tuple[dict, dict]:
     run["numba_split"] = lambda n: rk4_loop(nb["split"], 0.0, y0, p, dt, n)
     run["numba_inlined"] = lambda n: nb["inlined"](0.0, y0, p, dt, n)
     run["numba_tuple"] = lambda n: nb["inlined"](0.0, y0, pt, dt, n)
+    for f in run.values():  # compile every build (the counts read their machine code)
+        f(2)
     nb["shipped"](0.0, y0, p, np.empty(y0.size))
     return run, {**anchors, **nb}
 
@@ -145,7 +162,7 @@ def _counts(builds: dict) -> dict:
     inlined = builds["inlined"]
     for sig in inlined.signatures:
         key = "numba_inlined" if isinstance(sig[2], numba.types.Array) else "numba_tuple"
-        counts[key] = _numba_counts(inlined, sig)
+        counts[key] = _numba_counts(inlined, sig, rhs=False)
     return counts
 
 
@@ -165,10 +182,11 @@ def measure(case: str, steps: int, repeats: int) -> dict:
 def report(case: str, rows: dict) -> list[str]:
     lines = [f"\n== {case}: CPU ns per RK4 step (median), x C anchor, static counts",
              f"{'':<52} {'ns':>6} {'x C':>6} {'divsd':>6} {'sincos':>6} {'sin':>4} {'cos':>4}"
-             f" {'bits':>5}"]
+             f" {'instr':>6} {'stack':>6} {'bits':>5}"]
     for r in rows.values():
         lines.append(f"{r['label']:<52} {r['ns_median']:6.0f} {r['ratio_to_c']:6.2f} "
                      f"{r['divsd']:6d} {r['sincos']:6d} {r['sin']:4d} {r['cos']:4d} "
+                     f"{r.get('instructions', '-'):>6} {r.get('stack_operands', '-'):>6} "
                      f"{'same' if r['bit_identical'] else 'DIFF':>5}")
     return lines
 

@@ -179,15 +179,17 @@ def _limit_table(limit) -> list[str]:
     out = [f"Where the bare loop loses (bench_limit.py; CPU ns per RK4 step, median of "
            f"{limit['repeats']} rounds of {limit['steps']:.0e} steps, {limit['date']}, load "
            f"average at start {limit['machine']['loadavg_at_start'][0]}; static counts of the "
-           f"{cases[0]} build: divisions and libm calls in the loop and the rhs it calls):", "",
-           "| build | " + " | ".join(cases) + " | divsd | sincos | sin + cos | bits |",
-           "|---|" + "---|" * (len(cases) + 4)]
+           f"{cases[0]} build: divisions and libm calls in the loop and the rhs it calls, and a "
+           f"called rhs' instructions and stack operands):", "",
+           "| build | " + " | ".join(cases) + " | divsd | sincos | sin + cos | rhs instructions "
+           "| stack operands | bits |", "|---|" + "---|" * (len(cases) + 6)]
     for key, r in limit["cases"][cases[0]].items():
         cells = [f"{c[key]['ns_median']:.0f} ns ({c[key]['ratio_to_c']:.2f})"
                  for c in limit["cases"].values()]
         same = all(c[key]["bit_identical"] for c in limit["cases"].values())
         out.append(f"| {r['label']} | " + " | ".join(cells) + f" | {r['divsd']} | {r['sincos']} "
-                   f"| {r['sin'] + r['cos']} | {'same' if same else 'DIFF'} |")
+                   f"| {r['sin'] + r['cos']} | {r.get('instructions', '-')} "
+                   f"| {r.get('stack_operands', '-')} | {'same' if same else 'DIFF'} |")
     return out + [""]
 
 
