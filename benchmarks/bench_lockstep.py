@@ -51,6 +51,9 @@ from loops import rk4_loop  # noqa: E402
 from pipsym.lanes import LANE_COUNTS, lane_block, lane_module  # noqa: E402
 
 RESULTS = HERE / "results" / "lockstep.json"
+BEFORE = HERE / "results" / "lockstep_before.json"
+"""The run before the lane kernel was emitted (2026-12-16 14:31: rewritten at run time)."""
+FIGURE = HERE / "results" / "lockstep.png"
 LANES = LANE_COUNTS
 N_TRAJ = 32
 
@@ -153,12 +156,54 @@ def bench_sweep(n_points: int, periods: float, repeats: int) -> dict:
             "speedup": rows["scalar"]["cpu_s"] / rows["lanes"]["cpu_s"]}
 
 
+def plot(result: dict, before: dict, path: Path) -> None:
+    """Before/after bars: ns per lane-step of each row (C, scalar, L = 16, 32) and CPU seconds
+    of the grid sweep (default executor, lanes=16), with the ratios to the scalar path."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    rows = ["C, gcc -O3", "scalar", "lanes L=16", "lanes L=32"]
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.8), gridspec_kw={"width_ratios": [2, 1]})
+    x = np.arange(len(rows))
+    for k, (tag, res) in enumerate((("before (14:31)", before), (f"after ({result['date'][11:16]})",
+                                                                 result))):
+        ns = [res["rows"][r]["ns_per_lane_step"] for r in rows]
+        bars = ax.bar(x + (k - 0.5) * 0.38, ns, 0.38, label=tag)
+        for b, r in zip(bars, rows, strict=True):
+            ax.annotate(f"{res['rows'][r]['throughput_over_scalar']:.2f}x",
+                        (b.get_x() + b.get_width() / 2, b.get_height()), ha="center",
+                        va="bottom", fontsize=7)
+        cpu = [res["sweep"]["rows"][r]["cpu_s"] for r in ("scalar", "lanes")]
+        bars = bx.bar(np.arange(2) + (k - 0.5) * 0.38, cpu, 0.38, label=tag)
+        bx.annotate(f"{res['sweep']['speedup']:.2f}x", (bars[1].get_x() + 0.19,
+                                                         bars[1].get_height()),
+                    ha="center", va="bottom", fontsize=7)
+    ax.set_xticks(x, ["C anchor", "scalar loop", "lockstep L=16", "lockstep L=32"])
+    ax.set_ylabel("CPU ns per trajectory step")
+    ax.set_title("pip_viv, Fig. 8 workload, 32 trajectories (x scalar)", fontsize=9)
+    ax.legend(fontsize=8)
+    bx.set_xticks(np.arange(2), ["run_sweep", "lanes=16"])
+    bx.set_ylabel("CPU s")
+    bx.set_title(f"grid of {result['sweep']['points']} Fig. 8 points", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="5 000 steps, median of 3")
     ap.add_argument("--steps", type=int, default=None)
     ap.add_argument("--repeat", type=int, default=None)
+    ap.add_argument("--plot", action="store_true",
+                    help="only redraw results/lockstep.png from the stored results")
     args = ap.parse_args(argv)
+    if args.plot:
+        plot(json.loads(RESULTS.read_text()), json.loads(BEFORE.read_text()), FIGURE)
+        print(f"written {FIGURE.relative_to(HERE.parent)}")
+        return 0
     steps = args.steps or (5_000 if args.quick else 20_000)
     repeats = args.repeat or (3 if args.quick else 5)
     from pipsym.generated import pip_viv
@@ -224,7 +269,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quick:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"\nwritten {RESULTS.relative_to(HERE.parent)}")
+        plot(result, json.loads(BEFORE.read_text()), FIGURE)
+        print(f"\nwritten {RESULTS.relative_to(HERE.parent)}, {FIGURE.relative_to(HERE.parent)}")
     return 0
 
 
