@@ -43,7 +43,7 @@ from __future__ import annotations
 
 import math
 
-from .config import EPS, crossed, flipped, jit
+from .config import EPS, crossed, flipped, jit, jit_hot
 from .methods import build_rc, dense, stage_states, trial
 
 # rows of the event-value workspace G (m columns)
@@ -55,7 +55,8 @@ GM = 4  # root-finder probe
 GS = 5  # stage check
 GN = 6  # after the nudge
 GP = 7  # previous point
-G_ROWS = 8
+GR = 8  # round-off level at the current point (roundoff_level)
+G_ROWS = 9
 
 
 @jit
@@ -176,24 +177,120 @@ def _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull):
     return h_pull
 
 
+#: Round-off level of an event function, in units of eps times its terms' size (see
+#: :func:`roundoff_level`).
+ROUNDOFF = 64.0
+_PROBE = 2.0**-20  # relative probe step of the term-size estimate
+
+
+@jit
+def roundoff_level(events, p, t, y, G, wy, st):
+    """G[GR] := the round-off level delta_k of each event function at the current point.
+
+    On a switching surface g_k itself is ~0, so its own size says nothing about the rounding
+    in it; what does is the size of its *terms*: the change of g_k when the state and the time
+    are perturbed by their own rounding (relative eps). That is estimated by three probes of
+    relative size eta = 2^-20 (the state scaled by 1 + eta, by 1 +- eta with alternating
+    signs, and the time scaled by 1 + eta):
+    S_k = max_probes(|g_k(t, y o (1 + eta s)) - g_k(t, y)|) / eta + |g_k(t (1 + eta), y) -
+    g_k(t, y)| / eta, about sum_i |dg_k/dy_i| |y_i| + |dg_k/dt| |t| (exact when one term
+    dominates; the two sign patterns keep a difference of two large terms, g = x - y at
+    x = y, from cancelling). delta_k = ROUNDOFF eps S_k: a value that rounding of a few dozen
+    operations on the state can produce. G[G0] must hold the values at (t, y).
+    """
+    m = G.shape[1]
+    for k in range(m):
+        G[GR, k] = 0.0
+    for probe in range(3):
+        for i in range(y.shape[0]):
+            s = -1.0 if (probe == 1 and i % 2 == 1) else 1.0
+            wy[i] = y[i] * (1.0 + s * _PROBE) if probe < 2 else y[i]
+        events(t * (1.0 + _PROBE) if probe == 2 else t, wy, p, G[GM])
+        for k in range(m):
+            d = abs(G[GM, k] - G[G0, k])
+            G[GR, k] = G[GR, k] + d if probe == 2 else max(G[GR, k], d)
+    st.cnt_events += 3
+    for k in range(m):
+        G[GR, k] *= ROUNDOFF * EPS / _PROBE
+
+
+@jit
+def drop_roundoff_flips(events, p, t, y, G, wy, st):
+    """Of the components that changed side between G[G0] (at t) and G[G1] (the trial end),
+    drop those whose values at *both* ends lie within their round-off level (see
+    :func:`roundoff_level`): such a sign change cannot be resolved in floating point (an
+    attractor on the surface: the Lorenz fixed point z = rho - 1 of its section event), it is
+    not a crossing and the side is kept (G[G1, k] := G[G0, k]). Returns whether a genuine
+    crossing remains."""
+    roundoff_level(events, p, t, y, G, wy, st)
+    genuine = False
+    for k in range(G.shape[1]):
+        if flipped(G[G0, k], G[G1, k]):
+            if abs(G[G0, k]) <= G[GR, k] and abs(G[G1, k]) <= G[GR, k]:
+                G[G1, k] = G[G0, k]
+            else:
+                genuine = True
+    return genuine
+
+
+@jit_hot
+def _inside(h_e, h_lo, phi_lo, h_hi, phi_hi):
+    """The guess ``h_e`` if it lies in the bracket (h_lo, h_hi), else regula falsi on the
+    bracket's ends, else bisection."""
+    if h_e > h_lo and h_e < h_hi:
+        return h_e
+    den = phi_lo - phi_hi
+    h_e = h_lo + (h_hi - h_lo) * phi_lo / den if den != 0.0 else 0.5 * (h_lo + h_hi)
+    if h_e > h_lo and h_e < h_hi:
+        return h_e
+    return 0.5 * (h_lo + h_hi)
+
+
+@jit_hot
+def _secant(h_lo, phi_lo, h_lo2, phi_lo2, close):
+    """The secant through the last two old-side points, aiming ``close / 4`` short of the
+    surface (-1 without a secant)."""
+    den = phi_lo - phi_lo2
+    return h_lo - phi_lo * (h_lo - h_lo2) / den - 0.25 * close if den != 0.0 else -1.0
+
+
+@jit
+def _dense_root(events, T, p, t, y, ynew, K, h, rc, G, ttol, wy):
+    """The earliest switch on the dense output of the trial (t, y) -> (t + h, ynew) that
+    crossed: ``(h_e, k)``, the old-side end of its bracket (time from t) and the component."""
+    build_rc(T, y, ynew, K, h, rc)
+    lo, _hi, k = find_root(events, p, rc, t, h, G, ttol, wy)
+    return lo * h, k
+
+
+@jit_hot
+def _trial_end(rhs, jac, events, T, p, t, y, h, K, ynew, yerr, G, st, Wk):
+    """A re-step of size h from (t, y), its end's event values in G[G1]; whether it crossed."""
+    st.cnt_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+    events(t + h, ynew, p, G[G1])
+    st.cnt_events += 1
+    return crossed(G[G0], G[G1])
+
+
 @jit
 def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy, ttol_user, st,
                 Wk):
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
     On entry the trial (t, y) -> (t + h_try, ynew) is in K, ynew, yerr and its end event
-    values in G[G1] (with a side change); Y is workspace for the stage states. The step size
-    h is searched so that the method's own step from (t, y) ends on the surface:
-    phi(h) = g_k(y_h) is bracketed in [h_lo, h_hi] (h_lo: the end and all internal stages on
-    the old side; h_hi: the end crossed). Guesses:
-    the earliest root on the dense output of the last trial that crossed, else the secant
-    through the last two old-side points; the Illinois rule keeps them in the bracket. If an
-    internal stage state crosses while the end does not (the end is then within O(h^3) of the
-    surface), the step is pulled back by twice that stage's distance and ends as a normal step;
-    the next step, very short, finishes the approach.
+    values in G[G1] (with a side change); Y is workspace for the stage states. Side changes at
+    round-off level are dropped first (:func:`drop_roundoff_flips`). The step size h is
+    searched so that the method's own step from (t, y) ends on the surface: phi(h) = g_k(y_h)
+    is bracketed in [h_lo, h_hi] (h_lo: the end and all internal stages on the old side;
+    h_hi: the end crossed). Guesses: the earliest root on the dense output of the last trial
+    that crossed, else the secant through the last two old-side points; the Illinois rule
+    keeps them in the bracket. If an internal stage state crosses while the end does not, the
+    step is pulled back by twice that stage's distance (:func:`_stage_pullback`) and ends as a
+    normal step; the next step, very short, finishes the approach.
 
     Returns ``(code, h, width, k, slope)``:
 
+    - 0: no genuine crossing (round-off only): the trial stands as a normal step;
     - 1: the step (of size h, in the arrays) ends on the old side within ``width`` (time) of
       the surface; ``k`` is the switching component and ``slope`` its rate;
     - 2: a normal step of size h (in the arrays) ending before the surface;
@@ -203,60 +300,34 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
     ``st.cnt_rhs`` accumulates right-hand-side evaluations, ``st.cnt_events`` event-function
     calls.
     """
+    if not drop_roundoff_flips(events, p, t, y, G, wy, st):
+        return 0, h_try, 0.0, -1, 0.0
     ttol = max(ttol_user, 16.0 * EPS * max(abs(t), h_try))
     close = max(ttol_user, 1e3 * EPS * max(abs(t), h_try))
-    h_lo = 0.0
-    phi_lo = 0.0
-    h_lo2 = 0.0
-    phi_lo2 = 0.0
-    h_hi = h_try
-    phi_hi = 0.0
-    kev = -1
-    have_lo = False
-    crossed_last = True
-    h_done = h_try
-    h_e = h_try
+    h_lo = phi_lo = h_lo2 = phi_lo2 = phi_hi = 0.0
+    h_hi = h_done = h_try
     h_pull = -1.0
-    kept = 0
-    collapsed = False
-    hi_is_stage = False
+    kev = -1
+    kept = 0  # Illinois: which end moved last (1 lo, 2 hi)
+    have_lo = collapsed = hi_is_stage = False
+    crossed_last = True
     for _it in range(40):
         if crossed_last:
-            # the earliest switch on the dense output of the trial that crossed
-            build_rc(T, y, ynew, K, h_done, rc)
-            lo, hi, k = find_root(events, p, rc, t, h_done, G, ttol, wy)
-            if k != kev:
-                # (another) component switches first: restart its bracket
-                kev = k
-                phi_hi = G[G1, kev]
-                have_lo = False
-                h_lo = 0.0
-                phi_lo = G[G0, kev]
-            h_e = lo * h_done
+            h_e, k = _dense_root(events, T, p, t, y, ynew, K, h_done, rc, G, ttol, wy)
+            if k != kev:  # (another) component switches first: restart its bracket
+                kev, phi_hi, have_lo, h_lo, phi_lo = k, G[G1, k], False, 0.0, G[G0, k]
         elif h_pull > 0.0:
-            h_e = h_pull
-            h_pull = -1.0
+            h_e, h_pull = h_pull, -1.0
         else:
-            # secant through the last two old-side points, aiming just short of the surface
-            den = phi_lo - phi_lo2
-            h_e = h_lo - phi_lo * (h_lo - h_lo2) / den - 0.25 * close if den != 0.0 else -1.0
-        if not (h_e > h_lo and h_e < h_hi):
-            den = phi_lo - phi_hi
-            h_e = h_lo + (h_hi - h_lo) * phi_lo / den if den != 0.0 else 0.5 * (h_lo + h_hi)
-            if not (h_e > h_lo and h_e < h_hi):
-                h_e = 0.5 * (h_lo + h_hi)
+            h_e = _secant(h_lo, phi_lo, h_lo2, phi_lo2, close)
+        h_e = _inside(h_e, h_lo, phi_lo, h_hi, phi_hi)
         if h_hi - h_lo <= ttol or t + h_e <= t:
             collapsed = True
             break
-        st.cnt_rhs += trial(rhs, jac, T, t, y, h_e, p, K, ynew, yerr, Wk)
-        events(t + h_e, ynew, p, G[G1])
-        st.cnt_events += 1
+        crossed_last = _trial_end(rhs, jac, events, T, p, t, y, h_e, K, ynew, yerr, G, st, Wk)
         h_done = h_e
-        crossed_last = crossed(G[G0], G[G1])
         if crossed_last:
-            h_hi = h_e
-            hi_is_stage = False
-            phi_hi = G[G1, kev]
+            h_hi, phi_hi, hi_is_stage = h_e, G[G1, kev], False
             if kept == 2:
                 phi_lo *= 0.5
             kept = 2
@@ -264,26 +335,21 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         # the end is on the old side: are the internal stages too?
         h_pull = _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull)
         if h_pull > 0.0:
-            h_hi = h_e
-            hi_is_stage = True
+            h_hi, hi_is_stage = h_e, True
             if h_pull <= h_lo:
                 h_pull = 0.5 * (h_lo + h_e)
             if have_lo and h_pull - h_lo < 0.5 * (h_e - h_lo):
-                # a clean step that close is already known
-                h_pull = -1.0
-                break
+                break  # a clean step that close is already known
             continue
-        # a clean old-side step
-        slope = (G[G1, kev] - (phi_lo if have_lo else G[G0, kev])) / (h_e - h_lo)
-        h_lo2 = h_lo if have_lo else 0.0
-        phi_lo2 = phi_lo if have_lo else G[G0, kev]
-        h_lo = h_e
-        phi_lo = G[G1, kev]
-        have_lo = True
+        # a clean old-side step (h_lo = 0 until the first one)
+        phi_ref = phi_lo if have_lo else G[G0, kev]
+        slope = (G[G1, kev] - phi_ref) / (h_e - h_lo)
+        h_lo2, phi_lo2, h_lo, phi_lo, have_lo = h_lo, phi_ref, h_e, G[G1, kev], True
         if kept == 1:
             phi_hi *= 0.5
         kept = 1
-        if slope != 0.0 and abs(phi_lo / slope) <= close:
+        if slope != 0.0 and (abs(phi_lo / slope) <= close or abs(phi_lo) <= G[GR, kev]):
+            # within the time tolerance, or as close as the state's rounding lets it get
             return 1, h_e, abs(phi_lo / slope), kev, slope
         if hi_is_stage:
             break  # stage-limited: the next, short, step finishes the approach
@@ -291,11 +357,8 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         if collapsed and kev >= 0:
             return 3, 0.0, ttol, kev, 0.0
         return 4, h_done, 0.0, -1, 0.0
-    # a normal step to the closest clean point
-    if h_done != h_lo:
-        st.cnt_rhs += trial(rhs, jac, T, t, y, h_lo, p, K, ynew, yerr, Wk)
-        events(t + h_lo, ynew, p, G[G1])
-        st.cnt_events += 1
+    if h_done != h_lo:  # a normal step to the closest clean point
+        _trial_end(rhs, jac, events, T, p, t, y, h_lo, K, ynew, yerr, G, st, Wk)
     return 2, h_lo, 0.0, -1, 0.0
 
 
