@@ -12,7 +12,10 @@
     lambda_1 over (Omega_0 / Omega_ld, mu0) at Ur = 6, continuation up the drive for each mu0
     (a grid sweep: distributed over local processes or Dask like any sweep).
 
-Run lengths (riser periods): quick 10 transient + 10 window, full 30 + 30 (Fig. 8's); the map
+Run lengths (riser periods): quick 10 transient + 10 window, full 30 + 30 (Fig. 8's) at every
+other drive speed of Fig. 8's grid (100 speeds, step 0.1 Omega_ld: in region III the tangent
+dynamics of the stick band take DOPRI5 ~10^5 steps per riser period, about 5 CPU seconds per
+point); the map
 uses 10 + 10 and 30 x 6 points (quick 12 x 4). lambda_1 is in units of the dimensionless time
 tau = w_s t.
 """
@@ -45,7 +48,7 @@ def _run(periods: float) -> RunConfig:
 
 def lyap8_sweeps(quick: bool = False) -> dict[str, Sweep]:
     """The Fig. 8 drive sweep with lambda_1 and K per point."""
-    drives = np.round(np.linspace(0.2, 10.0, 30) if quick else np.linspace(0.05, 10.0, 200), 6)
+    drives = np.round(np.linspace(0.2, 10.0, 30) if quick else np.linspace(0.1, 10.0, 100), 6)
     s = continuation("pip_viv", "drive", drives, fixed={"Ur": 6.0, "mu0": 0.2},
                      run=_run(10.0 if quick else 30.0), name=f"lyap8{_q(quick)}")
     return {s.name: s}
