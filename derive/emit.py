@@ -197,8 +197,13 @@ def _free(pairs) -> set:
     return set().union(set(), *(sp.sympify(e).free_symbols for _, e in pairs))
 
 
-def _print_lines(pairs, printer: KernelPrinter) -> list[str]:
-    return [f"{getattr(target, 'name', target)} = {printer.doprint(e)}" for target, e in pairs]
+def _body_text(pairs, states: tuple[sp.Symbol, ...], params: tuple[sp.Symbol, ...],
+               tau: sp.Symbol, printer: KernelPrinter) -> str:
+    """The indented statements: the unpacking of what ``pairs`` use, then one assignment per
+    ``(target, expression)`` pair, in order."""
+    lines = _unpack_lines(_free(pairs), states, params, tau, printer)
+    lines += [f"{getattr(target, 'name', target)} = {printer.doprint(e)}" for target, e in pairs]
+    return textwrap.indent("\n".join(lines), "    ")
 
 
 def _function_body(
@@ -216,9 +221,8 @@ def _function_body(
     """
     exprs, states, params = _local_names(exprs, states, params)
     replacements, reduced = _cse(exprs)
-    pairs = [*replacements, *zip(targets, reduced, strict=True)]
-    lines = _unpack_lines(_free(pairs), states, params, tau, printer) + _print_lines(pairs, printer)
-    return textwrap.indent("\n".join(lines), "    ")
+    return _body_text([*replacements, *zip(targets, reduced, strict=True)], states, params, tau,
+                      printer)
 
 
 def _full_expressions(replacements: list[tuple[sp.Symbol, sp.Expr]]) -> dict[sp.Expr, sp.Symbol]:
@@ -255,9 +259,7 @@ def _fused_body(
                                      start=len(replacements))
     pairs = [*replacements, *zip(f_targets, reduced, strict=True), *g_replacements,
              *zip(g_targets, g_reduced, strict=True)]
-    used = _free(pairs)
-    lines = _unpack_lines(used, states_, params_, tau, printer) + _print_lines(pairs, printer)
-    return textwrap.indent("\n".join(lines), "    ")
+    return _body_text(pairs, states_, params_, tau, printer)
 
 
 def _names(symbols) -> str:

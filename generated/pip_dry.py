@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             36d105ed9a51f47a61deade63254812325609126a21e1c701d4c0a6afbc628be
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

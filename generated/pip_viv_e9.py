@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             7b2e17b6580eb2f4cb3954f6613bb8b50d1600c158a2349a5cb2f92d8ac39488
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             37e9a3b1bf34378b925adaa5d21d33e37d2ca515b5a2efc7cc9f10bd7cb28f16
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)

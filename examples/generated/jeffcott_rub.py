@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             4d6a05b38cb8b5bf5e813aa6e04bae2474cf0cf135675b07eb1babd4a360babe
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             bd3c926a4ff7a8479763073a35fad893a7b16dfe8725e092f3efcffa764bf1f3
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()

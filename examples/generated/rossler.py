@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             01b7ca4946b0d30b6fd7adeea8db9fd0ca378aff17586b671ffefcdfd413fb50
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()

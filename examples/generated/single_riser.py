@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)

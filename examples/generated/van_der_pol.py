@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             0ec3e5067cdc2b46f47c98b13e16408f6405d31b19633c4f9268d8e67ffe67bd
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98
-Body hash:             610af93e4782841b1f21bb20730c4142e3a658c73976b04cfbe4d582c7583ed5
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      36d105ed9a51f47a61deade63254812325609126a21e1c701d4c0a6afbc628be
+Body hash:             f8356a544c39c1a767b0fd45e972c39a2a4a3c066a782f76d2ee5b9aa7876980
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = 'f8e7a8c2ed58cbc79f67ac0e4bd0474d993d34fcc9876d382faa7e48dfc17b98'
+KERNEL_BODY_HASH = '36d105ed9a51f47a61deade63254812325609126a21e1c701d4c0a6afbc628be'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      fe9d9d9e7a28a60592e6fa508d806ed12bc9ef61ea1f16cca6ede3fa328a2829
-Body hash:             02b168f0e8a932ad3640cf2aea308c56713e3ef39dab77e000dad9debf5f46eb
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      01559597a3b29a73f44327c9aab925cfb9a635e9cabd5041672259327e4d73b1
+Body hash:             3a7d517bc7bff3c6bb1e27bb8ca6f0cc88ea03d4326ef66fd66a08dbb238a3c6
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = 'fe9d9d9e7a28a60592e6fa508d806ed12bc9ef61ea1f16cca6ede3fa328a2829'
+KERNEL_BODY_HASH = '01559597a3b29a73f44327c9aab925cfb9a635e9cabd5041672259327e4d73b1'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

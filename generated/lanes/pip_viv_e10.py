@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      036e4acf4ecf08b9fb1c38176df1b82b386536be69e56bff021bb177cb6848ca
-Body hash:             40d118129cb0e4f4ce9aca4f2341b7c0c08a373e1d044b88664ea9c4c88de1f7
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      6bfdc3aa5d320c33f1c851ccb34269623d28c7383c13c461fefb28bef5a1453e
+Body hash:             b98336ebfec8aa5f4214c4a92f7214decd324c7e1ff0d105c3c4ca7fcad88dac
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '036e4acf4ecf08b9fb1c38176df1b82b386536be69e56bff021bb177cb6848ca'
+KERNEL_BODY_HASH = '6bfdc3aa5d320c33f1c851ccb34269623d28c7383c13c461fefb28bef5a1453e'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      c428d12bae087ab17ce6cbd9a7e0841a6e1f06ad26d0aff1cfe862e991bc0b3e
-Body hash:             7efeeb002666ed64f2fb6695784c2a12fdee1dbeea07030b072da24ae59ca1ac
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      66318d663e64019b998e4312e7418b49594bead41719ad7c9cefcde060eb80dc
+Body hash:             8ec8c22b3feeee048d50e1404a77a7f3f669ee38fa19e86a497f2eb17360ec49
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'c428d12bae087ab17ce6cbd9a7e0841a6e1f06ad26d0aff1cfe862e991bc0b3e'
+KERNEL_BODY_HASH = '66318d663e64019b998e4312e7418b49594bead41719ad7c9cefcde060eb80dc'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

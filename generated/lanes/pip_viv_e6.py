@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      9b6849a407669491168ce8c96e7994fc4ee24e25ee6844d57798defb67aac851
-Body hash:             91fe7977e420b28bf280ed784a485731152722551d395d06e7d60719601a29de
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      73fb49fcc52be03cfab64858c944d54604e2e4a84bf0243efc206da50a668979
+Body hash:             659a4892457cfbb6d531091417aeb09761a546567893f1103b306edd43383099
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = '9b6849a407669491168ce8c96e7994fc4ee24e25ee6844d57798defb67aac851'
+KERNEL_BODY_HASH = '73fb49fcc52be03cfab64858c944d54604e2e4a84bf0243efc206da50a668979'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      7b2e17b6580eb2f4cb3954f6613bb8b50d1600c158a2349a5cb2f92d8ac39488
-Body hash:             a3e41da057627baf9b363deb0a548dc03da8619030ae87e0e5905d29e4d4c4b1
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      37e9a3b1bf34378b925adaa5d21d33e37d2ca515b5a2efc7cc9f10bd7cb28f16
+Body hash:             61d32fc4a45963cb29dc4f0414a72becb8fcbb6bd7012594a607ca9a86cc593d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '7b2e17b6580eb2f4cb3954f6613bb8b50d1600c158a2349a5cb2f92d8ac39488'
+KERNEL_BODY_HASH = '37e9a3b1bf34378b925adaa5d21d33e37d2ca515b5a2efc7cc9f10bd7cb28f16'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      3e13c44e5e7f26b3bbef830c4a9f0e9a9c51e890b058777d611c054bfabbdcc6
-Body hash:             ee64762296f2665387e44a418044811fd72b48427b4566134a7cf06e4cc19c58
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      ea7bd333ad44a5ba22621c64d0732dfba324f971029a07166019544c5c3c9da3
+Body hash:             64a69e7fba2e0eb533afd4037ab34c98d018601eb8f5dc27be1c0bb5df3fe318
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '3e13c44e5e7f26b3bbef830c4a9f0e9a9c51e890b058777d611c054bfabbdcc6'
+KERNEL_BODY_HASH = 'ea7bd333ad44a5ba22621c64d0732dfba324f971029a07166019544c5c3c9da3'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

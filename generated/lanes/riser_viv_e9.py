@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      e4189929aaa4e3831f010bf053569bb1746f5389332ad137a881b67ecfb3cdfa
-Body hash:             e9020574e8a925af852527a77cc007ba2c86be11d00201e8fb24be4fb1d6965d
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      424f6c619ba83bf58c1869be19ea09ce616bf1c8a4fe65c0cbb2546dce62684c
+Body hash:             b2f3b9a2a99b5674a17063568f278984f5afa2f27152505e93262eaf308d42b0
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = 'e4189929aaa4e3831f010bf053569bb1746f5389332ad137a881b67ecfb3cdfa'
+KERNEL_BODY_HASH = '424f6c619ba83bf58c1869be19ea09ce616bf1c8a4fe65c0cbb2546dce62684c'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b
-Body hash:             24f0199ca9a1f2c02ef0eb61bf94d3be415a8480850d548f3e5092d2d3d34c75
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0
+Body hash:             f5458874425f12bb348ec134edd0d500de819e98122e07d94c1390971ac8c6cb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = '3ddc28de16ea65918d63f7576baba3c5a95b89a44252029a244a5c35b603746b'
+KERNEL_BODY_HASH = 'f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

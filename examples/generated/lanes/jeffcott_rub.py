@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      4d6a05b38cb8b5bf5e813aa6e04bae2474cf0cf135675b07eb1babd4a360babe
-Body hash:             545a33a4f178f878a83fdcd665dfb343e5510e1d35f2c9ac12a5b7a018c3e5cd
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b
+Body hash:             bbfdd1e64f36ae59c397f01b6fe3deb97442a9961af168759bb7e7f4f5e64ca0
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '4d6a05b38cb8b5bf5e813aa6e04bae2474cf0cf135675b07eb1babd4a360babe'
+KERNEL_BODY_HASH = 'fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

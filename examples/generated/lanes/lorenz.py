@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      bd3c926a4ff7a8479763073a35fad893a7b16dfe8725e092f3efcffa764bf1f3
-Body hash:             26b101ef601e66277e372c8b4edd6637d3b85a98ca94392edcb2117cee664a7c
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a
+Body hash:             379aded27ad6e56d46e6f8544dc5052f1b3498ba1c840cecbe7fa6fc912efd68
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = 'bd3c926a4ff7a8479763073a35fad893a7b16dfe8725e092f3efcffa764bf1f3'
+KERNEL_BODY_HASH = 'c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      01b7ca4946b0d30b6fd7adeea8db9fd0ca378aff17586b671ffefcdfd413fb50
-Body hash:             04890c6f33110166cbea0e330cac82e98407bf867e3681e82fe063df28d9ecf6
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21
+Body hash:             7d526bc50863834fbe542b5a71f78b99bd75cc37202138a9e93b48e40bdd3e4e
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '01b7ca4946b0d30b6fd7adeea8db9fd0ca378aff17586b671ffefcdfd413fb50'
+KERNEL_BODY_HASH = '8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec
-Body hash:             f674ca7772c08bfba5896d1f81450b3c45b594ae395b03623bff1a4128eb8d2f
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f
+Body hash:             9eb23283bcee673a66d4ea6deb55dea77a279eecbc0a4ff3acb9311b11ca6668
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = 'f594815e3a5802c9c7af904cf4d0debe5e42205d803211bfdd03c2ae8b5756ec'
+KERNEL_BODY_HASH = '65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      0ec3e5067cdc2b46f47c98b13e16408f6405d31b19633c4f9268d8e67ffe67bd
-Body hash:             b0dcd5151ea6974d62725ebdb07a2061b390ca9b6895460c6682a477403972ed
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea
+Body hash:             c2bbed783db6ab62ffdf411266493e14a6b37dcee0a5e3f946fd2808a1f4fbd5
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '0ec3e5067cdc2b46f47c98b13e16408f6405d31b19633c4f9268d8e67ffe67bd'
+KERNEL_BODY_HASH = 'ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

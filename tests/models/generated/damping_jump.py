@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             5e505bfebdf802dbb52866d864091db218cbd32001118ab9679996c5c4d3b975
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             d8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Body hash:             19971e5827a4ad9b16140de98f2450ca8f84c78b2ddbf4c4552b3f3a00c03fe6
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Body hash:             7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625'
+GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      5e505bfebdf802dbb52866d864091db218cbd32001118ab9679996c5c4d3b975
-Body hash:             46816f1544d5ac935750c22b64a7c61de4604d88cf21fad2e736a54b71634276
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      d8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60
+Body hash:             a614b793c0f2577ee805a42449953587a93f55beb3a981bd84e25b57332599b1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = '5e505bfebdf802dbb52866d864091db218cbd32001118ab9679996c5c4d3b975'
+KERNEL_BODY_HASH = 'd8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        1b950d645e751e74b74ca528b106fb3c4a41a3803fe7c5c6b8081895d1fcd625
-Lanes generator hash:  525f739158dbd3036f70bb951ca0389c564481c4462aa144a5dd39aff18f4bf4
-Kernel body hash:      19971e5827a4ad9b16140de98f2450ca8f84c78b2ddbf4c4552b3f3a00c03fe6
-Body hash:             ed6fe74d41f7ca6fc9a906dbd49609d92924e6fb0bdfb747c0a7a0dd448c5a28
+Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
+Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
+Kernel body hash:      7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600
+Body hash:             981cc1079bce2e44fb1a4c57d0f1225a6be96525e72defb0516abd28b5e2db8f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '19971e5827a4ad9b16140de98f2450ca8f84c78b2ddbf4c4552b3f3a00c03fe6'
+KERNEL_BODY_HASH = '7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
