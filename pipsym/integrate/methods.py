@@ -38,6 +38,7 @@ from fractions import Fraction as F
 import numpy as np
 
 from .config import jit, jit_hot
+from .dop853 import extended, extended_rc, method_fields, mixed_error
 from .rosenbrock import DENSE_ROWS, rosenbrock_rc, rosenbrock_trial
 
 __all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock"]
@@ -71,6 +72,18 @@ class Method:
     fsal : bool
         Whether the last stage equals f(t + h, y_new) (first same as last). Informational:
         the driver evaluates f at the step end for every method and reuses it.
+    extra_A, extra_c : tuple
+        Extra stages of the dense output (DOP853: 3), evaluated only when the dense output is
+        wanted: row q holds a_(q, j) over k_0 .. k_s and then the extra stages before q.
+        They select the *extended* packed layout (dop853.py).
+    dense_ext : tuple of tuple of float
+        With extra stages: the dense rows r4, r5, ... over the s + 1 + e derivatives.
+    b_low : tuple of float or None
+        With extra stages: the s + 1 weights of a second, lower-order embedded solution,
+        combined with the first into one estimate (dop853.py, :func:`mixed_error`).
+    estimate_order : int or None
+        q of the controller exponent 1 / (q + 1) when the estimate is not the plain
+        difference of the pair (DOP853's combined estimate is O(h^8): 7).
     """
 
     name: str
@@ -83,6 +96,11 @@ class Method:
     dense: tuple[float, ...] | None = None
     dense_order: int = 3
     fsal: bool = False
+    extra_A: tuple[tuple[float, ...], ...] = ()
+    extra_c: tuple[float, ...] = ()
+    dense_ext: tuple[tuple[float, ...], ...] = ()
+    b_low: tuple[float, ...] | None = None
+    estimate_order: int | None = None
 
     @property
     def stages(self) -> int:
@@ -99,6 +117,8 @@ class Method:
         """The step controller's exponent 1 / (q + 1), q = the lower order of the pair."""
         if self.b_hat is None:
             return 1.0 / (self.order + 1)
+        if self.estimate_order is not None:
+            return 1.0 / (self.estimate_order + 1)
         return 1.0 / (min(self.order, self.error_order or self.order) + 1)
 
     def packed(self) -> np.ndarray:
@@ -115,7 +135,30 @@ class Method:
         T[s + 2, :s] = [float(c) for c in self.c]
         if self.dense is not None:
             T[s + 3] = [float(d) for d in self.dense]
-        return T
+        return np.vstack([T, self._extended_rows(T)]) if self.extra_A else T
+
+    @property
+    def dense_rows(self) -> int:
+        """Rows of dense-output coefficients the compiled code needs (the driver's rc)."""
+        return 4 + len(self.dense_ext) if self.extra_A else 5
+
+    def _extended_rows(self, T: np.ndarray) -> np.ndarray:
+        """The rows after the standard ones in the extended layout (dop853.py), and its
+        header in row 0 of T."""
+        s = self.stages
+        e, nd = len(self.extra_A), len(self.dense_ext)
+        X = np.zeros((3 + e + nd, s + 1))
+        T[0, :3] = 1.0, e, nd
+        for q, row in enumerate(self.extra_A):
+            X[q, :min(len(row), s + 1)] = row[:s + 1]
+            X[e, q] = self.extra_c[q]
+            X[e, e + q * (q - 1) // 2:e + q * (q + 1) // 2] = row[s + 1:]
+        for r, row in enumerate(self.dense_ext):
+            X[e + 1 + r] = row[:s + 1]
+            X[e + 1 + nd, r * e:(r + 1) * e] = row[s + 1:]
+        b = [*self.b, 0.0]
+        X[e + 2 + nd] = [float(F(bj) - F(bl)) for bj, bl in zip(b, self.b_low, strict=True)]
+        return X
 
     def check(self) -> None:
         """Check the tableau's shape and the order-1 conditions (c_i = sum_j a_ij, sum b = 1)."""
@@ -132,9 +175,17 @@ class Method:
             raise ValueError(f"method {self.name!r}: c must equal the row sums of A")
         if not math.isclose(float(sum(self.b)), 1.0, abs_tol=1e-14):
             raise ValueError(f"method {self.name!r}: the weights b must sum to 1")
-        for name, v in (("b_hat", self.b_hat), ("dense", self.dense)):
+        for name, v in (("b_hat", self.b_hat), ("dense", self.dense), ("b_low", self.b_low)):
             if v is not None and len(v) != s + 1:
                 raise ValueError(f"method {self.name!r}: {name} must have {s + 1} entries")
+        e = len(self.extra_A)
+        if e and not (e <= 3 and len(self.dense_ext) == e + 1 and len(self.extra_c) == e
+                      and self.b_low is not None and self.dense is None
+                      and all(len(r) <= s + 1 + q for q, r in enumerate(self.extra_A))
+                      and all(len(r) == s + 1 + e for r in self.dense_ext)):
+            raise ValueError(f"method {self.name!r}: extra dense stages need 1 .. 3 stages "
+                             "(row q over the s + 1 derivatives and the extra stages before "
+                             "q), e + 1 dense rows over all of them and b_low")
 
 
 RK4 = Method(
@@ -167,6 +218,11 @@ DOPRI5 = Method(
     dense_order=4,
     fsal=True,
 )
+
+# Hairer's DOP853 (dop853.py): order 8, estimators of orders 5 and 3, 7th-order dense output
+# with 3 extra stages.
+DOP853 = Method(**method_fields())
+
 
 @dataclass(frozen=True)
 class RosenbrockMethod(Method):
@@ -311,7 +367,7 @@ RODAS5P = rosenbrock(
 )
 
 #: The registry: name -> :class:`Method`. Adding a method is one entry here.
-METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, RODAS4, RODAS5P)}
+METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, DOP853, RODAS4, RODAS5P)}
 
 for _m in METHODS.values():
     _m.check()
@@ -347,7 +403,7 @@ def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     ``jac`` and the workspace ``Wk``; explicit methods use neither.
     """
     s = T.shape[1] - 1
-    if T.shape[0] > s + 4:
+    if is_rosenbrock(T):
         return rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
     explicit_stages(rhs, T, t, y, h, p, K, ynew)
     rhs(t + h, ynew, p, K[s])
@@ -355,7 +411,7 @@ def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     return s
 
 
-@jit
+@jit_hot
 def explicit_stages(rhs, T, t, y, h, p, K, ynew):
     """The stages of an explicit trial step: K[1:s] and ``ynew`` (not K[s] = f(t + h, ynew),
     which the caller evaluates: :func:`trial`, or the driver with the kernel's fused
@@ -380,6 +436,8 @@ def embedded_error(T, h, K, yerr):
         if e != 0.0:
             for i in range(n):
                 yerr[i] += e * K[j, i]
+    if extended(T):
+        mixed_error(T, h, K, yerr)
 
 
 @jit
@@ -392,11 +450,25 @@ def stage_states(T, y, h, K, Y):
         combine(y, h, T, r, K, r, Y[r])
 
 
+@jit_hot
+def is_rosenbrock(T):
+    """Whether the packed tableau is a Rosenbrock method's (more rows, standard header)."""
+    return T[0, 0] == 0.0 and T.shape[0] > T.shape[1] + 3
+
+
 @jit
 def dense1(rc, theta, i):
-    """Component i of the dense output at theta (units of the step)."""
+    """Component i of the dense output at theta (units of the step): Horner in the nested
+    form of the module docstring, theta and 1 - theta alternating (any number of rows)."""
     th1 = 1.0 - theta
-    return rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i] + th1 * rc[4, i])))
+    m = rc.shape[0]
+    if m == 5:
+        return rc[0, i] + theta * (rc[1, i] + th1 * (rc[2, i] + theta * (rc[3, i]
+                                                                          + th1 * rc[4, i])))
+    v = rc[m - 1, i]
+    for r in range(m - 2, -1, -1):
+        v = rc[r, i] + (theta if r % 2 == 0 else th1) * v
+    return v
 
 
 @jit
@@ -411,9 +483,10 @@ def build_rc(T, y, ynew, K, h, rc):
     """Dense-output coefficients of the step (t, y) -> (t + h, ynew) (module docstring; a
     Rosenbrock method's own extension: rosenbrock.rosenbrock_rc)."""
     s = T.shape[1] - 1
-    if T.shape[0] > s + 4:
+    if is_rosenbrock(T):
         rosenbrock_rc(T, y, ynew, K, h, rc)
         return
+    ext = extended(T)
     for i in range(y.shape[0]):
         d = ynew[i] - y[i]
         bspl = h * K[0, i] - d
@@ -425,6 +498,26 @@ def build_rc(T, y, ynew, K, h, rc):
         for j in range(s + 1):
             a += T[s + 3, j] * K[j, i]
         rc[4, i] = h * a
+        if ext:  # without the extra stages: the cubic Hermite interpolant
+            for r in range(4, rc.shape[0]):
+                rc[r, i] = 0.0
+
+
+@jit
+def dense_rc(rhs, T, p, t, y, ynew, K, h, rc):
+    """The method's full dense output of the step (t, y) -> (t + h, ynew): :func:`build_rc`,
+    or for an extended-layout method (DOP853) with room in ``rc`` its extension with the extra
+    stages (dop853.extended_rc). Returns the number of rhs calls it made."""
+    if extended(T) and rc.shape[0] >= 4 + int(T[0, 2]):
+        return extended_rc(rhs, T, p, t, y, ynew, K, h, rc)
+    build_rc(T, y, ynew, K, h, rc)
+    return 0
+
+
+@jit_hot
+def dense_rows(T):
+    """Rows of dense-output coefficients the method's full dense output needs."""
+    return 4 + int(T[0, 2]) if extended(T) else 5
 
 
 @jit
@@ -433,6 +526,5 @@ def line_rc(y, yb, rc):
     for i in range(y.shape[0]):
         rc[0, i] = y[i]
         rc[1, i] = yb[i] - y[i]
-        rc[2, i] = 0.0
-        rc[3, i] = 0.0
-        rc[4, i] = 0.0
+        for r in range(2, rc.shape[0]):
+            rc[r, i] = 0.0
