@@ -57,7 +57,7 @@ from .config import (
     jit_hot,
 )
 from .events import G0, G1, G_ROWS, GN, GP, locate_step, nudge, record_events, terminal_hit
-from .methods import build_rc, embedded_error, explicit_stages, line_rc, trial
+from .methods import dense_rc, dense_rows, embedded_error, explicit_stages, line_rc, trial
 from .observers import BUFFERS_T, needs_dense, observe_dense, observe_point, observe_start
 
 __all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "loop_start",
@@ -242,12 +242,13 @@ def _cross_switch(events, p, t, y, k0, G, cfg, st, yb, term, E):
 
 
 @jit_hot
-def _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy):
-    """Observe the interval (t, t_b] and its end point (observers.py)."""
+def _observe(rhs, outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy):
+    """Observe the interval (t, t_b] and its end point (observers.py). The method's dense
+    output may evaluate ``rhs`` (DOP853's extra stages: methods.dense_rc)."""
     obs = 1 if st.started != 0 else 0
     if needs_dense(cfg, st, ob, t_b, y_b):
         if is_step:
-            build_rc(T, y, y_b, K, t_b - t, rc)
+            st.n_rhs += dense_rc(rhs, T, p, t, y, y_b, K, t_b - t, rc)
         else:
             line_rc(y, y_b, rc)
         obs = observe_dense(outputs, p, t, t_b - t, rc, t_b, cfg, ob, st, wy)
@@ -346,7 +347,7 @@ def _loop_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg, atol, term, ob, 
             break
         if outcome == _RETRY:
             continue
-        _observe(outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy)
+        _observe(rhs, outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy)
         t_a = t
         t = t_b
         for i in range(n):
@@ -376,7 +377,7 @@ def _driver_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a, atol, term, 
     K = np.zeros((s + 1, n))  # stage derivatives; K[s] = f at the step end
     Y = np.zeros((s, n))  # stage states
     V = np.zeros((5, n))  # y, ynew, yerr, the nudged state, scratch
-    rc = np.zeros((5, n))  # dense-output coefficients
+    rc = np.zeros((dense_rows(T), n))  # dense-output coefficients
     G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
     Wk = np.zeros((2 * n + 6, n))  # Rosenbrock workspace (rosenbrock.workspace_rows)
     _loop(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, ob, E, st_a[0],
