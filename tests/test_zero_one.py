@@ -107,3 +107,29 @@ def test_bad_chaos_configuration_is_named():
     with pytest.raises(ParameterError, match="renorm_dt"):
         RunConfig(chaos={"lyapunov": 1, "renorm_dt": 0.0})
     assert RunConfig(chaos={"lyapunov": 0}).chaos is None
+
+
+def test_chaos_window_fraction_and_cost_are_the_direct_estimate():
+    """lyapunov_window = w: the stored exponent is pipsym.lyapunov's over the first w of the
+    observation window, from the stored window-start state (an independent call); the chaos
+    reductions' own wall time is stored and lies inside the point's."""
+    from pipsym.dynamics.lyapunov import lyapunov
+    from pipsym.sweep import RunConfig, continuation, run_sweep
+    from pipsym.validation import ParameterError
+
+    chaos = {"lyapunov": 1, "lyapunov_window": 0.25, "renorm_dt": 0.5, "method": "rk4",
+             "dt": 0.005}
+    run = RunConfig(transient=20, window=40, method="rk4", dt=0.005, samples_per_period=8,
+                    max_samples=16, chaos=chaos)
+    s = continuation(lorenz.__file__, "rho", [28.0], directions=("up",), start="state",
+                     y0=(1.0, 1.0, 20.0), run=run)
+    ds = run_sweep(s, n_workers=1, progress=False).squeeze()
+    lam = float(ds["lyapunov"])
+    y_obs = integrate(load(lorenz), [1.0, 1.0, 20.0], [10.0, 28.0, 8.0 / 3.0], (0.0, 40.0),
+                      method="rk4", dt=0.005, max_samples=0, outputs=False).y_final
+    direct = lyapunov(lorenz, {"rho": 28.0}, y_obs, t0=40.0, t_end=50.0, n_exponents=1,
+                      method="rk4", dt=0.005, renorm_dt=0.5)
+    assert lam == pytest.approx(direct.lambda1, rel=1e-6)
+    assert 0.0 < float(ds["chaos_seconds"]) < float(ds["elapsed"])
+    with pytest.raises(ParameterError, match="lyapunov_window"):
+        RunConfig(chaos={"lyapunov": 1, "lyapunov_window": 1.5})
