@@ -70,6 +70,13 @@ def _changes(a: BranchPoint, b: BranchPoint) -> list[tuple[str, Any]]:
     return found
 
 
+def _graze_tol(eng: _Continuer, scale: float) -> float:
+    """The tolerance on a grazing monitor: ``locate_tol``, or 1e-3 of the monitor's size a
+    step away when that is smaller (in the PIP's stiff wall the rolling whirl penetrates by
+    1e-8: an absolute 1e-7 would accept any orbit in contact as the grazing one)."""
+    return min(eng.locate_tol, 1e-3 * abs(scale))
+
+
 def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray, ds: float
                       ) -> tuple[BranchPoint, str, tuple[int, int]] | None:
     """After a failed step: locate a grazing ahead of the last point from its own side.
@@ -92,8 +99,8 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
                 continue
             slope = (ga - gp) / (a.s - prev.s)
             if 0 < -ga / slope <= ds:
-                candidates.append((-ga / slope, i, side, ga, slope))
-    for sigma, i, side, ga, slope in sorted(candidates):
+                candidates.append((-ga / slope, i, side, ga, slope, _graze_tol(eng, gp)))
+    for sigma, i, side, ga, slope, tol in sorted(candidates):
         s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
         best = None
         for _ in range(10):
@@ -108,12 +115,12 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
                 best = (pt, g)
                 break
             best = (pt, g)
-            if abs(g) <= eng.locate_tol:
+            if abs(g) <= tol:
                 break
             slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
             s_lo, g_lo = sigma, g
             sigma = s_lo - g / slope * (1 + 1e-6)
-        if best is not None and abs(best[1]) <= 1e3 * eng.locate_tol:
+        if best is not None and abs(best[1]) <= 1e3 * tol:
             name = eng.sh.kernel.event_names[i]
             best[0].label = "grazing"
             return (best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}",
@@ -163,6 +170,8 @@ def _locate(eng: _Continuer, a: BranchPoint, Za: np.ndarray, b: BranchPoint, ds:
     sa, sb = 0.0, ds
     best, fbest = b, fb
     tol = eng.locate_tol * (10.0 if kind == "fold" else 1.0)
+    if kind == "grazing":
+        tol = _graze_tol(eng, max(abs(fa), abs(fb)))
     side = 0
     failures = 0
     for _ in range(16):
@@ -207,7 +216,7 @@ def cross_grazing(eng: _Continuer, a: BranchPoint, graze: BranchPoint, which: tu
     synchronous whirl meeting the wall), lies in it. The two sides are smooth branches that
     meet at Z_g at an angle, so the old side's predictor cannot be corrected there. Two ways
     across, tried in turn (the first that gives an orbit with the grazing monitor ``which``
-    beyond the old side by more than ``locate_tol`` is taken):
+    beyond the old side, by more than 1e-6 of its size at the last regular point, is taken):
 
     1. :func:`_cross_by_tangent`: the new side's tangent from the Jacobian evaluated just
        across the surface, then the usual predictor and corrector;
@@ -215,11 +224,12 @@ def cross_grazing(eng: _Continuer, a: BranchPoint, graze: BranchPoint, which: tu
 
     Returns (point, Z, dR/dZ, iterations) or None.
     """
-    old = np.sign(_psi(a, "grazing", which))
+    g_last = _psi(a, "grazing", which)
+    old = np.sign(g_last)
 
     def across(pt: BranchPoint) -> bool:
         g = _psi(pt, "grazing", which)
-        return bool(np.sign(g) != old and abs(g) > eng.locate_tol)
+        return bool(np.sign(g) != old and abs(g) > 1e-6 * abs(g_last))
 
     return (_cross_by_tangent(eng, a, graze, which, ds, across)
             or _cross_at_fixed_parameter(eng, graze, ds, across))
