@@ -99,8 +99,9 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
                 continue
             slope = (ga - gp) / (a.s - prev.s)
             if 0 < -ga / slope <= ds:
-                candidates.append((-ga / slope, i, side, ga, slope, _graze_tol(eng, gp)))
-    for sigma, i, side, ga, slope, tol in sorted(candidates):
+                candidates.append((-ga / slope, i, side, ga, slope, gp))
+    for sigma, i, side, ga, slope, gp in sorted(candidates):
+        tol = _graze_tol(eng, gp)
         s_lo, g_lo = 0.0, ga  # one-sided secant on sigma (arclength from a)
         best = None
         for _ in range(10):
@@ -120,7 +121,7 @@ def _approach_grazing(eng: _Continuer, points: list[BranchPoint], Za: np.ndarray
             slope = (g - g_lo) / (sigma - s_lo) if sigma != s_lo else slope
             s_lo, g_lo = sigma, g
             sigma = s_lo - g / slope * (1 + 1e-6)
-        if best is not None and abs(best[1]) <= 1e3 * tol:
+        if best is not None and abs(best[1]) <= min(1e3 * eng.locate_tol, 0.05 * abs(gp)):
             name = eng.sh.kernel.event_names[i]
             best[0].label = "grazing"
             return (best[0], f"{'min' if side == 0 else 'max'} of {name} = {best[1]:.3g}",
