@@ -82,6 +82,7 @@ def main(argv: list[str]) -> Path:
         ax.set_yscale("log")
         ax_f.set_xlabel(xlabel)
         ax_f.set_ylabel(r"max $f_n$ (synchronous whirl in contact)")
+        ax_f.set_xlim(0.8, 2.2)  # the synchronous whirl is in contact only near resonance
         ax_f.axvline(1.8425, color="k", ls=":", lw=0.8)
         ax_f.text(1.8425, 0.02, r" $\Omega_c$", transform=ax_f.get_xaxis_transform())
     RESULTS.mkdir(exist_ok=True)
