@@ -41,7 +41,7 @@ from .config import jit, jit_hot
 from .dop853 import extended, extended_rc, method_fields, mixed_error
 from .rosenbrock import DENSE_ROWS, rosenbrock_rc, rosenbrock_trial
 
-__all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock"]
+__all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock", "step_budget"]
 
 
 @dataclass(frozen=True)
@@ -365,6 +365,25 @@ RODAS5P = rosenbrock(
             -52.072871366152654, -59.78993625266729, -0.15582684282751913, 4.883087185713722)),
     dense_order=4,
 )
+
+#: The default step budget allows a mean step down to this fraction of the span.
+MEAN_STEP_FLOOR = 1e-8
+
+
+def step_budget(span: float, dt: float | None, h_min: float = 0.0) -> int:
+    """The default ``max_steps`` of a run over ``span``: a finite budget instead of a hang.
+
+    Adaptive (``dt`` None): ``span / max(h_min, MEAN_STEP_FLOOR span)`` = 10^8 steps, a mean
+    step of 1e-8 of the span (a run that needs more is crawling: a step size collapsed at a
+    singularity or on a switching surface). Fixed step ``dt``: 10 times the grid's steps (each
+    located switch adds a short step and restarts the grid), at least the adaptive budget.
+    """
+    span = abs(float(span))
+    adaptive = math.ceil(span / max(h_min, MEAN_STEP_FLOOR * span)) if span > 0 else 1
+    if dt is None:
+        return adaptive
+    return max(adaptive, 10 * math.ceil(span / dt) + 1000)
+
 
 #: The registry: name -> :class:`Method`. Adding a method is one entry here.
 METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, DOP853, RODAS4, RODAS5P)}
