@@ -18,7 +18,7 @@ import numpy as np
 
 from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
 from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
-from .methods import METHODS, Method, RosenbrockMethod
+from .methods import METHODS, Method, RosenbrockMethod, step_budget
 from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
 from .validate import (
@@ -401,7 +401,9 @@ def integrate(
         A state component beyond this magnitude ends the run (status -1). None: no bound (a
         non-finite state always ends the run).
     max_steps : int, optional
-        Limit on accepted steps (status -1 when reached).
+        Limit on accepted steps (status -1 when reached). Default: a finite budget from the
+        span and a floor on the mean step (:func:`pipsym.integrate.methods.step_budget`:
+        10^8 steps adaptive, 10 times the grid's steps fixed).
     raise_on_failure : bool
         Raise :class:`SimulationError` instead of returning a result with status -1.
 
@@ -449,6 +451,8 @@ def integrate(
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg_a[0]["h_max"]), rtol_f, atol_a,
                              meth.order)
     cfg_a[0]["dt"] = step
+    if max_steps is None:
+        cfg_a[0]["max_steps"] = step_budget(t1 - t0, step if fixed else None, cfg_a[0]["h_min"])
 
     ob = allocate(n, lay.n_out, lay.angle_index, outputs=outputs, max_samples=ms,
                   max_poincare=mq)

@@ -166,7 +166,9 @@ def _status_message(st: Any, yo: np.ndarray, names: Sequence[str], t_end: float,
                f"{float(st['h_fail']):.3g} is below max(h_min, 16 eps |t|) (blow-up or a "
                f"singularity?); state: {fmt_state(names, y_fail)}")
     elif fail == FAIL_MAX_STEPS:
-        msg = (f"reached max_steps = {limits['max_steps']} at t = {t_fail:.17g}; state: "
+        msg = (f"reached max_steps = {limits['max_steps']} at t = {t_fail:.17g} (the step "
+               "size collapsed? a singularity, or sliding on a switching surface; pass a "
+               f"larger max_steps= if the run needs more steps); state: "
                f"{fmt_state(names, y_fail)}")
     else:  # pragma: no cover - the driver sets a code whenever it fails
         msg = f"failed (status {status}, code {fail}) at t = {t_fin:.17g}"
