@@ -240,19 +240,111 @@ def pipsym_lyapunov():
 
 
 def run_pipsym(kernel, p, y0, *, k: int, transient: float, T: float, renorm: float,
-               rtol: float = RTOL, atol: float = ATOL, method: str = "dopri5") -> dict:
+               rtol: float = RTOL, atol: float = ATOL, method: str = "dopri5",
+               error_control: bool = True) -> dict:
     lyap = pipsym_lyapunov()
     kw = dict(t_end=transient + T, t_transient=transient, n_exponents=k, method=method,
-              rtol=rtol, atol=atol, renorm_dt=renorm)
+              rtol=rtol, atol=atol, renorm_dt=renorm, error_control=error_control)
     start = time.perf_counter()
     lyap(kernel, p, y0, **{**kw, "t_end": transient + min(T, 2 * renorm)})  # load the cache
     first = time.perf_counter() - start
     start = time.perf_counter()
     res = lyap(kernel, p, y0, **kw)
     wall = time.perf_counter() - start
+    what = "" if error_control else ", step size from the state's error only"
     return {"exponents": np.asarray(res.exponents, dtype=float).tolist(),
             "stderr": np.asarray(res.stderr, dtype=float).tolist(), "wall": wall,
-            "build": first, "settings": f"{method} rtol {rtol:g} atol {atol:g}"}
+            "build": first, "settings": f"{method} rtol {rtol:g} atol {atol:g}{what}",
+            "n_steps": res.n_steps}
+
+
+def _per_call_ns(fn, y, p, n: int, jac: bool, reps: int = 200_000) -> float:
+    """ns per call of a kernel function (rhs, or jac when ``jac``) from compiled code, as the
+    loops call it (a first-class function value); best of 5."""
+    import numba
+    from numba import types
+
+    from pipsym.integrate.driver import JAC_FN, KERNEL_FN
+
+    a1 = types.Array(types.float64, 1, "C")
+    sig = types.float64(JAC_FN if jac else KERNEL_FN, a1, a1, types.int64)
+
+    @numba.njit(sig)
+    def loop(f, y, p, m):
+        out = np.zeros((n, n)) if jac else np.zeros((1, n))
+        acc = 0.0
+        for _ in range(m):
+            if jac:
+                f(0.0, y, p, out)
+            else:
+                f(0.0, y, p, out[0])
+            acc += out[0, 0]
+        return acc
+
+    loop(fn, y, p, 10)
+    best = math.inf
+    for _ in range(5):
+        start = time.perf_counter()
+        loop(fn, y, p, reps)
+        best = min(best, (time.perf_counter() - start) / reps * 1e9)
+    return best
+
+
+def where_the_time_goes(name: str) -> dict:
+    """pipsym's cost split for case ``name`` at rtol 1e-8 over T = 200 after the transient:
+    steps and time per step of the plain state integration, of the tangent run with the
+    state's error control only, and with the tangent vectors in the error control; and the
+    cost of one rhs and one jac call (a DOPRI5 tangent step takes 6 of each)."""
+    from pipsym.integrate import integrate
+    from pipsym.integrate.tangent import tangent
+
+    case = CASES[name]
+    kernel, p, y0 = _kernel_inputs(case)
+    mod, tr, k = kernel.module, case["transient"], case["k"]
+    tol = dict(rtol=RTOL, atol=ATOL)
+    y = integrate(mod, y0, p, (0.0, tr), method="dopri5", max_samples=0, outputs=False,
+                  **tol).y_final
+    span = (tr, tr + 200.0)
+    runs = {
+        "state only (integrate)": lambda: integrate(mod, y, p, span, method="dopri5",
+                                                     max_samples=0, outputs=False, **tol),
+        "tangent, state error control": lambda: tangent(
+            mod, y, p, span, n_vectors=k, renorm_dt=case["renorm"], error_control=False, **tol),
+        "tangent, state + tangent error control": lambda: tangent(
+            mod, y, p, span, n_vectors=k, renorm_dt=case["renorm"], **tol),
+    }
+    out = {}
+    for label, run in runs.items():
+        run()
+        best, res = math.inf, None
+        for _ in range(3):
+            start = time.perf_counter()
+            res = run()
+            best = min(best, time.perf_counter() - start)
+        out[label] = {"wall": best, "n_steps": int(res.n_steps),
+                      "us_per_step": 1e6 * best / res.n_steps}
+    n = len(y)
+    out["ns_per_rhs"] = _per_call_ns(mod.rhs, y, p, n, False)
+    out["ns_per_jac"] = _per_call_ns(mod.jac, y, p, n, True)
+    out["ns_per_jac_without_clearing"] = _per_call_ns(_jac_without_clearing(mod), y, p, n, True)
+    return out
+
+
+def _jac_without_clearing(mod):
+    """The kernel's jac recompiled without its first line ``out[:, :] = 0.0`` (it then writes
+    only the nonzeros: the cost of the clearing, for the table; not a correct jac on its own)."""
+    import inspect
+
+    import numba
+
+    from pipsym.integrate.driver import JAC_ARGS
+
+    src = inspect.getsource(mod.jac.py_func)
+    src = "\n".join(line for line in src.splitlines()
+                    if not line.startswith("@") and line.strip() != "out[:, :] = 0.0")
+    namespace = dict(vars(mod))
+    exec(compile(src, f"<{mod.__name__}.jac without clearing>", "exec"), namespace)
+    return numba.njit(numba.types.void(*JAC_ARGS), error_model="numpy")(namespace["jac"])
 
 
 # ------------------------------------------------------------------------------------------
@@ -296,7 +388,11 @@ def bench_case(name: str, quick: bool) -> dict:
         rows["pipsym"] = first_accurate(
             functools.partial(run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
                               **common) for rt in RTOLS)
+        rows["pipsym (state error only)"] = first_accurate(
+            functools.partial(run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
+                              error_control=False, **common) for rt in RTOLS)
     return {"case": name, "T": T, "k": case["k"], "renorm": case["renorm"],
+            "profile": where_the_time_goes(name) if pipsym_lyapunov() else None,
             "transient": case["transient"], "reference": list(map(float, ref)),
             "reference_label": ref_label, "tolerance": tol.tolist(), "rows": rows}
 
@@ -310,6 +406,8 @@ def _table(results: list[dict]) -> str:
         ps = rows.get("pipsym")
         for tool, r in rows.items():
             su = f"{r['wall'] / ps['wall']:.1f}x" if ps and tool != "pipsym" else ""
+            if tool.startswith("pipsym ("):
+                su = f"(jitcode_lyap / this: {rows['jitcode_lyap']['wall'] / r['wall']:.1f}x)"
             ex = ", ".join(f"{v:.4f}" for v in r["exponents"])
             lines.append(f"| {res['case']} (T = {res['T']:g}, k = {res['k']}) | {tool} | "
                          f"{r['settings']} | {r['wall']:.3f} | {r['build']:.2f} | {ex} | "
@@ -318,6 +416,44 @@ def _table(results: list[dict]) -> str:
         lines.append(f"| {res['case']} | reference ({res['reference_label']}) | | | | {ref} | "
                      "| | |")
     return "\n".join(lines)
+
+
+def _profile_table(results: list[dict]) -> str:
+    """The cost split of :func:`where_the_time_goes` per case."""
+    lines = ["| system | run (DOPRI5 rtol 1e-8, T = 200) | steps | wall [s] | us / step |",
+             "|---|---|---|---|---|"]
+    for res in results:
+        prof = res.get("profile")
+        if not prof:
+            continue
+        for label, v in prof.items():
+            if isinstance(v, dict):
+                lines.append(f"| {res['case']} | {label} | {v['n_steps']} | {v['wall']:.3f} | "
+                             f"{v['us_per_step']:.2f} |")
+        lines.append(f"| {res['case']} | one rhs call / one jac call (without its clearing) "
+                     f"[ns] | | | {prof['ns_per_rhs']:.0f} / {prof['ns_per_jac']:.0f} "
+                     f"({prof['ns_per_jac_without_clearing']:.0f}) |")
+    return "\n".join(lines)
+
+
+WHERE_NOTE = """\
+The tangent vectors are in pipsym's step-size control by default (without it the step grows
+once the state has settled while the tangent vectors still evolve: Lorenz at rho = 10 gives
+lambda ~ 0 instead of -0.5955, and the PIP's stick band misses the trace identity). That costs
+steps: 2.6x on riser_viv and 1.6x on Lorenz (rows "tangent, state error control" against
+"state + tangent error control"). jitcode_lyap integrates its tangent vectors as part of its
+system, so they are in its error norm too (one RMS over the n + n k components; SciPy's dopri5
+wrapper does not report its step count); the earlier 5.3x (riser_viv) and 13.3x (Lorenz) came
+from pipsym's state-only control taking fewer steps ("pipsym (state error only)" rows: the same
+run today). At equal error control the speed-up is the cost per step. A DOPRI5 tangent step
+evaluates the kernel's jac 6 times (stages 2-6 and the step end, which is the next step's first
+stage), forms 7 products J Phi (skipping J's zeros) and sums the stages over the n k entries;
+on riser_viv the 6 jac calls alone take about 0.9 us of the step, and most of a jac call is
+the generated kernel clearing its whole n x n output (`out[:, :] = 0.0`) before writing the
+nonzeros (the value in parentheses: the same jac without that line). The 10x target against
+jitcode_lyap is not reached at equal error control: the measured floor is the jac calls plus
+the n x k tangent arithmetic per stage. Emitting a jac that writes only its nonzeros into an
+array cleared once (a generator change, derive/emit.py) is the next step."""
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -349,7 +485,8 @@ def main(argv: list[str] | None = None) -> int:
         "Generated by `python benchmarks/bench_lyapunov.py"
         f"{' --quick' if args.quick else ''}` (wall times of one run on the shared 2-core "
         "machine; build/first = compile or cache-load time, not in the wall time).\n\n"
-        + table + "\n")
+        + table + "\n\n## Where the time goes\n\n" + _profile_table(results) + "\n\n"
+        + WHERE_NOTE + "\n")
     if not have:
         return 2
     return 0 if all(verdicts) and not math.isnan(sum(map(float, verdicts))) else 1

@@ -90,8 +90,9 @@ def test_region_i_following_whirl_lyapunov_equals_two_trajectory():
 def test_rk4_and_dopri5_agree_at_converged_settings_in_the_stick_band():
     """Fig. 10's case (many stick/slip and contact switches): the first six exponents over one
     window from one start by RK4 at dt = 2.5e-4 and by DOPRI5+events at rtol 1e-8 and 1e-10
-    (measured: within 4e-4 and 1e-6). The paper's RK4 step 2e-3 is far from converged for the
-    tangent dynamics (it does not resolve the stick mode: exponents of O(10))."""
+    (measured over 20 units: within 4e-4 and 1e-5). The paper's RK4 step 2e-3 is far from
+    converged for the tangent dynamics (it does not resolve the stick mode: exponents of
+    O(10))."""
     import pipsym
 
     k = load("pip_viv")

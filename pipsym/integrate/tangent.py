@@ -12,11 +12,28 @@ y_new = y + h sum_i b_i f(t + c_i h, Y_i), Y_i = y + h sum_j a_ij f(Y_j), has th
 
 the method's own stages applied to Phi at the step's own stage states Y_i (rebuilt from the
 stage derivatives, bit-identical to the ones the trial used). This is what
-:func:`~pipsym.integrate.tangent_loop.tangent_step` computes: the tangent map is the derivative
+:func:`~pipsym.integrate.tangent_loop.tangent_trial` computes: the tangent map is the derivative
 of the computed map, not of the exact flow, so it is exact to rounding whatever the step
 (lyapynov instead freezes J over an RK4 step: first order only). The step size is treated as
 fixed (the error controller's dependence on y is not differentiated: it changes h, not the
-map's derivative at fixed h).
+map's derivative at fixed h). The Jacobian at the step end, J(t + h, y_new), is the next step's
+first-stage Jacobian, so a step costs s Jacobians.
+
+*Error control.* With an adaptive method the tangent vectors are part of the error norm
+(``error_control=True``, the default), as the sensitivities are in CVODES with ``errconS`` and
+the tangent vectors in jitcode_lyap (which integrates them as part of its system). Their error
+estimate h sum_j (b_j - b_hat_j) KP_j (the FSAL stage KP_s = J(t + h, y_new) Phi_new included)
+is measured per entry against atol_r |Phi_c| + rtol max(|Phi_rc|, |Phi_new,rc|), each column
+against its own length at the step start (the vectors are unit after each renormalization),
+and the step is accepted on the larger of the state's and this RMS norm (the max of CVODES, so
+the state keeps its own accuracy). Without it the step grows once the state has converged
+while the tangent vectors still evolve: on an orbit that settles on a stable equilibrium
+(Lorenz at rho = 10) DOPRI5 gives exponents near 0 instead of the eigenvalues' real parts, and
+in the PIP's stiff stick band (a rate ~ -2000) the discrete contraction of the stiff direction,
+R(h lambda) at a stability-limited step, is not e^{h lambda}, so the full spectrum misses the
+trace identity by ~2e-3. Fixed-step RK4 has no error estimate: its step must resolve the
+tangent dynamics itself (for the PIP in the stick band dt <= 2.5e-4; the paper's 2e-3 is far
+off, see docs/stability.md).
 
 *Switches: the saltation matrix.* A located switch leaves the state on the old side within
 ~1e-13 (in time) of the surface g(t, y) = 0; the nudge (an Euler step of length d ~ 1e-13)
@@ -37,14 +54,25 @@ switch with grad_g . f- + dg/dt = 0 is a grazing: S is undefined there; it is co
 intervals tau_i are close to ``renorm_dt``) Phi is re-orthonormalized by modified Gram-Schmidt,
 applied twice ("twice is enough": orthogonal to rounding even for ill-conditioned Phi), and
 log|R_jj| is accumulated and stored per interval; lambda_j = sum_i log|R_jj,i| / sum_i tau_i.
-Between renormalizations Phi's condition number grows like exp((lambda_1 - lambda_k) tau):
-``renorm_dt`` must keep that well below 1 / eps (for strongly damped directions, renormalize
-often).
+Between renormalizations Phi's condition number grows like exp((lambda_1 - lambda_k) tau);
+where that reaches 1 / eps the QR loses the small exponents to rounding (in the PIP's stick band
+e^{2000 tau}: at tau = 0.05 the full spectrum's sum came out 70 % short). For the full spectrum
+(k = n) an extra QR is therefore done at any step end where the orthogonality defect
+sum_c log|Phi_c| - log|det Phi| exceeds :data:`~pipsym.integrate.tangent_loop.DEFECT_MAX`
+(log|det Phi| is known without a factorization: the trace identity below); its log R_jj are
+added to the current interval's, so the record keeps one entry per ``renorm_dt``. For k < n the
+leading directions do not see the stiff ones, and ``renorm_dt`` must keep
+exp((lambda_1 - lambda_k) tau) small.
 
 *Trace identity.* The sum of all n exponents equals the time average of tr J plus
 sum log|det S| / T. The integral of tr J is accumulated with the step's own quadrature
 h sum_i b_i tr J(Y_i) (plus d tr J over each nudge), which is what log det of the discrete
 tangent map approximates to the method's order.
+
+*Step budget.* A tangent run stops after :data:`MAX_STEPS` steps (``max_steps``) with status -1
+and a message naming the budget, rather than crawling: e.g. an attractor on a switching
+surface, whose event would be located again and again (the event locator drops side changes at
+round-off level, so Lorenz at rho = 10 with its section event runs normally).
 """
 
 from __future__ import annotations
