@@ -35,6 +35,8 @@ __all__ = ["lyap8_sweeps", "lyap_map_sweeps", "plot_lyap8", "plot_lyap_map"]
 
 _CHAOS = {"lyapunov": 1, "zero_one": "x_r", "method": "dopri5", "rtol": 1e-8, "atol": 1e-10}
 _OPTIONS = {"rtol": 1e-8, "atol": 1e-10}
+_REGION_II = (1.925, 3.675)
+"""Fig. 8's region II over Omega_0 / Omega_ld as the sweep finds it (claim C4: [1.95, 3.65])."""
 
 
 def _q(quick: bool) -> str:
@@ -92,19 +94,24 @@ def plot_lyap8(ds: Any) -> Any:
     ax[0].set_title("(a) bifurcation diagram (black up, grey down)", fontsize=9)
     ax[1].axhline(0.0, color="0.5", lw=0.6)
     ax[1].set_ylabel(r"$\lambda_1$ (per unit $\tau$)")
-    ax[1].set_title(r"(b) largest Lyapunov exponent over the window (variational, DOPRI5)",
-                    fontsize=9)
+    ax[1].set_title(r"(b) largest Lyapunov exponent over the first half of each window "
+                    r"(variational, DOPRI5, $\pm$ blocked standard error)", fontsize=9)
     ax[1].legend(fontsize=7)
     if not np.any(np.isfinite(ds["zero_one_K"].values)):
         ax[2].text(0.5, 0.5, "K needs >= 100 samples at a quarter riser period: windows of "
                    ">= 25 riser periods (the full sweep)", transform=ax[2].transAxes,
                    ha="center", fontsize=8, color="0.4")
-    ax[2].set_ylim(-0.1, 1.1)
+    ax[2].set_ylim(-0.3, 1.1)
     ax[2].set_ylabel("0-1 test K")
     ax[2].set_title(r"(c) 0-1 test of $x_r$ sampled every quarter riser period", fontsize=9)
     ax[2].legend(fontsize=7)
     for a in ax:
         a.axvline(OMEGA_C, color="k", ls=":", lw=0.8)
+        a.axvspan(*_REGION_II, color="tab:orange", alpha=0.08, lw=0)
+    for name, x0 in (("I", 0.5 * _REGION_II[0]), ("II", sum(_REGION_II) / 2),
+                     ("III", _REGION_II[1] + 0.5)):
+        ax[0].text(x0, 0.97, name, transform=ax[0].get_xaxis_transform(), ha="center",
+                   va="top", fontsize=9, color="0.3")
     ax[2].set_xlabel(r"$\Omega_0/\Omega_{ld}$  (dotted: $\Omega_c$)")
     fig.suptitle(r"Fig. 8 sweep ($U_r = 6$, $\mu_0 = 0.2$) with $\lambda_1$ and K", fontsize=10)
     fig.tight_layout()
