@@ -16,11 +16,23 @@ difference with the increment of ``rodas.f``, ``sqrt(eps max(1e-5, |t|))``.
 Storage in the driver's arrays (the packed layout of :class:`pipsym.integrate.methods.
 RosenbrockMethod`): ``K[0] = f(t, y)`` on entry, ``K[i] = u_i / h`` for i = 1 .. s (so the
 stage states are ``y + h sum_j A[i, j] K[j]`` exactly as for an explicit method, and the event
-locator's stage checks and the Hermite dense output on ``K[0]`` and ``K[s + 1] = f(t + h,
-y_new)`` work unchanged). The workspace ``Wk`` (allocated once by the driver, ``2 n + 6`` rows
-of ``n``) holds J, the LU factors of W, f_t, the pivots and scratch vectors. J and f_t are
-evaluated once per starting point (t, y): a rejected or shortened (event location) trial from
-the same point only refactors W for its new h.
+locator's stage checks work unchanged). The dense output is the method's own continuous
+extension on the u_i (:func:`rosenbrock_rc`), not the Hermite interpolant on f, which is only
+O(|lambda| h) accurate in a stiff direction. The workspace ``Wk`` (allocated once by the
+driver, ``2 n + 6`` rows of ``n``) holds J, the LU factors of W, f_t, the pivots and scratch
+vectors. J and f_t are evaluated once per starting point (t, y): a rejected or shortened
+(event location) trial from the same point only refactors W for its new h.
+
+*Second-order structure.* A mechanical kernel's first n/2 equations are x' = v, so
+J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement (:func:`_factor_w`,
+:func:`_solve_w`), an eighth of the LU work and half of each solve. The structure is read off
+J at every factorization (exact zeros and ones), so any other kernel takes the full LU.
+
+*Order reduction.* In the stick band of the regularized friction the slip velocity is a stiff
+component that follows a moving quasi-static value: a Prothero-Robinson situation, y' =
+lambda (y - g(t)) + g'(t). RODAS4 does not satisfy the Prothero-Robinson order conditions and
+its local error drops to about O(h^2) for 1 < |lambda| h < 100 (measured on the PIP kernel,
+benchmarks/results/stiff.md); RODAS5P (Steinebach 2023) does, and keeps order 4-5 there.
 """
 
 from __future__ import annotations
@@ -96,9 +108,10 @@ def lu_solve(lu, piv, b):
 
 @jit_hot
 def _same_point(Wk, n, t, y):
-    """Whether J and f_t in the workspace were evaluated at (t, y)."""
+    """Whether J and f_t in the workspace were evaluated at (t, y). The record (t, a flag) needs
+    two columns: a one-state system re-evaluates J at every trial."""
     info = Wk[2 * n + 5]
-    if info[1] == 0.0 or info[0] != t:
+    if n < 2 or info[1] == 0.0 or info[0] != t:
         return False
     ref = Wk[2 * n + 4]
     for i in range(n):
@@ -123,8 +136,70 @@ def _jacobians(rhs, jac, t, y, p, K, Wk):
     for i in range(n):
         ref[i] = y[i]
     Wk[2 * n + 5, 0] = t
-    Wk[2 * n + 5, 1] = 1.0
+    if n >= 2:
+        Wk[2 * n + 5, 1] = 1.0
     return 1
+
+
+@jit
+def _second_order_half(J):
+    """m = n / 2 if J = [[0, I], [A, B]] exactly (the first m equations are x_i' = v_i, as in
+    every mechanical kernel), else 0."""
+    n = J.shape[0]
+    m = n // 2
+    if n < 2 or 2 * m != n:
+        return 0
+    for i in range(m):
+        for j in range(n):
+            if J[i, j] != (1.0 if j == m + i else 0.0):
+                return 0
+    return m
+
+
+@jit
+def _factor_w(J, fac, m, lu, piv):
+    """Factor W = fac I - J (fac = 1 / (h gamma)) into ``lu``/``piv``; False if singular.
+
+    With the second-order structure J = [[0, I], [A, B]] (m = n / 2 > 0, see
+    :func:`_second_order_half`) W is reduced to its Schur complement
+    ``S = fac I - B - A / fac`` (m x m), factored in ``lu[:m, :m]``: an eighth of the LU work
+    and half the work of each of the s solves (:func:`_solve_w`).
+    """
+    n = J.shape[0]
+    if m == 0:
+        for i in range(n):
+            for j in range(n):
+                lu[i, j] = -J[i, j]
+            lu[i, i] += fac
+        return lu_factor(lu, piv)
+    inv = 1.0 / fac
+    for i in range(m):
+        for j in range(m):
+            lu[i, j] = -J[m + i, m + j] - inv * J[m + i, j]
+        lu[i, i] += fac
+    return lu_factor(lu[:m, :m], piv[:m])
+
+
+@jit
+def _solve_w(J, fac, m, lu, piv, b, w):
+    """Solve ``W x = b`` in place with the factors of :func:`_factor_w` (``w``: scratch).
+
+    Reduced form (m > 0): with b = (b1, b2), ``S x2 = b2 + A b1 / fac`` and
+    ``x1 = (b1 + x2) / fac`` (from fac x1 - x2 = b1).
+    """
+    if m == 0:
+        lu_solve(lu, piv, b)
+        return
+    inv = 1.0 / fac
+    for i in range(m):
+        acc = b[m + i]
+        for j in range(m):
+            acc += inv * J[m + i, j] * b[j]
+        w[i] = acc
+    lu_solve(lu[:m, :m], piv[:m], w[:m])
+    for i in range(m):
+        b[i] = (b[i] + w[i]) * inv
+        b[m + i] = w[i]
 
 
 @jit
@@ -186,11 +261,8 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     ys = Wk[2 * n + 2]
     v = Wk[2 * n + 3]
     fac = 1.0 / (h * gamma)
-    for i in range(n):
-        for j in range(n):
-            lu[i, j] = -J[i, j]
-        lu[i, i] += fac
-    ok = lu_factor(lu, piv)
+    m = _second_order_half(J)
+    ok = _factor_w(J, fac, m, lu, piv)
     for i in range(1, s + 1):
         if i == 1:
             for k in range(n):
@@ -210,7 +282,7 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
                 acc += T[r + i - 1, j] * K[j, k]
             v[k] = acc
         if ok:
-            lu_solve(lu, piv, v)
+            _solve_w(J, fac, m, lu, piv, v, ys)
         else:
             for k in range(n):
                 v[k] = math.nan
