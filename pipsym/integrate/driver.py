@@ -149,6 +149,16 @@ def step_control(cfg, st, t, err, h_try, y, yo):
 
 
 @jit_hot
+def _beyond(y, bound):
+    """Whether a component of ``y`` is beyond +-bound or NaN (one pass without early exit:
+    the common all-clear case vectorizes)."""
+    bad = False
+    for i in range(y.shape[0]):
+        bad |= not abs(y[i]) <= bound
+    return bad
+
+
+@jit_hot
 def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
     """The method's trial step (methods.trial). For an explicit method the driver runs the
     stages itself: the last stage f(t + h, ynew) comes from the kernel's fused ``rhs_out``
@@ -215,11 +225,10 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
         outcome = _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo)
         if outcome != _ACCEPT:
             return outcome, 0.0, False
-    for i in range(y.shape[0]):
-        if not abs(ynew[i]) <= cfg.runaway:  # also NaN
-            st.fail = FAIL_RUNAWAY if all_finite(ynew) else FAIL_NONFINITE
-            _fail(st, t + h_try, ynew, yo)
-            return _STOP, 0.0, False
+    if _beyond(ynew, cfg.runaway):
+        st.fail = FAIL_RUNAWAY if all_finite(ynew) else FAIL_NONFINITE
+        _fail(st, t + h_try, ynew, yo)
+        return _STOP, 0.0, False
     return _ACCEPT, h_try, last
 
 
@@ -350,12 +359,14 @@ def _loop_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg, atol, term, ob, 
         _observe(rhs, outputs, p, t, t_b, y, y_b, is_step, T, K, rc, cfg, ob, st, wy)
         t_a = t
         t = t_b
-        for i in range(n):
-            y[i] = y_b[i]
-        if not is_step:
+        if is_step:
+            y, ynew = ynew, y  # the accepted state becomes y (its old row takes the next trial)
+            if _commit_step(cfg, st, t_a, t, y, K, G, E, term):
+                break
+        else:
+            for i in range(n):
+                y[i] = y_b[i]
             _commit_nudge(rhs, cfg, st, t, y, p, K[0], G)
-        elif _commit_step(cfg, st, t_a, t, y, K, G, E, term):
-            break
         if t >= cfg.t_end and st.pending == 0:
             st.status = 0
             break
