@@ -42,7 +42,8 @@ Configuration keys (``chaos`` mapping): ``lyapunov`` (number of exponents k >= 0
 none), ``zero_one`` (a state name, or None), ``zero_one_spacing`` (in the family's time unit,
 default 0.25), ``lyapunov_window`` (fraction of the observation window, in (0, 1], default
 0.5), ``method``, ``rtol``, ``atol``, ``dt``, ``renorm_dt`` (kernel time, default: one
-family time unit / 4), ``d0`` (two-trajectory only).
+family time unit / 4), ``error_control`` (tangent vectors in DOPRI5's step-size control;
+default: that of ``pipsym.lyapunov``), ``d0`` (two-trajectory only).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ __all__ = ["CHAOS_KEYS", "LYAPUNOV_WINDOW", "chaos_coords", "chaos_fill", "chaos
            "chaos_reductions", "chaos_task", "check_chaos", "estimator", "variational_lyapunov"]
 
 CHAOS_KEYS = ("lyapunov", "zero_one", "zero_one_spacing", "lyapunov_window", "method", "rtol",
-              "atol", "dt", "renorm_dt", "d0", "unit")
+              "atol", "dt", "renorm_dt", "error_control", "d0", "unit")
 LYAPUNOV_WINDOW = 0.5
 """Default fraction of the observation window over which the exponents are averaged."""
 _MIN_SAMPLES = 100
@@ -115,6 +116,10 @@ def check_chaos(chaos: Mapping[str, Any] | None, state_names: tuple[str, ...] | 
         v = cfg.get(key)
         if v is not None and not (isinstance(v, int | float) and math.isfinite(v) and v > 0):
             raise ParameterError(f"chaos {key} = {v!r} is out of range: allowed > 0")
+    ec = cfg.get("error_control")
+    if ec is not None and not isinstance(ec, bool | np.bool_):
+        raise ParameterError(f"chaos error_control = {ec!r} is out of range: allowed True or "
+                             "False (tangent vectors in the step-size control)")
     w = cfg.get("lyapunov_window")
     if w is not None and not (isinstance(w, int | float) and 0.0 < w <= 1.0):
         raise ParameterError(f"chaos lyapunov_window = {w!r} is out of range: allowed a "
@@ -179,6 +184,8 @@ def _exponents(kernel: Any, task: Mapping[str, Any], y0: np.ndarray, k: int,
           "atol": cfg.get("atol", 1e-10), "dt": cfg.get("dt"), "renorm_dt": renorm}
     lyap = variational_lyapunov()
     if lyap is not None and "t0" in inspect.signature(lyap).parameters:
+        if cfg.get("error_control") is not None:
+            kw["error_control"] = bool(cfg["error_control"])
         res = lyap(kernel, np.asarray(task["p"]), y0, t0=t0, t_transient=t0, t_end=t1,
                    n_exponents=k, **kw)
         return (np.asarray(res.exponents, dtype=float)[:k],
