@@ -1,24 +1,28 @@
-"""The stiff method on stick-slip (issue 12, item 4): Rodas4 against DOPRI5, both with events.
+"""The stiff methods on stick-slip (issue 12, item 4): Rodas5P and Rodas4 against DOPRI5.
 
 Run from the repository root::
 
-    python benchmarks/bench_stiff.py            # windows of 10 tau (a few minutes)
+    python benchmarks/bench_stiff.py            # windows of 10 tau (15-20 minutes)
     python benchmarks/bench_stiff.py --quick    # windows of 3 tau, fewer tolerances
 
 The Fig. 10 case (pip_viv, Ur = 6, mu0 = 0.2, Omega_0 = 3.64 Omega_ld, backward whirl in
-rubbing contact) at Table 2's critical stick velocity v_st and at v_st / 10 and v_st / 100. In
+rubbing contact) at Table 2's critical stick velocity v_st and at v_st / 10, / 100, / 1000. In
 the stick zone |v_r| <= v_st the regularized friction is a damper of rate ``mu0 f_n / v_st``
 on the slip velocity: the smaller v_st, the stiffer the stick phase, and an explicit method is
 held to a step proportional to v_st there whatever the tolerance.
 
 For each v_st: a run from the default state onto the attractor (Rodas4, rtol 1e-8), then a
-window compared at 51 checkpoints with two tight references (Rodas4 and DOPRI5, both rtol
-1e-11 with event location; their gap is printed and bounds what the errors mean). Each method
-runs at rtol 1e-4 .. 1e-10 (atol = rtol / 1000), best CPU time of 3. Also measured: the
-fraction of the window spent stuck (in contact with |v_r| <= v_st), from 4000 samples of the
-kernel's outputs, and the tolerance from which it stays within 1 % (relative) of the
-references' value. Target (issue 12): Rodas4 >= 5x faster than DOPRI5+events at error 1e-6
-where the stick phase dominates. Results go to ``benchmarks/results/stiff.json`` and ``.md``.
+window compared at 51 checkpoints with two tight references (Rodas5P and DOPRI5, both rtol
+1e-11 with event location; their gap bounds what the errors mean). Each method runs at rtol
+1e-4 .. 1e-10 (atol = rtol / 1000), best CPU time of 3, all with event location. The CPU time
+at error 1e-6 is read off each work-precision curve by log-log interpolation between the two
+runs that bracket it (and, for reference, the first run that meets it). Also measured: the
+fraction of the window spent stuck (in contact with |v_r| <= v_st) from 4000 samples of the
+kernel's outputs, the tolerance from which it stays within 1 % of the references' value,
+where the time of a Rosenbrock step goes (:func:`step_costs`) and the local error of one step
+against h at a stuck point (:func:`local_orders`: RODAS4's order reduction). Target (issue
+12): >= 5x faster than DOPRI5+events at error 1e-6 where the stick phase dominates. Results go
+to ``benchmarks/results/stiff.json`` and ``.md``.
 """
 
 from __future__ import annotations
@@ -26,13 +30,16 @@ from __future__ import annotations
 import argparse
 import datetime as _dt
 import json
+import math
 import sys
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from pipsym.integrate import METHODS, integrate
+from pipsym.integrate.rosenbrock import factor_w, second_order_half, solve_w
 from pipsym.kernels import load
 
 HERE = Path(__file__).resolve().parent
@@ -41,10 +48,12 @@ sys.path.insert(0, str(HERE))
 from common import machine_info, paper_groups  # noqa: E402
 
 RESULTS = HERE / "results"
-STIFF = "rodas4"
-FACTORS = (1, 10, 100)
+STIFF = ("rodas5p", "rodas4")
+EXPLICIT = "dopri5"
+FACTORS = (1, 10, 100, 1000)
 CHECKPOINTS = 50
 SAMPLES = 4000
+TARGET = 1e-6
 
 
 def _run(kernel, y0, p, t0, T, method, rtol, n_samples, repeats=3):
@@ -74,43 +83,134 @@ def _checkpoints(raw, n_samples):
     return np.asarray(raw.y)[: n_samples + 1: every]
 
 
-def bench_factor(kernel, factor: int, T: float, rtols, repeats: int) -> dict:
+def _case(kernel, factor: int):
+    """``(p, v_st, y0, t0)``: the Fig. 10 parameters with v_st / factor, on the attractor."""
     g = paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64)
     p = np.asarray(g.to_array(), dtype=float).copy()
     i_vst = kernel.param_names.index("v_st")
     p[i_vst] /= factor
-    v_st = float(p[i_vst])
     y_start = np.zeros(kernel.n_states)
     y_start[kernel.state_names.index("x_d")] = 0.01
-    pre = integrate(kernel, y_start, p, (0.0, 300.0), method=STIFF, rtol=1e-8, atol=1e-11,
+    pre = integrate(kernel, y_start, p, (0.0, 300.0), method="rodas4", rtol=1e-8, atol=1e-11,
                     events=True, outputs=False, max_steps=50_000_000)
-    y0, t0 = np.asarray(pre.y_final), float(pre.t_final)
+    return p, float(p[i_vst]), np.asarray(pre.y_final), float(pre.t_final)
+
+
+def _trials_per_step(method: str) -> int:
+    """Right-hand-side evaluations of one trial step (a Rosenbrock step adds f_t's one)."""
+    meth = METHODS[method]
+    return meth.stages + (1 if meth.name in STIFF else 0)
+
+
+def bench_factor(kernel, factor: int, T: float, rtols, repeats: int) -> dict:
+    p, v_st, y0, t0 = _case(kernel, factor)
     refs = {m: _run(kernel, y0, p, t0, T, m, 1e-11, SAMPLES, repeats=1)
-            for m in (STIFF, "dopri5")}
-    ref = _checkpoints(refs[STIFF][0], SAMPLES)
-    gap = float(np.abs(ref - _checkpoints(refs["dopri5"][0], SAMPLES)).max())
-    stuck_ref = stuck_fraction(kernel, refs[STIFF][0], v_st)
+            for m in (STIFF[0], EXPLICIT)}
+    ref = _checkpoints(refs[STIFF[0]][0], SAMPLES)
+    gap = float(np.abs(ref - _checkpoints(refs[EXPLICIT][0], SAMPLES)).max())
+    stuck_ref = stuck_fraction(kernel, refs[STIFF[0]][0], v_st)
     rows = []
-    for method in (STIFF, "dopri5"):
+    for method in (*STIFF, EXPLICIT):
         for rtol in rtols:
             raw, cpu = _run(kernel, y0, p, t0, T, method, rtol, SAMPLES, repeats)
             ok = raw.status >= 0
             err = float(np.abs(_checkpoints(raw, SAMPLES) - ref).max()) if ok else float("nan")
+            per = _trials_per_step(method)
+            trials = int(raw.n_steps) + int(raw.n_rejected)
             rows.append({"method": method, "rtol": rtol, "error": err, "cpu_s": cpu,
                          "n_rhs": int(raw.n_rhs), "n_steps": int(raw.n_steps),
+                         "n_rejected": int(raw.n_rejected),
+                         "location_trials": max(0, round((int(raw.n_rhs) - per * trials) / per)),
+                         "n_events": int(raw.n_events),
                          "stuck": stuck_fraction(kernel, raw, v_st) if ok else float("nan")})
             r = rows[-1]
-            print(f"  v_st/{factor:<4d} {method:7s} rtol {rtol:.0e}  err {err:9.2e}  "
-                  f"{cpu:8.4f} s  rhs {r['n_rhs']:8d}  stuck {r['stuck']:.4f}", flush=True)
+            print(f"  v_st/{factor:<5d} {method:7s} rtol {rtol:.0e}  err {err:9.2e}  "
+                  f"{cpu:8.4f} s  steps {r['n_steps']:8d}  rej {r['n_rejected']:6d}  "
+                  f"loc {r['location_trials']:7d}  stuck {r['stuck']:.4f}", flush=True)
     return {"factor": factor, "v_st": v_st, "window": [t0, t0 + T], "reference_gap": gap,
             "stuck_reference": stuck_ref,
-            "stuck_reference_dopri5": stuck_fraction(kernel, refs["dopri5"][0], v_st),
-            "rows": rows}
+            "stuck_reference_dopri5": stuck_fraction(kernel, refs[EXPLICIT][0], v_st),
+            "rows": rows, "local_orders": local_orders(kernel, p, y0, t0)}
 
 
-def _time_at(rows, method, target):
-    ok = [r["cpu_s"] for r in rows if r["method"] == method and r["error"] <= target]
-    return min(ok) if ok else float("nan")
+def local_orders(kernel, p, y0, t0, hs=(1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.125e-5)):
+    """One fixed step of each stiff method from a stuck point (t0 + 1 on the window) against h,
+    error vs DOPRI5 at rtol 1e-13 over the same step: the observed local order."""
+    a = integrate(kernel, y0, p, (t0, t0 + 1.0), method=EXPLICIT, rtol=1e-12, atol=1e-15,
+                  events=True, outputs=False, max_steps=50_000_000)
+    ys, ts = np.asarray(a.y_final), float(a.t_final)
+    out = {}
+    for method in STIFF:
+        errs = []
+        for h in hs:
+            one = integrate(kernel, ys, p, (ts, ts + h), method=method, adaptive=False, dt=h,
+                            events=False, outputs=False)
+            ex = integrate(kernel, ys, p, (ts, ts + h), method=EXPLICIT, rtol=1e-13,
+                           atol=1e-17, events=True, outputs=False, max_steps=10**7)
+            errs.append(float(np.abs(np.asarray(one.y_final) - np.asarray(ex.y_final)).max()))
+        out[method] = {"h": list(hs), "error": errs}
+    return out
+
+
+@numba.njit
+def _cost_loop(rhs, jac, t, y, p, n_rep, what):
+    n = y.shape[0]
+    f = np.zeros(n)
+    J = np.zeros((n, n))
+    lu = np.zeros((n, n))
+    piv = np.zeros(n)
+    b = np.zeros(n)
+    w = np.zeros(n)
+    jac(t, y, p, J)
+    m = second_order_half(J) if what != 3 else 0
+    acc = 0.0
+    for it in range(n_rep):
+        if what == 0:
+            rhs(t + it * 1e-15, y, p, f)
+            acc += f[0]
+        elif what == 1:
+            jac(t + it * 1e-15, y, p, J)
+            acc += J[0, 0]
+        elif what == 2 or what == 3:
+            factor_w(J, 1e3 + it, m, lu, piv)
+            acc += lu[0, 0]
+        else:
+            for i in range(n):
+                b[i] = 1.0
+            solve_w(J, 1e3, m, lu, piv, b, w)
+            acc += b[0]
+    return acc
+
+
+def step_costs(kernel, p, y, t, n_rep: int = 200_000) -> dict:
+    """CPU ns of one rhs, one jac, one factorization of W (Schur complement and full LU) and
+    one solve with the Schur factors, on the PIP kernel at (t, y); best of 3."""
+    names = ("rhs", "jac", "factor_schur", "factor_full_lu", "solve_schur")
+    res = {}
+    for what, name in enumerate(names):
+        _cost_loop(kernel.rhs, kernel.jac, t, y, p, 10, what)
+        best = float("inf")
+        for _ in range(3):
+            c0 = time.process_time()
+            _cost_loop(kernel.rhs, kernel.jac, t, y, p, n_rep, what)
+            best = min(best, time.process_time() - c0)
+        res[name] = best / n_rep * 1e9
+    return res
+
+
+def time_at(rows, method, target=TARGET):
+    """CPU seconds at error ``target``: log-log interpolation between the loosest run that
+    meets it and the next looser run; ``(interpolated, first run meeting it)``."""
+    mine = sorted((r for r in rows if r["method"] == method), key=lambda r: -r["rtol"])
+    for k, r in enumerate(mine):
+        if r["error"] <= target:
+            first = r["cpu_s"]
+            if k == 0 or not mine[k - 1]["error"] > target:
+                return first, first
+            a, b = mine[k - 1], r
+            x = math.log(a["error"] / target) / math.log(a["error"] / b["error"])
+            return a["cpu_s"] * (b["cpu_s"] / a["cpu_s"]) ** x, first
+    return float("nan"), float("nan")
 
 
 def _stuck_converged(rows, method, ref, rel=0.01):
@@ -122,30 +222,69 @@ def _stuck_converged(rows, method, ref, rel=0.01):
     return float("nan")
 
 
-def report(results: list[dict], target: float = 1e-6) -> str:
-    lines = ["# Rodas4 vs DOPRI5 on stick-slip (Fig. 10 case, issue 12 item 4)", "",
-             "| v_st | method | rtol | error | CPU [s] | rhs evals | steps | stuck fraction |",
-             "|---|---|---|---|---|---|---|---|"]
+def _table(results) -> list[str]:
+    lines = ["| v_st | method | rtol | error | CPU [s] | steps | rejected | location trials "
+             "| rhs evals | stuck fraction |", "|---|---|---|---|---|---|---|---|---|---|"]
     for res in results:
         for r in res["rows"]:
             lines.append(f"| v_st/{res['factor']} | {r['method']} | {r['rtol']:.0e} | "
-                         f"{r['error']:.2e} | {r['cpu_s']:.4f} | {r['n_rhs']} | "
-                         f"{r['n_steps']} | {r['stuck']:.4f} |")
-    lines.append("")
+                         f"{r['error']:.2e} | {r['cpu_s']:.4f} | {r['n_steps']} | "
+                         f"{r['n_rejected']} | {r['location_trials']} | {r['n_rhs']} | "
+                         f"{r['stuck']:.4f} |")
+    return lines
+
+
+def _summary(results) -> list[str]:
+    lines = ["| v_st | stuck fraction | " + " | ".join(f"{m} [s]" for m in (*STIFF, EXPLICIT))
+             + f" | ratio {EXPLICIT}/{STIFF[0]} | ratio {EXPLICIT}/{STIFF[1]} |",
+             "|---|---|---|---|---|---|---|"]
     for res in results:
-        t_rb, t_dp = (_time_at(res["rows"], m, target) for m in (STIFF, "dopri5"))
-        ratio = t_dp / t_rb
+        t = {m: time_at(res["rows"], m) for m in (*STIFF, EXPLICIT)}
+        cells = " | ".join(f"{t[m][0]:.4f} ({t[m][1]:.4f})" for m in (*STIFF, EXPLICIT))
+        lines.append(f"| v_st/{res['factor']} ({res['v_st']:.3g}) | {res['stuck_reference']:.4f}"
+                     f" | {cells} | {t[EXPLICIT][0] / t[STIFF[0]][0]:.1f}x | "
+                     f"{t[EXPLICIT][0] / t[STIFF[1]][0]:.1f}x |")
+    return lines
+
+
+def report(results: list[dict], costs: dict) -> str:
+    lines = ["# Stiff methods on stick-slip (Fig. 10 case, issue 12 item 4)", "",
+             f"CPU seconds at error {TARGET:g} (log-log interpolated on the work-precision "
+             "curve; in brackets the first run that meets it), all with event location:", ""]
+    lines += _summary(results)
+    lines += [""]
+    for res in results:
         conv = {m: _stuck_converged(res["rows"], m, res["stuck_reference"])
-                for m in (STIFF, "dopri5")}
-        verdict = ("PASS" if ratio >= 5 else "FAIL") if np.isfinite(ratio) else "n/a"
+                for m in (*STIFF, EXPLICIT)}
         lines.append(
-            f"- v_st/{res['factor']} (v_st = {res['v_st']:.3g}): stuck fraction "
-            f"{res['stuck_reference']:.4f} (DOPRI5 reference {res['stuck_reference_dopri5']:.4f}"
-            f", references {res['reference_gap']:.1e} apart). At error <= {target:g}: "
-            f"{STIFF} {t_rb:.4f} s, DOPRI5+events {t_dp:.4f} s: {ratio:.1f}x (target >= 5x "
-            f"where the stick phase dominates: {verdict}). The stuck fraction stays within 1 % "
-            f"of the reference from rtol {conv[STIFF]:.0e} ({STIFF}) and "
-            f"{conv['dopri5']:.0e} (DOPRI5).")
+            f"- v_st/{res['factor']}: stuck fraction {res['stuck_reference']:.4f} (DOPRI5 "
+            f"reference {res['stuck_reference_dopri5']:.4f}; references "
+            f"{res['reference_gap']:.1e} apart). It stays within 1 % of the reference from rtol "
+            + ", ".join(f"{conv[m]:.0e} ({m})" for m in (*STIFF, EXPLICIT)) + ".")
+    budget = (9 * costs["rhs"] + costs["jac"] + costs["factor_schur"]
+              + 8 * costs["solve_schur"])
+    lines += ["", "## Where the time of a Rosenbrock step goes", "",
+              "CPU ns on the PIP kernel (12 states), measured in this run: "
+              + ", ".join(f"{k} {v:.0f}" for k, v in costs.items()) + ". A Rodas5P step is "
+              "9 rhs (7 stages, the step end, the f_t difference), 1 jac, 1 factorization and "
+              f"8 solves: {budget:.0f} ns; "
+              "DOPRI5's is 6 rhs: " + f"{6 * costs['rhs']:.0f} ns.", ""]
+    for res in results:
+        for m in (*STIFF, EXPLICIT):
+            rs = [r for r in res["rows"] if r["method"] == m and r["rtol"] in (1e-8, 1e-9)]
+            for r in rs:
+                lines.append(f"- v_st/{res['factor']} {m} rtol {r['rtol']:.0e}: "
+                             f"{r['cpu_s'] / r['n_steps'] * 1e9:.0f} ns per accepted step, "
+                             f"{r['n_rejected']} rejected, {r['location_trials']} location "
+                             f"re-steps, {r['n_events']} events.")
+    lines += ["", "## Local error of one step at a stuck point (RODAS4's order reduction)", ""]
+    for res in results:
+        for m, d in res["local_orders"].items():
+            e = np.asarray(d["error"])
+            orders = np.log2(e[:-1] / e[1:])
+            lines.append(f"- v_st/{res['factor']} {m}: h {d['h'][0]:.0e} .. {d['h'][-1]:.1e}: "
+                         "errors " + ", ".join(f"{x:.1e}" for x in e) + "; orders + 1 "
+                         + ", ".join(f"{o:.1f}" for o in orders))
     return "\n".join(lines) + "\n"
 
 
@@ -153,20 +292,25 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
-    if STIFF not in METHODS:
-        print(f"{STIFF} is not among the integrator's methods ({', '.join(METHODS)})")
+    missing = [m for m in (*STIFF, EXPLICIT) if m not in METHODS]
+    if missing:
+        print(f"{', '.join(missing)} not among the integrator's methods ({', '.join(METHODS)})")
         return 1
     kernel = load("pip_viv")
     T = 3.0 if args.quick else 10.0
-    rtols = (1e-4, 1e-6, 1e-8) if args.quick else (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
-    results = [bench_factor(kernel, f, T, rtols, 1 if args.quick else 3) for f in FACTORS]
-    md = report(results)
+    rtols = (1e-5, 1e-7, 1e-9) if args.quick else (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
+    factors = (1, 100) if args.quick else FACTORS
+    results = [bench_factor(kernel, f, T, rtols, 1 if args.quick else 3) for f in factors]
+    p, _, y0, t0 = _case(kernel, 1)
+    costs = step_costs(kernel, p, y0, t0, 20_000 if args.quick else 200_000)
+    md = report(results, costs)
     print("\n" + md)
     if not args.quick:
         RESULTS.mkdir(exist_ok=True)
         (RESULTS / "stiff.json").write_text(json.dumps(
             {"date": _dt.datetime.now().isoformat(timespec="seconds"),
-             "machine": machine_info(), "results": results}, indent=2) + "\n")
+             "machine": machine_info(), "step_costs_ns": costs, "results": results},
+            indent=2) + "\n")
         (RESULTS / "stiff.md").write_text(md)
     return 0
 

@@ -24,8 +24,8 @@ vectors. J and f_t are evaluated once per starting point (t, y): a rejected or s
 (event location) trial from the same point only refactors W for its new h.
 
 *Second-order structure.* A mechanical kernel's first n/2 equations are x' = v, so
-J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement (:func:`_factor_w`,
-:func:`_solve_w`), an eighth of the LU work and half of each solve. The structure is read off
+J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement (:func:`factor_w`,
+:func:`solve_w`), an eighth of the LU work and half of each solve. The structure is read off
 J at every factorization (exact zeros and ones), so any other kernel takes the full LU.
 
 *Order reduction.* In the stick band of the regularized friction the slip velocity is a stiff
@@ -41,8 +41,8 @@ import math
 
 from .config import EPS, jit, jit_hot
 
-__all__ = ["DENSE_ROWS", "lu_factor", "lu_solve", "rosenbrock_rc", "rosenbrock_trial",
-           "workspace_rows"]
+__all__ = ["DENSE_ROWS", "factor_w", "lu_factor", "lu_solve", "rosenbrock_rc",
+           "rosenbrock_trial", "second_order_half", "solve_w", "workspace_rows"]
 
 #: Rows of dense-output coefficients a Rosenbrock tableau carries (the last rows of the packed
 #: layout, see :func:`rosenbrock_rc`).
@@ -142,7 +142,7 @@ def _jacobians(rhs, jac, t, y, p, K, Wk):
 
 
 @jit
-def _second_order_half(J):
+def second_order_half(J):
     """m = n / 2 if J = [[0, I], [A, B]] exactly (the first m equations are x_i' = v_i, as in
     every mechanical kernel), else 0."""
     n = J.shape[0]
@@ -157,13 +157,13 @@ def _second_order_half(J):
 
 
 @jit
-def _factor_w(J, fac, m, lu, piv):
+def factor_w(J, fac, m, lu, piv):
     """Factor W = fac I - J (fac = 1 / (h gamma)) into ``lu``/``piv``; False if singular.
 
     With the second-order structure J = [[0, I], [A, B]] (m = n / 2 > 0, see
-    :func:`_second_order_half`) W is reduced to its Schur complement
+    :func:`second_order_half`) W is reduced to its Schur complement
     ``S = fac I - B - A / fac`` (m x m), factored in ``lu[:m, :m]``: an eighth of the LU work
-    and half the work of each of the s solves (:func:`_solve_w`).
+    and half the work of each of the s solves (:func:`solve_w`).
     """
     n = J.shape[0]
     if m == 0:
@@ -181,8 +181,8 @@ def _factor_w(J, fac, m, lu, piv):
 
 
 @jit
-def _solve_w(J, fac, m, lu, piv, b, w):
-    """Solve ``W x = b`` in place with the factors of :func:`_factor_w` (``w``: scratch).
+def solve_w(J, fac, m, lu, piv, b, w):
+    """Solve ``W x = b`` in place with the factors of :func:`factor_w` (``w``: scratch).
 
     Reduced form (m > 0): with b = (b1, b2), ``S x2 = b2 + A b1 / fac`` and
     ``x1 = (b1 + x2) / fac`` (from fac x1 - x2 = b1).
@@ -261,40 +261,45 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     ys = Wk[2 * n + 2]
     v = Wk[2 * n + 3]
     fac = 1.0 / (h * gamma)
-    m = _second_order_half(J)
-    ok = _factor_w(J, fac, m, lu, piv)
+    m = second_order_half(J)
+    ok = factor_w(J, fac, m, lu, piv)
     for i in range(1, s + 1):
         if i == 1:
             for k in range(n):
                 v[k] = K[0, k]
         else:
             for k in range(n):
-                acc = y[k]
-                for j in range(1, i):
-                    acc += h * T[i, j] * K[j, k]
-                ys[k] = acc
+                ys[k] = y[k]
+            _add_rows(ys, h, T, i, K, i)
             rhs(t + T[S + 2, i] * h, ys, p, v)
             count += 1
         hd = h * T[r + s, i]
         for k in range(n):
-            acc = v[k] + hd * ft[k]
-            for j in range(1, i):
-                acc += T[r + i - 1, j] * K[j, k]
-            v[k] = acc
+            v[k] += hd * ft[k]
+        _add_rows(v, 1.0, T, r + i - 1, K, i)
         if ok:
-            _solve_w(J, fac, m, lu, piv, v, ys)
+            solve_w(J, fac, m, lu, piv, v, ys)
         else:
             for k in range(n):
                 v[k] = math.nan
         for k in range(n):
             K[i, k] = v[k] / h
     for k in range(n):
-        acc = y[k]
-        err = 0.0
-        for j in range(1, S):
-            acc += h * T[S, j] * K[j, k]
-            err += h * T[S + 1, j] * K[j, k]
-        ynew[k] = acc
-        yerr[k] = err
+        ynew[k] = y[k]
+        yerr[k] = 0.0
+    _add_rows(ynew, h, T, S, K, S)
+    _add_rows(yerr, h, T, S + 1, K, S)
     rhs(t + h, ynew, p, K[S])
     return count + 1
+
+
+@jit_hot
+def _add_rows(out, scale, T, row, K, ncols):
+    """out += scale sum_{1 <= j < ncols} T[row, j] K[j] (zero coefficients skipped; rows of K
+    contiguous, so the inner loop vectorizes)."""
+    n = out.shape[0]
+    for j in range(1, ncols):
+        a = scale * T[row, j]
+        if a != 0.0:
+            for k in range(n):
+                out[k] += a * K[j, k]
