@@ -41,7 +41,7 @@ import math
 
 from .config import jit, jit_hot
 
-__all__ = ["extended", "extended_rc", "method_fields", "mixed_error"]
+__all__ = ["extended", "extended_rc", "hermite_rows", "method_fields", "mixed_error"]
 
 
 #: Nodes c_0 .. c_15.
@@ -195,6 +195,18 @@ def _rows(T):
     return e, nd, link, link + 1, link + 1 + nd, link + 2 + nd
 
 
+@jit_hot
+def hermite_rows(y, ynew, K, h, s, rc, i):
+    """Rows r0 .. r3 of every method's dense output, component i (methods.py): the cubic
+    Hermite interpolant on (y, h k_0), (y_new, h k_s)."""
+    d = ynew[i] - y[i]
+    bspl = h * K[0, i] - d
+    rc[0, i] = y[i]
+    rc[1, i] = d
+    rc[2, i] = bspl
+    rc[3, i] = d - h * K[s, i] - bspl
+
+
 @jit
 def mixed_error(T, h, K, yerr):
     """``yerr`` (the order-5 estimate h sum_j (b_j - b5_j) K[j] on entry) := the per-component
@@ -243,12 +255,7 @@ def extended_rc(rhs, T, p, t, y, ynew, K, h, rc):
         x0 = rc[5, i]
         x1 = rc[6, i] if e > 1 else 0.0
         x2 = rc[7, i] if e > 2 else 0.0
-        d = ynew[i] - y[i]
-        bspl = h * K[0, i] - d
-        rc[0, i] = y[i]
-        rc[1, i] = d
-        rc[2, i] = bspl
-        rc[3, i] = d - h * K[s, i] - bspl
+        hermite_rows(y, ynew, K, h, s, rc, i)
         for r in range(nd):
             a = T[dx, r * e] * x0
             if e > 1:

@@ -33,6 +33,14 @@ tolerance with fewer evaluations than without location (which is 100x less accur
 is seen only if the step *end* changes side (as in scipy's solve_ivp): a double crossing inside
 one step, or a stage-only crossing, goes unnoticed.
 
+*Round-off level.* On a switching surface the value of g says nothing about the rounding in
+it; the size of its terms does (:func:`roundoff_level`: delta = 64 eps times the change of g
+under relative perturbations of the state and the time). A sign change with |g| <= delta at
+both ends of a trial is not a crossing (:func:`drop_roundoff_flips`: an attractor on the
+surface, the Lorenz rho = 10 fixed point on its section), and a re-step whose end is within
+delta of the surface is accepted as located even when the time tolerance cannot be met (a slow
+crossing: the state's rounding limits how close a step can end).
+
 *Zeno guard.* Located switches closer together than ``min_event_gap`` count as rapid; after
 ``max_rapid_events`` of them in a row (chattering, e.g. a sliding mode) location is suspended for
 that many accepted steps, which cross the surface under plain step control (counted in

@@ -38,7 +38,7 @@ from fractions import Fraction as F
 import numpy as np
 
 from .config import jit, jit_hot
-from .dop853 import extended, extended_rc, method_fields, mixed_error
+from .dop853 import extended, extended_rc, hermite_rows, method_fields, mixed_error
 from .rosenbrock import DENSE_ROWS, rosenbrock_rc, rosenbrock_trial
 
 __all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock", "step_budget"]
@@ -507,12 +507,7 @@ def build_rc(T, y, ynew, K, h, rc):
         return
     ext = extended(T)
     for i in range(y.shape[0]):
-        d = ynew[i] - y[i]
-        bspl = h * K[0, i] - d
-        rc[0, i] = y[i]
-        rc[1, i] = d
-        rc[2, i] = bspl
-        rc[3, i] = d - h * K[s, i] - bspl
+        hermite_rows(y, ynew, K, h, s, rc, i)
         a = 0.0
         for j in range(s + 1):
             a += T[s + 3, j] * K[j, i]
