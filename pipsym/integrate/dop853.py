@@ -17,7 +17,7 @@ equal for n = 1.
 
 *Dense output.* y(t + theta h) = r0 + theta (r1 + (1 - theta) (r2 + theta (r3 + (1 - theta)
 (r4 + theta (r5 + (1 - theta) (r6 + theta r7)))))) with r0..r3 as for every method
-(methods.py) and r_{4+k} = h sum_j D[k][j] k_j over the 16 derivatives: the 12 stages,
+(methods.py) and ``r_{4+k} = h sum_j D[k][j] k_j`` over the 16 derivatives: the 12 stages,
 f(t + h, y_new) and 3 extra stages evaluated only when the dense output is wanted
 (:func:`extended_rc`: observers, samples, sections), 3 rhs calls per observed step.
 
@@ -124,7 +124,8 @@ E5 = {0: 0.1312004499419488073250102996e-1, 5: -0.1225156446376204440720569753e+
 BHH = {0: 0.244094488188976377952755905512, 8: 0.733846688281611857341361741547,
        11: 0.220588235294117647058823529412e-1}
 
-#: Rows 4 .. 7 of the continuous extension (dop853.f D4x .. D7x): r_{4+k} = h sum_j D[k][j] k_j.
+#: Rows 4 .. 7 of the continuous extension (dop853.f D4x .. D7x):
+#: ``r_{4+k} = h sum_j D[k][j] k_j``.
 D = (
     {0: -0.84289382761090128651353491142e+1, 5: 0.56671495351937776962531783590,
         6: -0.30689499459498916912797304727e+1, 7: 0.23846676565120698287728149680e+1,
