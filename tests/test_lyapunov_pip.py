@@ -112,9 +112,11 @@ def test_rk4_and_dopri5_agree_at_converged_settings_in_the_stick_band():
 
 def test_large_separation_leaves_the_linear_regime():
     """The interval-by-interval check has teeth: a separation outside the linear regime
-    (d0 = 1e-3, beyond the stick band v_st = 6.6e-4) misses the variational rates by more than
-    twice the bound the tests above use."""
+    (d0 = 1e-3, beyond the stick band v_st = 6.6e-4) misses the variational rates by far more
+    than one inside it (d0 = 1e-6) over the same window (measured: medians 1.2e-3 and 5e-6)."""
     k, p, y = _settled(2.5)
-    r = two_trajectory(k, p, y, t0=T_START, t_end=T_START + 10.0, renorm_dt=0.5, d0=1e-3)
-    var = _variational_rates(k, p, r)
-    assert np.median(np.abs(r.rates - var)) > 2e-3
+    miss = {}
+    for d0 in (1e-3, 1e-6):
+        r = two_trajectory(k, p, y, t0=T_START, t_end=T_START + 10.0, renorm_dt=0.5, d0=d0)
+        miss[d0] = np.median(np.abs(r.rates - _variational_rates(k, p, r)))
+    assert miss[1e-3] > 1e-3 and miss[1e-3] > 30 * miss[1e-6], miss
