@@ -92,7 +92,7 @@ def _trace(J):
     return a
 
 
-@jit
+@jit_hot
 def tangent_trial(jac, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J, Jend, tr0):
     """The tangent vectors' trial step along the state's trial (t, y) -> (t + h, ynew), with
     the state's stage derivatives in ``K`` (tangent.py, "the exact derivative of the discrete
@@ -118,7 +118,7 @@ def tangent_trial(jac, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J,
     return tr
 
 
-@jit
+@jit_hot
 def tangent_error_norm(cfg, T, h, KPF, Phi, PhiF, PhinF, atol, errF, scol):
     """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
     the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
@@ -221,7 +221,7 @@ def _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, record):
     ts.t_last_renorm = t
 
 
-@jit
+@jit_hot
 def _orthogonality_defect(Phi, ts):
     """k = n: sum_c log |Phi_c| - log |det Phi| >= 0 (Hadamard), with log |det Phi| from the
     trace identity (tangent.py): 0 for orthogonal columns, large when they have turned towards
@@ -278,7 +278,7 @@ def _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, 
     return _ACCEPT, t
 
 
-@jit
+@jit_hot
 def _accept_tangent(nk, PhiF, PhinF, KPF, s):
     """Phi <- Phin; KP[0] <- KP[s] (the step end's product is the next step's first)."""
     for i in range(nk):
