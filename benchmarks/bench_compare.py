@@ -5,6 +5,7 @@ Run from the repository root::
     python benchmarks/bench_compare.py                 # base 7332ae6 (before this round)
     python benchmarks/bench_compare.py --base HEAD~3 --rounds 5
     python benchmarks/bench_compare.py --quick         # fewer steps and rounds (smoke test)
+    python benchmarks/bench_compare.py --base 50ec03e --rounds 3 --out benchmarks/results/x.json
 
 How it works:
 
@@ -161,6 +162,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--base", default=DEFAULT_BASE, help=f"base revision (default {DEFAULT_BASE})")
     ap.add_argument("--rounds", type=int, default=None, help="alternating rounds (median)")
     ap.add_argument("--quick", action="store_true", help="1e5 steps, 2 rounds, small sweep")
+    ap.add_argument("--out", type=Path, default=RESULTS, help=f"results file (default "
+                    f"{RESULTS.relative_to(ROOT)})")
     args = ap.parse_args(argv)
     rounds = args.rounds or (2 if args.quick else 5)
     probe_args = (["--steps", "100000", "--repeat", "2", "--sweep-drives", "4",
@@ -181,9 +184,9 @@ def main(argv: list[str] | None = None) -> int:
               "quick": args.quick, "load_average_start": load0,
               "load_average_end": os.getloadavg()[0], "medians": med, "pass": ok}
     if not args.quick:
-        RESULTS.parent.mkdir(parents=True, exist_ok=True)
-        RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"written {RESULTS.relative_to(ROOT)}")
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps(result, indent=2) + "\n")
+        print(f"written {args.out}")
     return 0 if ok else 1
 
 

@@ -35,7 +35,7 @@ alike):
 
 Then the first-touch cost of fresh memory on this machine (CPU ns per 4 KiB page of a new
 buffer of the size of the every-step samples, in this process and in a fresh one), which is
-what the last row pays. Results: ``benchmarks/results/userpath.json``.
+what the last row pays. Results: ``benchmarks/results/userpath.json`` and ``userpath.md``.
 """
 
 from __future__ import annotations
@@ -232,6 +232,38 @@ def report(case: str, rows: dict) -> list[str]:
     return lines
 
 
+def markdown(result: dict) -> str:
+    """The tables of a run (benchmarks/results/userpath.md)."""
+    cases = list(result["cases"])
+    m = result["machine"]
+    out = ["# The user path, layer by layer (benchmarks/bench_userpath.py)", "",
+           f"CPU ns per RK4 step, median of {result['repeats']} rounds of {result['steps']:.0e} "
+           f"steps, rows timed round-robin; {result['date']}, load average "
+           f"{m['loadavg_at_start'][0]} at the start, {m['loadavg_at_end'][0]} at the end "
+           f"({m['nproc']} cores shared). In brackets: ratio to the C anchor of the same run; "
+           "then what the layer adds to the row it builds on.", "",
+           "| layer | " + " | ".join(cases) + " |", "|---|" + "---|" * len(cases)]
+    first = result["cases"][cases[0]]
+    for key, row in first.items():
+        cells = []
+        for case in cases:
+            r = result["cases"][case].get(key)
+            if r is None:
+                cells.append("-")
+                continue
+            add = (f", {r['ns_median'] - result['cases'][case][PARENT[key]]['ns_median']:+.0f}"
+                   if key in PARENT else "")
+            cells.append(f"{r['ns_median']:.0f} ({r['ratio_to_c']:.2f}{add})")
+        out.append(f"| {row['label']} | " + " | ".join(cells) + " |")
+    ft = result["first_touch"]
+    out += ["", f"Fresh memory ({ft['bytes'] / 1e6:.0f} MB, the size of the every-step samples): "
+            f"{ft['first_ns_per_page']:.0f} ns per 4 KiB page for the first buffer of a "
+            f"process ({ft['first_ns_per_row']:.0f} ns per sample row), "
+            f"{ft['again_ns_per_page']:.0f} ns per page for a second one "
+            f"({ft['again_ns_per_row']:.0f} ns per row).", ""]
+    return "\n".join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="2e5 steps, median of 3")
@@ -256,7 +288,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quick:
         RESULTS.parent.mkdir(parents=True, exist_ok=True)
         RESULTS.write_text(json.dumps(result, indent=2) + "\n")
-        print(f"written {RESULTS.relative_to(HERE.parent)}")
+        RESULTS.with_suffix(".md").write_text(markdown(result))
+        print(f"written {RESULTS.relative_to(HERE.parent)} and userpath.md")
     return 0
 
 
