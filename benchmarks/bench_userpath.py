@@ -58,6 +58,7 @@ from types import ModuleType, SimpleNamespace  # noqa: E402
 import numba  # noqa: E402
 import numpy as np  # noqa: E402
 from common import case_inputs, machine_info, median_times  # noqa: E402
+from loops import rk4_loop  # noqa: E402
 from numba import types  # noqa: E402
 from runners import bare_numba, c_anchor, sweep_point_ns  # noqa: E402
 
@@ -83,30 +84,9 @@ LABELS = {
 _F8, _A1, _A2 = types.float64, types.float64[::1], types.float64[:, ::1]
 
 
-@numba.njit(types.void(KERNEL_FN, _F8, _A1, _A1, _F8, types.int64, _A1), error_model="numpy")
-def _rk4_first_class(rhs, t0, y0, p, dt, n, out):  # pragma: no cover - compiled
-    """loops.rk4_loop with ``rhs`` a first-class function (final state into ``out``)."""
-    m = y0.size
-    y = np.empty(m)
-    y[:] = y0
-    k1, k2, k3, k4, tmp = np.empty(m), np.empty(m), np.empty(m), np.empty(m), np.empty(m)
-    h2 = 0.5 * dt
-    h6 = dt / 6.0
-    for i in range(n):
-        t = t0 + i * dt
-        rhs(t, y, p, k1)
-        for j in range(m):
-            tmp[j] = y[j] + h2 * k1[j]
-        rhs(t + h2, tmp, p, k2)
-        for j in range(m):
-            tmp[j] = y[j] + h2 * k2[j]
-        rhs(t + h2, tmp, p, k3)
-        for j in range(m):
-            tmp[j] = y[j] + dt * k3[j]
-        rhs(t + dt, tmp, p, k4)
-        for j in range(m):
-            y[j] += h6 * (k1[j] + 2.0 * (k2[j] + k3[j]) + k4[j])
-    out[:] = y
+#: loops.rk4_loop compiled with ``rhs`` a first-class function value (as the driver calls it).
+_rk4_first_class = numba.njit(_A1(KERNEL_FN, _F8, _A1, _A1, _F8, types.int64),
+                              error_model="numpy")(rk4_loop.py_func)
 
 
 @numba.njit(types.void(KERNEL_FN, JAC_FN, _A2, _F8, _A1, _A1, _F8, types.int64, _A1),
@@ -158,12 +138,12 @@ def build_jobs(case: str, steps: int) -> dict:
     out = np.empty_like(y0)
     T = METHODS["rk4"].packed()
     jac = getattr(module, "jac", no_jac)
-    _rk4_first_class(module.rhs, 0.0, y0, p, dt, 10, out)
+    _rk4_first_class(module.rhs, 0.0, y0, p, dt, 10)
     _trial_steps(module.rhs, jac, T, 0.0, y0, p, dt, 10, out)
     return {
         "c": c_anchor(case, steps),
         "bare": bare_numba(case, steps),
-        "bare_fc": lambda: _rk4_first_class(module.rhs, 0.0, y0, p, dt, steps, out),
+        "bare_fc": lambda: _rk4_first_class(module.rhs, 0.0, y0, p, dt, steps),
         "trial_loop": lambda: _trial_steps(module.rhs, jac, T, 0.0, y0, p, dt, steps, out),
         "driver": _job(module, p, y0, dt, steps, outputs=False, max_samples=0,
                        t_transient=(steps - 0.5) * dt),
