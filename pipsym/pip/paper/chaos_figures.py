@@ -130,6 +130,12 @@ def plot_lyap_map(ds: Any) -> Any:
     m = ax.pcolormesh(x["drive"].values, x["mu0"].values, lam, cmap="RdBu_r", vmin=-vmax,
                       vmax=vmax, shading="nearest")
     fig.colorbar(m, ax=ax, label=r"$\lambda_1$ (per unit $\tau$)")
+    err = x["lyapunov_stderr"].sel(exponent=1).transpose("mu0", "drive").values
+    dd, mm = np.meshgrid(x["drive"].values, x["mu0"].values)
+    chaotic = np.isfinite(lam) & (lam - 2.0 * err > 0.0)
+    ax.plot(dd[chaotic], mm[chaotic], "k.", ms=3, label=r"$\lambda_1 > 2$ stderr")
+    if np.any(chaotic):
+        ax.legend(fontsize=7, loc="upper right")
     ax.axvline(OMEGA_C, color="k", ls=":", lw=0.8)
     ax.set_xlabel(r"$\Omega_0/\Omega_{ld}$  (dotted: $\Omega_c$)")
     ax.set_ylabel(r"$\mu_0$")
