@@ -31,9 +31,10 @@ Sections (each writes its part of ``benchmarks/results/chaos_sweep.json`` and re
 ``points``
     The exponents of regions I, II and III (claim C4): lambda_1 +- stderr from the variational
     equations over 1000 tau (133 riser periods) after 300 tau from the default state, with
-    DOPRI5 at rtol 1e-8 and 1e-10 and with RK4 at a quarter and an eighth of the default step
-    (the convergence check), the two-trajectory estimate (DOPRI5 rtol 1e-10, d0 = 1e-6) and the
-    0-1 test K of x_r sampled every quarter riser period over the same window.
+    DOPRI5 at rtol 1e-8 and 1e-10, renormalized every quarter and every whole riser period,
+    and with RK4 at an eighth of the default step (the convergence check), the two-trajectory
+    estimate (DOPRI5 rtol 1e-10, d0 = 1e-6) and the 0-1 test K of x_r sampled every quarter
+    riser period over the same window.
 
 The machine may be shared: the load average is recorded with every section.
 """
@@ -42,6 +43,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import time
 from collections.abc import Callable
@@ -253,11 +255,17 @@ def _estimates(drive: float) -> dict[str, Any]:
     row: dict[str, Any] = {"drive": drive, "unit_tau": unit, "default_dt": dt0}
     settings = (("dopri5 rtol 1e-8", {"method": "dopri5", "rtol": 1e-8, "atol": 1e-10}),
                 ("dopri5 rtol 1e-10", {"method": "dopri5", "rtol": 1e-10, "atol": 1e-12}),
-                ("rk4 dt/4", {"method": "rk4", "dt": dt0 / 4}),
+                ("dopri5 rtol 1e-8, renorm 1 period",
+                 {"method": "dopri5", "rtol": 1e-8, "atol": 1e-10, "renorm_dt": unit}),
                 ("rk4 dt/8", {"method": "rk4", "dt": dt0 / 8}))
     for label, kw in settings:
-        r, c, _ = _timed(lyapunov, k, p, y, t0=T_TRANSIENT, t_end=t1, n_exponents=1,
-                         renorm_dt=rn, **kw)
+        kw = {"renorm_dt": rn, **kw}
+        try:
+            r, c, _ = _timed(lyapunov, k, p, y, t0=T_TRANSIENT, t_end=t1, n_exponents=1, **kw)
+        except (RuntimeError, ValueError) as err:  # RK4: the tangent overflows in the stick band
+            row[label] = {"lambda1": math.nan, "stderr": math.nan, "independent": False,
+                          "cpu_s": math.nan, "error": f"{type(err).__name__}: {err}"}
+            continue
         row[label] = {"lambda1": r.lambda1, "stderr": float(r.stderr[0]),
                       "independent": bool(r.independent[0]), "cpu_s": c}
     tt, c, _ = _timed(two_trajectory, k, p, y, t0=T_TRANSIENT, t_end=t1, renorm_dt=rn,
@@ -283,84 +291,91 @@ def section_points() -> dict[str, Any]:
 # ----------------------------------------------------------------------------------------------
 
 
+def _md_store(st: dict[str, Any]) -> list[str]:
+    lines = ["## The full Fig. 8 sweep (`lyap8`), in-run split", "",
+             f"{st['n_points']} points ({st['n_failed']} failed, lambda_1 missing at "
+             f"{st['lambda1_nan']}), load {st['machine']['loadavg']} at the end, "
+             f"{st['machine']['date']}. Per point, `chaos_seconds` is timed around the chaos "
+             "reductions in the worker; the plain sweep is the rest of `elapsed`.", "",
+             "| points | n | sweep [s] | of which chaos [s] | plain [s] | ratio |",
+             "|---|---|---|---|---|---|"]
+    for name in ("all", "I", "II", "III"):
+        r = st[name]
+        lines.append(f"| {name} | {r['points']} | {r['sweep_s']:.1f} | {r['chaos_s']:.1f} | "
+                     f"{r['plain_s']:.1f} | **{r['ratio']:.2f}x** |")
+    return lines
+
+
+def _md_subset(sb: dict[str, Any]) -> list[str]:
+    c = sb["compare"]
+    lines = ["## Side by side: plain, lambda_1 over half and over the whole window", "",
+             f"{sb['n_points']} points ({sb['n_drive']} drive speeds in [0.05, 10], up and "
+             f"down), one process, the three sweeps one after the other; load "
+             f"{sb['machine']['loadavg']}, {sb['machine']['date']}.", "",
+             "| sweep | CPU [s] | wall [s] | ratio (CPU) | ratio (wall) | in-run ratio |",
+             "|---|---|---|---|---|---|",
+             f"| plain | {sb['plain']['cpu_s']:.1f} | {sb['plain']['wall_s']:.1f} | 1 | 1 | |"]
+    for label, text in (("half", "lambda_1 over half the window (default)"),
+                        ("whole", "lambda_1 over the whole window")):
+        r = sb[label]
+        lines.append(f"| {text} | {r['cpu_s']:.1f} | {r['wall_s']:.1f} | "
+                     f"**{r['ratio_cpu']:.2f}x** | {r['ratio_wall']:.2f}x | "
+                     f"{r['in_run_ratio']:.2f}x |")
+    return lines + [
+        "", f"Same trajectory in both chaos sweeps: {c['same_trajectory']}. Over {c['points']} "
+        f"points the two lambda_1 differ by a median of {c['median_abs_z']:.2f} (max "
+        f"{c['max_abs_z']:.2f}) combined standard errors; the half-window error bar is "
+        f"{c['median_stderr_ratio']:.2f} times the whole-window one (median); lambda_1 > 2 "
+        f"stderr at {c['chaotic_half']} (half) and {c['chaotic_whole']} (whole) points, the "
+        f"same verdict at {c['classified_alike']} of {c['points']}."]
+
+
+def _md_profile(pr: dict[str, Any]) -> list[str]:
+    c = pr["calls"]
+    lines = ["## Where the time of the reduction goes", "",
+             f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns "
+             f"({c['jac_ns'] / c['rhs_ns']:.1f} rhs) in a bare compiled loop; load "
+             f"{pr['machine']['loadavg']}. Per point: the window (30 riser periods) after 30 "
+             "periods from the default state, DOPRI5 rtol 1e-8.", "",
+             "| drive | region | plain CPU [s] | steps | ns/step | tangent CPU [s] | steps "
+             "| jac/step | ns/step | tangent / plain | jac share | renorm 1 period: "
+             "tangent / plain |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in pr["points"]:
+        t, t1 = r["tangent_renorm_quarter"], r["tangent_renorm_one"]
+        lines.append(
+            f"| {r['drive']} | {r['region']} | {r['plain_cpu_s']:.3f} | {r['plain_steps']} | "
+            f"{r['plain_ns_per_step']:.0f} | {t['cpu_s']:.3f} | {t['steps']} | "
+            f"{t['n_jac'] / t['steps']:.1f} | {r['tangent_ns_per_step']:.0f} | "
+            f"{t['ratio_to_plain']:.2f} | {r['jac_share_of_tangent']:.0%} | "
+            f"{t1['ratio_to_plain']:.2f} |")
+    return lines
+
+
+def _md_points(po: dict[str, Any]) -> list[str]:
+    keys = [k for k in po["points"][0] if isinstance(po["points"][0][k], dict)]
+    lines = ["## The exponents of regions I, II and III (claim C4)", "",
+             f"lambda_1 per unit tau over {po['t_window']:g} tau after {po['t_transient']:g} tau"
+             " from the default state (renormalized every quarter riser period unless said), "
+             f"+- blocked standard error; load {po['machine']['loadavg']}.", "",
+             "| region | drive | " + " | ".join(keys) + " | 0-1 K |",
+             "|---|---|" + "---|" * (len(keys) + 1)]
+    for r in po["points"]:
+        cells = [f"{r[k]['lambda1']:+.4f} +- {r[k]['stderr']:.4f}" for k in keys]
+        lines.append(f"| {r['region']} | {r['drive']} | " + " | ".join(cells) +
+                     f" | {r['zero_one_K']:.3f} |")
+    return lines + ["", "CPU seconds: " + "; ".join(
+        f"{r['region']}: " + ", ".join(f"{k} {r[k]['cpu_s']:.1f}" for k in keys)
+        for r in po["points"])]
+
+
 def _markdown(res: dict[str, Any]) -> str:
     lines = ["# The cost of the lambda_1 sweep reduction; the exponents of Fig. 8's regions", "",
              "Generated by `python benchmarks/bench_chaos_sweep.py SECTION` (sections below; "
              "the machine is shared by several jobs: the load average is given with each).", ""]
-    st = res.get("store")
-    if st:
-        lines += ["## The full Fig. 8 sweep (`lyap8`), in-run split", "",
-                  f"{st['n_points']} points ({st['n_failed']} failed, lambda_1 missing at "
-                  f"{st['lambda1_nan']}), load {st['machine']['loadavg']} at the end, "
-                  f"{st['machine']['date']}. Per point, `chaos_seconds` is timed around the "
-                  "chaos reductions in the worker; the plain sweep is the rest of `elapsed`.", "",
-                  "| points | n | sweep [s] | of which chaos [s] | plain [s] | ratio |",
-                  "|---|---|---|---|---|---|"]
-        for name in ("all", "I", "II", "III"):
-            r = st[name]
-            lines.append(f"| {name} | {r['points']} | {r['sweep_s']:.1f} | {r['chaos_s']:.1f} | "
-                         f"{r['plain_s']:.1f} | **{r['ratio']:.2f}x** |")
-        lines.append("")
-    sb = res.get("subset")
-    if sb:
-        cmp_ = sb["compare"]
-        lines += ["## Side by side: plain, lambda_1 over half and over the whole window", "",
-                  f"{sb['n_points']} points ({sb['n_drive']} drive speeds in [0.05, 10], up and "
-                  f"down), one process, the three sweeps one after the other; load "
-                  f"{sb['machine']['loadavg']}, {sb['machine']['date']}.", "",
-                  "| sweep | CPU [s] | wall [s] | ratio (CPU) | ratio (wall) | in-run ratio |",
-                  "|---|---|---|---|---|---|",
-                  f"| plain | {sb['plain']['cpu_s']:.1f} | {sb['plain']['wall_s']:.1f} | 1 | 1 |"
-                  " |"]
-        for label, text in (("half", "lambda_1 over half the window (default)"),
-                            ("whole", "lambda_1 over the whole window")):
-            r = sb[label]
-            lines.append(f"| {text} | {r['cpu_s']:.1f} | {r['wall_s']:.1f} | "
-                         f"**{r['ratio_cpu']:.2f}x** | {r['ratio_wall']:.2f}x | "
-                         f"{r['in_run_ratio']:.2f}x |")
-        lines += ["", f"Same trajectory in both chaos sweeps: {cmp_['same_trajectory']}. Over "
-                  f"{cmp_['points']} points the two lambda_1 differ by a median of "
-                  f"{cmp_['median_abs_z']:.2f} (max {cmp_['max_abs_z']:.2f}) combined standard "
-                  f"errors; the half-window error bar is {cmp_['median_stderr_ratio']:.2f} times "
-                  f"the whole-window one (median); lambda_1 > 2 stderr at "
-                  f"{cmp_['chaotic_half']} (half) and {cmp_['chaotic_whole']} (whole) points, "
-                  f"the same verdict at {cmp_['classified_alike']} of {cmp_['points']}.", ""]
-    pr = res.get("profile")
-    if pr:
-        c = pr["calls"]
-        lines += ["## Where the time of the reduction goes", "",
-                  f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns "
-                  f"({c['jac_ns'] / c['rhs_ns']:.1f} rhs) in a bare compiled loop; load "
-                  f"{pr['machine']['loadavg']}. Per point: the window (30 riser periods) after "
-                  "30 periods from the default state, DOPRI5 rtol 1e-8.", "",
-                  "| drive | region | plain CPU [s] | steps | ns/step | tangent CPU [s] | steps "
-                  "| jac/step | ns/step | tangent / plain | jac share | renorm 1 period: "
-                  "tangent / plain |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
-        for r in pr["points"]:
-            t, t1 = r["tangent_renorm_quarter"], r["tangent_renorm_one"]
-            lines.append(
-                f"| {r['drive']} | {r['region']} | {r['plain_cpu_s']:.3f} | {r['plain_steps']} | "
-                f"{r['plain_ns_per_step']:.0f} | {t['cpu_s']:.3f} | {t['steps']} | "
-                f"{t['n_jac'] / t['steps']:.1f} | {r['tangent_ns_per_step']:.0f} | "
-                f"{t['ratio_to_plain']:.2f} | {r['jac_share_of_tangent']:.0%} | "
-                f"{t1['ratio_to_plain']:.2f} |")
-        lines.append("")
-    po = res.get("points")
-    if po:
-        lines += ["## The exponents of regions I, II and III (claim C4)", "",
-                  f"lambda_1 per unit tau over {po['t_window']:g} tau after {po['t_transient']:g}"
-                  " tau from the default state (renormalized every quarter riser period), +- "
-                  f"blocked standard error; load {po['machine']['loadavg']}.", ""]
-        keys = [k for k in po["points"][0] if isinstance(po["points"][0][k], dict)]
-        lines += ["| region | drive | " + " | ".join(keys) + " | 0-1 K |",
-                  "|---|---|" + "---|" * (len(keys) + 1)]
-        for r in po["points"]:
-            cells = [f"{r[k]['lambda1']:+.4f} +- {r[k]['stderr']:.4f}" for k in keys]
-            lines.append(f"| {r['region']} | {r['drive']} | " + " | ".join(cells) +
-                         f" | {r['zero_one_K']:.3f} |")
-        lines += ["", "CPU seconds: " + "; ".join(
-            f"{r['region']}: " + ", ".join(f"{k} {r[k]['cpu_s']:.1f}" for k in keys)
-            for r in po["points"]), ""]
+    for key, fn in (("store", _md_store), ("subset", _md_subset), ("profile", _md_profile),
+                    ("points", _md_points)):
+        if res.get(key):
+            lines += [*fn(res[key]), ""]
     return "\n".join(lines)
 
 
