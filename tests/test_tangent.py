@@ -154,6 +154,16 @@ def test_trace_identity_in_the_stick_band():
     assert gaps[False] > 1e-5, gaps
 
 
+def test_step_budget_stops_with_a_message_naming_it():
+    from pipsym.dynamics.lyapunov import lyapunov
+
+    r = tangent(bouncer, [0.3, 1.0], BOUNCER_P, (0.0, 10.0), renorm_dt=1.0, max_steps=50)
+    assert r.status == -1 and r.n_steps == 50
+    assert "max_steps = 50" in r.message and "step budget" in r.message
+    with pytest.raises(RuntimeError, match="max_steps = 50"):
+        lyapunov(bouncer, BOUNCER_P, [0.3, 1.0], t_end=10.0, method="dopri5", max_steps=50)
+
+
 def test_harmonic_transition_matrix_is_the_rotation():
     w, T = 2.0, 1.3
     fm = tangent(harmonic, [1.0, 0.0], [w], (0.0, T), rtol=1e-12, atol=1e-14, events=False,
