@@ -246,7 +246,7 @@ def _cross_by_tangent(eng: _Continuer, a: BranchPoint, graze: BranchPoint,
     new side's forces are those of the branch's start). The residual's Jacobian dR/dZ at
     Z_in gives, as its null vector oriented along t_g, the new side's tangent t_new. Then
     Z_in + sigma t_new (sigma = 0.1, 0.3, 1 times ds) is corrected in the plane normal to
-    t_new with that matrix (chord, refreshed when slow).
+    t_new with that matrix (chord, refreshed when slow); then the same with -t_new.
     """
     Zg = eng.z_of(graze)
     g_a, g_g = _psi(a, "grazing", which), _psi(graze, "grazing", which)
@@ -259,15 +259,17 @@ def _cross_by_tangent(eng: _Continuer, a: BranchPoint, graze: BranchPoint,
         t_new = eng.tangent(DG_in, graze.tangent)
     except (ShootingError, np.linalg.LinAlgError):
         return None
-    for frac in (0.1, 0.3, 1.0):
-        sigma = frac * ds
-        try:
-            Z1, it = eng.correct(Z_in + sigma * t_new, t_new, DG_in, bound=sigma)
-            pt, DG = eng.point(Z1, t_new, graze.s + sigma, it)
-        except (ShootingError, np.linalg.LinAlgError):
-            continue
-        if across(pt):
-            return pt, Z1, DG, it
+    # the new side may leave the grazing backwards in lambda (a nonsmooth fold): both senses
+    for t in (t_new, -t_new):
+        for frac in (0.1, 0.3, 1.0):
+            sigma = frac * ds
+            try:
+                Z1, it = eng.correct(Z_in + sigma * t, t, DG_in, bound=sigma)
+                pt, DG = eng.point(Z1, t, graze.s + sigma, it)
+            except (ShootingError, np.linalg.LinAlgError):
+                continue
+            if across(pt):
+                return pt, Z1, DG, it
     return None
 
 
