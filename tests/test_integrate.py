@@ -628,6 +628,7 @@ FUSED_RUNS = [  # located switches (the located step's outputs are evaluated ane
     dict(method="dopri5", rtol=1e-9, atol=1e-11, every=1, t_transient=2.5),
     dict(method="rk4", dt=0.01, events=True, dt_out=0.05, t_transient=1.234),
     dict(method="rk4", dt=0.01, every=1),
+    dict(method="dop853", rtol=1e-9, atol=1e-11, dt_out=0.1),
 ]
 
 

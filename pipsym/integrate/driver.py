@@ -57,7 +57,15 @@ from .config import (
     jit_hot,
 )
 from .events import G0, G1, G_ROWS, GN, GP, locate_step, nudge, record_events, terminal_hit
-from .methods import dense_rc, dense_rows, embedded_error, explicit_stages, line_rc, trial
+from .methods import (
+    dense_rc,
+    dense_rows,
+    embedded_error,
+    explicit_stages,
+    is_rosenbrock,
+    line_rc,
+    trial,
+)
 from .observers import BUFFERS_T, needs_dense, observe_dense, observe_point, observe_start
 
 __all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "loop_start",
@@ -165,10 +173,10 @@ def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
     inside the observation window of a run that observes outputs (``cfg.fused``; the outputs
     at the step end are then in ``wo``, ``st.out_fresh``), and the error estimate is formed
     only for an adaptive step."""
-    s = T.shape[1] - 1
-    if T.shape[0] > s + 4:  # a Rosenbrock method (methods.trial)
+    if is_rosenbrock(T):
         st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
         return
+    s = T.shape[1] - 1
     explicit_stages(rhs, T, t, y, h, p, K, ynew)
     fused = False
     if rhs_out is not None:  # (compiled out for callers without it)
