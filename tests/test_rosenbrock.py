@@ -1,13 +1,17 @@
-"""The Rosenbrock method Rodas4 (pipsym/integrate/rosenbrock.py) converges at its order.
+"""The Rosenbrock methods Rodas4 and Rodas5P (pipsym/integrate/rosenbrock.py) converge at their
+orders.
 
 References are independent of the method under test: closed-form solutions (harmonic
-oscillator; the piecewise-linear oscillator against a spring-damper wall, tests/toy_kernels/
-bouncer.py, whose switch times come from Brent's method on the closed forms) and, for the stiff
-Van der Pol oscillator, the explicit DOPRI5 at rtol 1e-13 (a second method). The observed
-order is the slope of log(error) against log(h) over halvings of a fixed step.
+oscillator; the Prothero-Robinson equation, whose solution is sin t for every stiffness; the
+piecewise-linear oscillator against a spring-damper wall, tests/toy_kernels/bouncer.py, whose
+switch times come from Brent's method on the closed forms) and, for the stiff Van der Pol
+oscillator and the forced oscillator, the explicit DOPRI5 at rtol 1e-13 (a second method). The
+observed order is the slope of log(error) against log(h) over halvings of a fixed step.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 import pytest
@@ -16,10 +20,15 @@ from pipsym.integrate import METHODS, integrate
 
 try:
     from toy_kernels import bouncer, forced_linear, harmonic, van_der_pol
+    from toy_kernels import prothero_robinson as pr
 except ImportError:  # run from the repository root
     from tests.toy_kernels import bouncer, forced_linear, harmonic, van_der_pol
+    from tests.toy_kernels import prothero_robinson as pr
 
 pytestmark = pytest.mark.skipif("rodas4" not in METHODS, reason="no Rosenbrock method")
+
+#: method -> (order, the steps over which it is in its asymptotic range on the harmonic test)
+ORDERS = {"rodas4": (4, (0.1, 0.05, 0.025, 0.0125)), "rodas5p": (5, (0.2, 0.1, 0.05, 0.025))}
 
 
 def _orders(errors):
@@ -27,70 +36,115 @@ def _orders(errors):
     return np.log2(e[:-1] / e[1:])
 
 
-def _fixed(kernel, y0, p, t_end, h, events=False):
-    return integrate(kernel, y0, p, (0.0, t_end), method="rodas4", adaptive=False, dt=h,
-                     events=events)
+def _fixed(kernel, y0, p, t_end, h, method, events=False, **kw):
+    return integrate(kernel, y0, p, (0.0, t_end), method=method, adaptive=False, dt=h,
+                     events=events, **kw)
 
 
-def test_order_4_on_the_harmonic_oscillator():
+@pytest.mark.parametrize("method", ORDERS)
+def test_order_on_the_harmonic_oscillator(method):
+    order, hs = ORDERS[method]
     exact = harmonic.exact(5.0, 1.0, 0.0, 2.0)
-    errs = [np.abs(_fixed(harmonic, [1.0, 0.0], [2.0], 5.0, h).y_final - exact).max()
-            for h in (0.1, 0.05, 0.025, 0.0125)]
-    assert np.all(np.abs(_orders(errs) - 4.0) < 0.15)
+    errs = [np.abs(_fixed(harmonic, [1.0, 0.0], [2.0], 5.0, h, method).y_final - exact).max()
+            for h in hs]
+    assert np.all((_orders(errs) > order - 0.15) & (_orders(errs) < order + 1.0)), errs
 
 
-def test_order_4_non_autonomous():
+@pytest.mark.parametrize("method", ORDERS)
+def test_dense_output_order(method):
+    """Samples between the steps (dt_out off the step grid) come from the method's own
+    continuous extension (order 3 for Rodas4, 4 for Rodas5P): their error against the closed
+    form falls at least at the order of the global error, 4 resp. 5."""
+    order, hs = ORDERS[method]
+    errs = []
+    for h in hs[:3]:
+        r = _fixed(harmonic, [1.0, 0.0], [2.0], 5.0, h, method, dt_out=0.0371)
+        exact = np.array([harmonic.exact(t, 1.0, 0.0, 2.0) for t in np.asarray(r.t)])
+        assert len(r.t) > 100
+        errs.append(np.abs(np.asarray(r.y) - exact).max())
+    assert np.all(_orders(errs) > order - 0.3), errs
+
+
+@pytest.mark.parametrize("method", ORDERS)
+def test_order_non_autonomous(method):
     # x'' + 2 zeta omega x' + omega^2 x = F cos(Omega t): the d_i f_t terms of the method
     # (a wrong sign there drops the order to 1 on non-autonomous problems).
+    order, _ = ORDERS[method]
     p = [1.0, 0.05, 1.0, 0.8]
     ref = integrate(forced_linear, [0.0, 0.0], p, (0.0, 4.0), method="dopri5", rtol=1e-13,
                     atol=1e-15, events=False).y_final
-    errs = [np.abs(_fixed(forced_linear, [0.0, 0.0], p, 4.0, h).y_final - ref).max()
+    errs = [np.abs(_fixed(forced_linear, [0.0, 0.0], p, 4.0, h, method).y_final - ref).max()
             for h in (0.2, 0.1, 0.05, 0.025)]
-    assert np.all(_orders(errs) > 3.6)
+    assert np.all(_orders(errs) > order - 0.4), errs
 
 
-def test_order_on_stiff_van_der_pol():
-    """mu = 1000 from the slow manifold: order 4 (3.5 .. 4.5) at steps 10 .. 80, about 10^4
-    times the explicit stability limit (|lambda| ~ 3 mu), and the adaptive method needs under
-    1/1000 of DOPRI5's right-hand-side evaluations."""
+def test_prothero_robinson_order_reduction():
+    """y' = lambda (y - sin t) + cos t, lambda = -1e6, |lambda| h = 1e4 .. 1e5: Rodas4 (not
+    built for the Prothero-Robinson conditions) drops to order about 1, Rodas5P keeps about 3
+    and is 50x more accurate. This is the stick band's slip velocity in miniature."""
+    p = [-1e6, 1.0]
+    errs = {m: [abs(_fixed(pr, [0.0], p, 2.0, h, m).y_final[0] - math.sin(2.0))
+                for h in (0.1, 0.05, 0.025, 0.0125)] for m in ORDERS}
+    assert np.all(_orders(errs["rodas4"]) < 1.3), errs
+    assert np.all(_orders(errs["rodas5p"]) > 2.5), errs
+    assert np.all(np.asarray(errs["rodas5p"]) * 50 < np.asarray(errs["rodas4"]))
+
+
+@pytest.fixture(scope="module")
+def vdp_reference():
     mu = 1000.0
     y0 = [2.0, 2.0 / (mu * (1.0 - 4.0))]
-    t_end = 400.0
-    ref = integrate(van_der_pol, y0, [mu], (0.0, t_end), method="dopri5", rtol=1e-13,
+    ref = integrate(van_der_pol, y0, [mu], (0.0, 400.0), method="dopri5", rtol=1e-13,
                     atol=1e-15, events=False, max_steps=10**7)
-    errs = [abs(_fixed(van_der_pol, y0, [mu], t_end, h).y_final[0] - ref.y_final[0])
-            for h in (80.0, 40.0, 20.0, 10.0)]
+    return mu, y0, ref
+
+
+@pytest.mark.parametrize("method", ORDERS)
+def test_order_on_stiff_van_der_pol(method, vdp_reference):
+    """mu = 1000 from the slow manifold: the method's order (Rodas4 3.5 .. 4.5, Rodas5P
+    4.3 .. 5.5) at steps 10 .. 80, about 10^4 times the explicit stability limit
+    (|lambda| ~ 3 mu), and the adaptive method needs under 1/1000 of DOPRI5's right-hand-side
+    evaluations."""
+    mu, y0, ref = vdp_reference
+    order, _ = ORDERS[method]
+    hs = (80.0, 40.0, 20.0, 10.0) if order == 4 else (80.0, 40.0, 20.0)
+    errs = [abs(_fixed(van_der_pol, y0, [mu], 400.0, h, method).y_final[0] - ref.y_final[0])
+            for h in hs]
     orders = _orders(errs)
-    assert np.all((orders > 3.5) & (orders < 4.5)), orders
-    ro = integrate(van_der_pol, y0, [mu], (0.0, t_end), method="rodas4", rtol=1e-6,
+    lo = 3.5 if order == 4 else 4.3
+    assert np.all((orders > lo) & (orders < order + 0.5)), orders
+    ro = integrate(van_der_pol, y0, [mu], (0.0, 400.0), method=method, rtol=1e-6,
                    atol=1e-9, events=False)
     assert abs(ro.y_final[0] - ref.y_final[0]) < 1e-6
     assert ro.n_rhs * 1000 < ref.n_rhs
 
 
-def test_order_through_located_events():
+@pytest.mark.parametrize("method", ORDERS)
+def test_order_through_located_events(method):
     """Six located contact switches (discontinuous rhs); the error at t_end and the switch
-    times converge at order about 4 (3.4 at the coarsest pair, approaching 4)."""
+    times converge at the method's order or better (Rodas4: 3.4 at the coarsest pair,
+    approaching 4)."""
+    order, _ = ORDERS[method]
     P = (0.5, 400.0, 2.0)
     x, v, switches, _ = bouncer.exact(10.0, 0.0, 1.0, *P)
     errs, sw_errs = [], []
     for h in (0.04, 0.02, 0.01, 0.005):
-        r = _fixed(bouncer, [0.0, 1.0], P, 10.0, h, events=True)
+        r = _fixed(bouncer, [0.0, 1.0], P, 10.0, h, method, events=True)
         assert r.status == 0 and len(r.event_t) == len(switches)
         errs.append(max(abs(r.y_final[0] - x), abs(r.y_final[1] - v)))
         sw_errs.append(np.abs(np.asarray(r.event_t) - switches).max())
     orders = _orders(errs)
-    assert np.all(orders > 3.4) and orders[-1] > 3.7, orders
-    assert np.all(_orders(sw_errs) > 3.4)
+    assert np.all(orders > order - 0.6) and orders[-1] > order - 0.3, orders
+    assert np.all(_orders(sw_errs) > order - 0.6)
 
 
-def test_adaptive_with_events_meets_tolerance():
+@pytest.mark.parametrize("method", ORDERS)
+def test_adaptive_with_events_meets_tolerance(method):
     P = (0.5, 400.0, 2.0)
     x, v, switches, _ = bouncer.exact(10.0, 0.0, 1.0, *P)
     errs = []
     for rtol in (1e-5, 1e-7, 1e-9):
-        r = integrate(bouncer, [0.0, 1.0], P, (0.0, 10.0), method="rodas4", rtol=rtol,
+        r = integrate(bouncer, [0.0, 1.0], P, (0.0, 10.0), method=method, rtol=rtol,
                       atol=rtol * 1e-2)
         errs.append(max(abs(r.y_final[0] - x), abs(r.y_final[1] - v)))
         assert np.abs(np.asarray(r.event_t) - switches).max() < 100 * rtol
