@@ -240,10 +240,12 @@ def _summary(results) -> list[str]:
              "|---|---|---|---|---|---|---|"]
     for res in results:
         t = {m: time_at(res["rows"], m) for m in (*STIFF, EXPLICIT)}
-        cells = " | ".join(f"{t[m][0]:.4f} ({t[m][1]:.4f})" for m in (*STIFF, EXPLICIT))
+        cells = " | ".join(f"{t[m][0]:.4f} ({t[m][1]:.4f})" if np.isfinite(t[m][0])
+                           else "not reached" for m in (*STIFF, EXPLICIT))
+        ratios = " | ".join(f"{t[EXPLICIT][0] / t[m][0]:.1f}x" if np.isfinite(t[m][0]) else "-"
+                            for m in STIFF)
         lines.append(f"| v_st/{res['factor']} ({res['v_st']:.3g}) | {res['stuck_reference']:.4f}"
-                     f" | {cells} | {t[EXPLICIT][0] / t[STIFF[0]][0]:.1f}x | "
-                     f"{t[EXPLICIT][0] / t[STIFF[1]][0]:.1f}x |")
+                     f" | {cells} | {ratios} |")
     return lines
 
 
@@ -291,7 +293,13 @@ def report(results: list[dict], costs: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--from-json", action="store_true",
+                    help="only rewrite results/stiff.md from results/stiff.json")
     args = ap.parse_args(argv)
+    if args.from_json:
+        saved = json.loads((RESULTS / "stiff.json").read_text())
+        (RESULTS / "stiff.md").write_text(report(saved["results"], saved["step_costs_ns"]))
+        return 0
     missing = [m for m in (*STIFF, EXPLICIT) if m not in METHODS]
     if missing:
         print(f"{', '.join(missing)} not among the integrator's methods ({', '.join(METHODS)})")
