@@ -4,6 +4,7 @@ Run from the repository root (about 15-25 minutes on the shared 2-core machine):
 
     python benchmarks/run_all.py              # all benchmarks below, then the figure
     python benchmarks/run_all.py --plot-only  # redraw the figure from benchmarks/results/
+    python benchmarks/run_all.py --plot-only --inputs DIR  # from the JSON files in DIR
 
 In order, each as a fresh process: ``bench_speed.py`` (per RK4 step, ratios to the C anchor),
 ``bench_compare.py`` (base revision 7332ae6 against the working tree),
@@ -50,8 +51,12 @@ def run_all() -> dict:
     return status
 
 
+#: Where the figure and the tables read their JSON inputs (``--inputs``).
+INPUTS = [RESULTS]
+
+
 def _load(name: str):
-    path = RESULTS / name
+    path = INPUTS[0] / name
     return json.loads(path.read_text()) if path.is_file() else None
 
 
@@ -74,13 +79,14 @@ def _panel_speed(ax, speed, title: str = "(a) per RK4 step, ratio to C (gcc -O3)
     ax.axvline(1.1, color="0.4", lw=0.7, ls="--", label="target 1.1 (bare loop)")
     ax.axvline(1.3, color="0.6", lw=0.7, ls=":", label="target 1.3 (simulate, sweep point)")
     ax.set_xlabel("CPU time per RK4 step / C anchor")
+    ax.set_xlim(0.0, 1.35 * ax.get_xlim()[1])  # room for the labels and the legend
     ax.set_title(title, fontsize=8)
     ax.legend(fontsize=6, loc=legend)
 
 
 def _panel_limit(ax, limit) -> None:
     _panel_speed(ax, limit, "(e) where the bare loop loses: the rhs called vs inlined, in C and "
-                 "numba (bench_limit.py)", legend="upper right")
+                 "numba (bench_limit.py)")
 
 
 def _panel_compare(ax, comp) -> None:
@@ -171,6 +177,11 @@ def plot(path: Path) -> None:
     print(f"written {path.relative_to(HERE.parent)}")
 
 
+def _seconds(x: float) -> str:
+    """A table cell of seconds ('-' where the target was not reached)."""
+    return f"{x:.4f}" if np.isfinite(x) else "-"
+
+
 def _limit_table(limit) -> list[str]:
     """bench_limit.py's rows: ns per step (x C anchor) per case, static counts of fig9."""
     if not limit:
@@ -235,8 +246,7 @@ def tables() -> str:
                     methods.append(r["method"])
         for m in methods:
             cells = [_best_at(case["rows"], m, TARGET, "cpu_s") for case in wp.values()]
-            out.append(f"| {m} | " + " | ".join(f"{c:.4f}" if np.isfinite(c) else "-"
-                                                for c in cells) + " |")
+            out.append(f"| {m} | " + " | ".join(_seconds(c) for c in cells) + " |")
         out.append("")
     stiff = _load("stiff.json")
     if stiff:
@@ -245,8 +255,9 @@ def tables() -> str:
                 "|---|---|---|---|---|"]
         for r in stiff["results"]:
             a, b = (_best_at(r["rows"], m, TARGET, "cpu_s") for m in ("rodas4", "dopri5"))
-            out.append(f"| v_st/{r['factor']} | {r['stuck_reference']:.4f} | {a:.4f} | {b:.4f} "
-                       f"| {b / a:.1f} |")
+            ratio = f"{b / a:.1f}" if np.isfinite(a) and np.isfinite(b) else "-"
+            out.append(f"| v_st/{r['factor']} | {r['stuck_reference']:.4f} | {_seconds(a)} "
+                       f"| {_seconds(b)} | {ratio} |")
         out.append("")
     return "\n".join(out)
 
@@ -254,7 +265,11 @@ def tables() -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--plot-only", action="store_true")
+    ap.add_argument("--inputs", type=Path, default=RESULTS,
+                    help="folder of the JSON inputs (default benchmarks/results; the figure and "
+                         "the tables are written to benchmarks/results)")
     args = ap.parse_args(argv)
+    INPUTS[0] = args.inputs
     status = {} if args.plot_only else run_all()
     plot(RESULTS / "speed_of_light.png")
     (RESULTS / "speed_of_light.md").write_text(tables())
