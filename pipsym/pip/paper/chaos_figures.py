@@ -33,7 +33,11 @@ from .sweeps import OMEGA_C
 
 __all__ = ["lyap8_sweeps", "lyap_map_sweeps", "plot_lyap8", "plot_lyap_map"]
 
-_CHAOS = {"lyapunov": 1, "zero_one": "x_r", "method": "dopri5", "rtol": 1e-8, "atol": 1e-10}
+_CHAOS = {"lyapunov": 1, "zero_one": "x_r", "method": "dopri5", "rtol": 1e-8, "atol": 1e-10,
+          "error_control": False}
+"""State-only step control for the tangent run: the drive keeps the orbit moving, and on the
+Fig. 8 sweep lambda_1 with the tangent vector in the control agrees (region III to all printed
+digits, region II within the error) at 1.3-2 times the steps (benchmarks/results/chaos_sweep)."""
 _OPTIONS = {"rtol": 1e-8, "atol": 1e-10}
 _REGION_II = (1.925, 3.675)
 """Fig. 8's region II over Omega_0 / Omega_ld as the sweep finds it (claim C4: [1.95, 3.65])."""
