@@ -32,11 +32,15 @@ the PIP at the default RK4 step (30 % of the contact stability limit) the stick 
 DOPRI5 0.003 (and RK4 at a quarter of the step 0.006).
 
 *Cost.* The tangent run integrates the state again, with one Jacobian per stage on top (on the
-PIP the generated ``jac`` costs about 4 right-hand sides), so per unit time it costs about 4.4
-times the plain run, and over the whole observation window about 3.2 times the plain sweep
-(transient = window). The exponents over half the window (the default ``lyapunov_window``)
-cost 2.1 times the plain sweep and their blocked error bars are sqrt(2) larger
-(``benchmarks/bench_chaos_sweep.py``, results in ``benchmarks/results/chaos_sweep.md``).
+PIP the generated ``jac`` costs 3.5 right-hand sides), so per unit time it costs 4.3-5.6 times
+the plain run (state-only step control). Over the whole observation window (transient =
+window) lambda_1 costs 3.2-3.8 times the plain sweep; over the first half of the window (the
+default ``lyapunov_window``) 2.13 times along the full Fig. 8 sweep (measured in-run,
+``chaos_seconds``; 2.47 on five points of regions II and III after the plain driver got
+faster), with blocked error bars sqrt(2) larger. The tangent vectors in the step
+control (``error_control``, ``pipsym.lyapunov``'s default) add 1.3-2 times the steps: 3.15
+times the plain sweep at half the window (``benchmarks/bench_chaos_sweep.py``, results in
+``benchmarks/results/chaos_sweep.md``).
 
 Configuration keys (``chaos`` mapping): ``lyapunov`` (number of exponents k >= 0; 0 or absent:
 none), ``zero_one`` (a state name, or None), ``zero_one_spacing`` (in the family's time unit,
