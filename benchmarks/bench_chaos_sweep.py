@@ -323,14 +323,19 @@ def section_points() -> dict[str, Any]:
 # ----------------------------------------------------------------------------------------------
 
 
+def _head(title: str, text: str, columns: list[str]) -> list[str]:
+    """A results section's title, its paragraph and the header of its table."""
+    return [f"## {title}", "", text, "", "| " + " | ".join(columns) + " |",
+            "|" + "---|" * len(columns)]
+
+
 def _md_store(st: dict[str, Any]) -> list[str]:
-    lines = ["## The full Fig. 8 sweep (`lyap8`), in-run split", "",
-             f"{st['n_points']} points ({st['n_failed']} failed, lambda_1 missing at "
-             f"{st['lambda1_nan']}), load {st['machine']['loadavg']} at the end, "
-             f"{st['machine']['date']}. Per point, `chaos_seconds` is timed around the chaos "
-             "reductions in the worker; the plain sweep is the rest of `elapsed`.", "",
-             "| points | n | sweep [s] | of which chaos [s] | plain [s] | ratio |",
-             "|---|---|---|---|---|---|"]
+    lines = _head("The full Fig. 8 sweep (`lyap8`), in-run split",
+                  f"{st['n_points']} points ({st['n_failed']} failed, lambda_1 missing at "
+                  f"{st['lambda1_nan']}), load {st['machine']['loadavg']} at the end, "
+                  f"{st['machine']['date']}. Per point, `chaos_seconds` is timed around the "
+                  "chaos reductions in the worker; the plain sweep is the rest of `elapsed`.",
+                  ["points", "n", "sweep [s]", "of which chaos [s]", "plain [s]", "ratio"])
     for name in ("all", "I", "II", "III"):
         r = st[name]
         lines.append(f"| {name} | {r['points']} | {r['sweep_s']:.1f} | {r['chaos_s']:.1f} | "
@@ -340,13 +345,14 @@ def _md_store(st: dict[str, Any]) -> list[str]:
 
 def _md_subset(sb: dict[str, Any]) -> list[str]:
     c = sb["compare"]
-    lines = ["## Side by side: plain, lambda_1 over half and over the whole window", "",
-             f"{sb['n_points']} points ({sb['n_drive']} drive speeds in [0.05, 10], up and "
-             f"down), one process, the three sweeps one after the other; load "
-             f"{sb['machine']['loadavg']}, {sb['machine']['date']}.", "",
-             "| sweep | CPU [s] | wall [s] | ratio (CPU) | ratio (wall) | in-run ratio |",
-             "|---|---|---|---|---|---|",
-             f"| plain | {sb['plain']['cpu_s']:.1f} | {sb['plain']['wall_s']:.1f} | 1 | 1 | |"]
+    lines = _head("Side by side: plain, lambda_1 over half and over the whole window",
+                  f"{sb['n_points']} points ({sb['n_drive']} drive speeds in [0.05, 10], up "
+                  "and down), one process, the three sweeps one after the other; load "
+                  f"{sb['machine']['loadavg']}, {sb['machine']['date']}.",
+                  ["sweep", "CPU [s]", "wall [s]", "ratio (CPU)", "ratio (wall)",
+                   "in-run ratio"])
+    lines.append(f"| plain | {sb['plain']['cpu_s']:.1f} | {sb['plain']['wall_s']:.1f} | 1 | 1 "
+                 "| |")
     for label, text in (("half", "lambda_1 over half the window (default)"),
                         ("whole", "lambda_1 over the whole window")):
         r = sb[label]
@@ -363,11 +369,11 @@ def _md_subset(sb: dict[str, Any]) -> list[str]:
 
 
 def _md_inrun(r: dict[str, Any]) -> list[str]:
-    lines = ["## In-run split on a few points, with the tangent in the step control or not", "",
-             f"Continuation up over drives {r['drives']} (the first point left out); load "
-             f"{r['machine']['loadavg']}, {r['machine']['date']}.", "",
-             "| lambda_1 reduction | ratio to the plain sweep | per point | lambda_1 per point |",
-             "|---|---|---|---|"]
+    lines = _head("In-run split on a few points, with the tangent in the step control or not",
+                  f"Continuation up over drives {r['drives']} (the first point left out); load "
+                  f"{r['machine']['loadavg']}, {r['machine']['date']}.",
+                  ["lambda_1 reduction", "ratio to the plain sweep", "per point",
+                   "lambda_1 per point"])
     for label, _ in INRUN_CASES:
         c = r[label]
         lines.append(f"| {label} | **{c['ratio']:.2f}x** | "
@@ -378,14 +384,14 @@ def _md_inrun(r: dict[str, Any]) -> list[str]:
 
 def _md_profile(pr: dict[str, Any]) -> list[str]:
     c = pr["calls"]
-    lines = ["## Where the time of the reduction goes", "",
-             f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns "
-             f"({c['jac_ns'] / c['rhs_ns']:.1f} rhs) in a bare compiled loop; load "
-             f"{pr['machine']['loadavg']}. Per point: the window (30 riser periods) after 30 "
-             "periods from the default state, DOPRI5 rtol 1e-8.", "",
-             "| drive | region | plain CPU [s] | steps | ns/step | tangent CPU [s] | steps "
-             "| jac/step | ns/step | tangent / plain | jac share | renorm 1 period: "
-             "tangent / plain |", "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = _head("Where the time of the reduction goes",
+                  f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns "
+                  f"({c['jac_ns'] / c['rhs_ns']:.1f} rhs) in a bare compiled loop; load "
+                  f"{pr['machine']['loadavg']}. Per point: the window (30 riser periods) after "
+                  "30 periods from the default state, DOPRI5 rtol 1e-8.",
+                  ["drive", "region", "plain CPU [s]", "steps", "ns/step", "tangent CPU [s]",
+                   "steps", "jac/step", "ns/step", "tangent / plain", "jac share",
+                   "renorm 1 period: tangent / plain"])
     for r in pr["points"]:
         t, t1 = r["tangent_renorm_quarter"], r["tangent_renorm_one"]
         lines.append(
@@ -399,12 +405,11 @@ def _md_profile(pr: dict[str, Any]) -> list[str]:
 
 def _md_points(po: dict[str, Any]) -> list[str]:
     keys = [k for k in po["points"][0] if isinstance(po["points"][0][k], dict)]
-    lines = ["## The exponents of regions I, II and III (claim C4)", "",
-             f"lambda_1 per unit tau over {po['t_window']:g} tau after {po['t_transient']:g} tau"
-             " from the default state (renormalized every quarter riser period unless said), "
-             f"+- blocked standard error; load {po['machine']['loadavg']}.", "",
-             "| region | drive | " + " | ".join(keys) + " | 0-1 K |",
-             "|---|---|" + "---|" * (len(keys) + 1)]
+    lines = _head("The exponents of regions I, II and III (claim C4)",
+                  f"lambda_1 per unit tau over {po['t_window']:g} tau after "
+                  f"{po['t_transient']:g} tau from the default state (renormalized every quarter"
+                  " riser period unless said), +- blocked standard error; load "
+                  f"{po['machine']['loadavg']}.", ["region", "drive", *keys, "0-1 K"])
     for r in po["points"]:
         cells = [f"{r[k]['lambda1']:+.4f} +- {r[k]['stderr']:.4f}" for k in keys]
         lines.append(f"| {r['region']} | {r['drive']} | " + " | ".join(cells) +
