@@ -39,7 +39,11 @@ under relative perturbations of the state and the time). A sign change with |g| 
 both ends of a trial is not a crossing (:func:`drop_roundoff_flips`: an attractor on the
 surface, the Lorenz rho = 10 fixed point on its section), and a re-step whose end is within
 delta of the surface is accepted as located even when the time tolerance cannot be met (a slow
-crossing: the state's rounding limits how close a step can end).
+crossing: the state's rounding limits how close a step can end). Its distance to the surface is
+then unknown: the chord slope of g over the re-step is rounding noise when g ~ 0 at both of its
+ends (a stick phase crossed in one step), and |g| / slope would be a spurious distance (up to
+1e-4 on the PIP) that the nudge's Euler step would cover, an O(d^2) error jittering with the
+rounding of g. The nudge starts from the time tolerance instead.
 
 *Zeno guard.* Located switches closer together than ``min_event_gap`` count as rapid; after
 ``max_rapid_events`` of them in a row (chattering, e.g. a sliding mode) location is suspended for
@@ -300,7 +304,8 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
 
     - 0: no genuine crossing (round-off only): the trial stands as a normal step;
     - 1: the step (of size h, in the arrays) ends on the old side within ``width`` (time) of
-      the surface; ``k`` is the switching component and ``slope`` its rate;
+      the surface; ``k`` is the switching component and ``slope`` its rate (0 for an end
+      within the round-off level: then ``width`` is the time tolerance);
     - 2: a normal step of size h (in the arrays) ending before the surface;
     - 3: the surface is within the time tolerance of t: no step, only the nudge is needed;
     - 4: no clean step was found (should not happen): the last trial, of size h, stands.
@@ -356,9 +361,13 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         if kept == 1:
             phi_hi *= 0.5
         kept = 1
-        if slope != 0.0 and (abs(phi_lo / slope) <= close or abs(phi_lo) <= G[GR, kev]):
-            # within the time tolerance, or as close as the state's rounding lets it get
+        if slope != 0.0 and abs(phi_lo / slope) <= close:  # within the time tolerance
             return 1, h_e, abs(phi_lo / slope), kev, slope
+        if abs(phi_lo) <= G[GR, kev]:
+            # as close as the state's rounding lets it get; the chord slope is then rounding
+            # noise (a stick phase that starts and ends on the surface: g ~ 0 at both ends)
+            # and phi_lo / slope no distance: the nudge starts from the time tolerance
+            return 1, h_e, close, kev, 0.0
         if hi_is_stage:
             break  # stage-limited: the next, short, step finishes the approach
     if not have_lo:
