@@ -36,7 +36,8 @@ RUN = textwrap.dedent("""
                       "misses": sum(st.cache_misses.values())}}))
 """)
 
-EDIT = ("a.integral += half_dt * (a.last + v)", "a.integral += 2.0 * half_dt * (a.last + v)")
+EDIT = ("A[STAT_INTEGRAL, c] += half_dt * (A[STAT_LAST, c] + x)",
+        "A[STAT_INTEGRAL, c] += 2.0 * half_dt * (A[STAT_LAST, c] + x)")
 
 
 def _run(tmp: Path) -> dict:
