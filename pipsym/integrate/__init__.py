@@ -32,8 +32,8 @@ raw
 
 from .api import DEFAULT_MEMORY_BUDGET, MemoryBudgetError, integrate, kernel_module
 from .driver import SOURCE_HASH, driver, warmup
-from .methods import METHODS, Method
 from .raw import RawResult, SimulationError
+from .tableaus import METHODS, Method
 
 __all__ = [
     "DEFAULT_MEMORY_BUDGET",

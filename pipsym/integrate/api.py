@@ -18,9 +18,9 @@ import numpy as np
 
 from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
 from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
-from .methods import METHODS, Method, RosenbrockMethod, step_budget
 from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
+from .tableaus import METHODS, Method, RosenbrockMethod, step_budget
 from .validate import (
     check_kernel_function,
     count,
@@ -402,7 +402,7 @@ def integrate(
         non-finite state always ends the run).
     max_steps : int, optional
         Limit on accepted steps (status -1 when reached). Default: a finite budget from the
-        span and a floor on the mean step (:func:`pipsym.integrate.methods.step_budget`:
+        span and a floor on the mean step (:func:`pipsym.integrate.tableaus.step_budget`:
         10^8 steps adaptive, 10 times the grid's steps fixed).
     raise_on_failure : bool
         Raise :class:`SimulationError` instead of returning a result with status -1.

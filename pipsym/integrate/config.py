@@ -43,7 +43,7 @@ CONFIG = np.dtype([
     ("t0", F8), ("t_end", F8),
     ("dt", F8),  # fixed step, or the first step of an adaptive method
     ("rtol", F8), ("h_max", F8), ("h_min", F8),
-    ("err_exponent", F8),  # 1 / (q + 1), q = the order of the error estimate (see methods.py)
+    ("err_exponent", F8),  # 1 / (q + 1), q = the order of the error estimate (see tableaus.py)
     ("runaway", F8),
     ("ttol", F8),  # absolute time tolerance of the root finders (0: to rounding)
     ("t_obs", F8),  # the observation window starts here

@@ -21,7 +21,7 @@ equal for n = 1.
 f(t + h, y_new) and 3 extra stages evaluated only when the dense output is wanted
 (:func:`extended_rc`: observers, samples, sections), 3 rhs calls per observed step.
 
-*Extended layout* (what :meth:`pipsym.integrate.methods.Method.packed` produces for a method
+*Extended layout* (what :meth:`pipsym.integrate.tableaus.Method.packed` produces for a method
 with extra stages; s + 1 columns, the derivatives k_0..k_s): T[0, 0] = 1 marks it (row 0 of
 A is empty for every explicit method), T[0, 1] = e extra stages, T[0, 2] = nd extended dense
 rows; after the s + 4 standard rows come e rows of the extra stages' a_ij over k_0..k_s, one
@@ -159,7 +159,7 @@ ERR3_WEIGHT = 0.01
 
 
 def method_fields() -> dict:
-    """The fields of the DOP853 :class:`~pipsym.integrate.methods.Method` record."""
+    """The fields of the DOP853 :class:`~pipsym.integrate.tableaus.Method` record."""
     s = 12
     b = tuple(B.get(j, 0.0) for j in range(s))
     return dict(

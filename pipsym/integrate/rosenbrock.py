@@ -249,7 +249,7 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     S = T.shape[1] - 1  # K rows: 0, the s stages, S = s + 1 the step end
     s = S - 1
     n = y.shape[0]
-    r = S + 4  # first row of the c_ij (T layout: methods.RosenbrockMethod.packed)
+    r = S + 4  # first row of the c_ij (T layout: tableaus.RosenbrockMethod.packed)
     gamma = T[r + s, 0]
     count = 0
     if not _same_point(Wk, n, t, y):
