@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 __all__ = [
+    "parse_assignments",
     "Bound",
     "ParameterError",
     "PlausibilityError",
@@ -175,3 +176,23 @@ def plausible(name: str, value: float, low: float, high: float, why: str, *,
         raise PlausibilityError(msg)
     warnings.warn(msg, PlausibilityWarning, stacklevel=stacklevel)
     return value
+
+
+def parse_assignments(items: Sequence[str] | None, what: str,
+                      number: bool = True) -> dict[str, Any]:
+    """``NAME=VALUE`` command-line items as a dict (values as floats, or as stripped strings
+    with ``number=False``); a malformed item raises :class:`ParameterError` naming the option
+    ``what`` and the item."""
+    out: dict[str, Any] = {}
+    for item in items or ():
+        name, sep, value = item.partition("=")
+        if not sep:
+            raise ParameterError(f"{what} {item!r}: use NAME=VALUE")
+        if not number:
+            out[name.strip()] = value.strip()
+            continue
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            raise ParameterError(f"{what} {item!r}: {value!r} is not a number") from None
+    return out

@@ -32,6 +32,7 @@ from pipsym.integrate import integrate
 from pipsym.integrate.tangent import MAX_STEPS, tangent
 from pipsym.kernels import load
 from pipsym.plugins import family_of
+from pipsym.validation import parse_assignments
 
 __all__ = ["LyapunovResult", "lyapunov", "register_cli"]
 
@@ -220,21 +221,10 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
                  "events": events, "n_qr": r.info["n_qr"]})
 
 
-def _parse_params(items: list[str]) -> dict[str, float]:
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"--param {item!r}: use NAME=VALUE")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise ValueError(f"--param {item!r}: {value!r} is not a number") from None
-    return out
 
 
 def _cmd_lyapunov(args: Any) -> int:
-    params = _parse_params(args.param) or None
+    params = parse_assignments(args.param, "--param") or None
     r = lyapunov(args.kernel, params, t_end=args.t_end, t_transient=args.t_transient,
                  n_exponents=args.n_exponents, method=args.method, dt=args.dt, rtol=args.rtol,
                  atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation,

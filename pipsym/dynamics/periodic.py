@@ -25,6 +25,7 @@ from pipsym.dynamics.shooting import PeriodicOrbit, drive_of, shoot
 from pipsym.integrate import integrate
 from pipsym.kernels import load
 from pipsym.plugins import family_of
+from pipsym.validation import parse_assignments
 
 __all__ = ["continue_branch", "find_orbit", "register_cli"]
 
@@ -101,21 +102,10 @@ def continue_branch(kernel: Any, param: str, params: Any = None, *, builder: str
     return continue_orbit(orb, param, **continue_kw)
 
 
-def _parse_pairs(items: list[str], what: str) -> dict[str, float]:
-    out = {}
-    for item in items:
-        name, sep, value = item.partition("=")
-        if not sep:
-            raise ValueError(f"{what} {item!r}: use NAME=VALUE")
-        try:
-            out[name.strip()] = float(value)
-        except ValueError:
-            raise ValueError(f"{what} {item!r}: {value!r} is not a number") from None
-    return out
 
 
 def _cmd_continue(args: Any) -> int:
-    params = _parse_pairs(args.param, "--param") or None
+    params = parse_assignments(args.param, "--param") or None
     br = continue_branch(args.kernel, args.continue_in, params, builder=args.builder,
                          period=args.period, transient=args.transient, segments=args.segments,
                          to=args.to, ds=args.ds, ds_min=min(args.ds, 1e-5),

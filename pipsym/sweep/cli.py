@@ -5,13 +5,12 @@ from __future__ import annotations
 import json
 import sys
 import warnings
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..validation import ParameterError, check_real
+from ..validation import ParameterError, check_real, parse_assignments
 from .run import run_sweep
 from .spec import RunConfig, Sweep, continuation
 
@@ -56,14 +55,6 @@ def parse_values(text: str) -> list[float]:
             from None
 
 
-def _parse_assign(items: Sequence[str] | None, what: str) -> dict[str, str]:
-    out = {}
-    for item in items or ():
-        if "=" not in item:
-            raise ParameterError(f"{what} {item!r}: use NAME=VALUE")
-        k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
 
 
 def sweep_from_args(args: Any) -> Sweep:
@@ -81,8 +72,9 @@ def sweep_from_args(args: Any) -> Sweep:
     if not args.along or not args.values:
         raise ParameterError("pipsym sweep needs --spec FILE, or --along NAME and --values")
     fixed = {k: check_real(k, _number(k, v)) for k, v in
-             _parse_assign(args.fixed, "--fixed").items()}
-    others = {k: parse_values(v) for k, v in _parse_assign(args.grid, "--grid").items()}
+             parse_assignments(args.fixed, "--fixed", number=False).items()}
+    grid = parse_assignments(args.grid, "--grid", number=False)
+    others = {k: parse_values(v) for k, v in grid.items()}
     run_kw: dict[str, Any] = {"transient": args.transient, "window": args.window,
                               "poincare": args.poincare}
     if args.dt is not None:
