@@ -80,7 +80,7 @@ class Method:
         With extra stages: the dense rows r4, r5, ... over the s + 1 + e derivatives.
     b_low : tuple of float or None
         With extra stages: the s + 1 weights of a second, lower-order embedded solution,
-        combined with the first into one estimate (dop853.py, :func:`mixed_error`).
+        combined with the first into one estimate (:func:`pipsym.integrate.dop853.mixed_error`).
     estimate_order : int or None
         q of the controller exponent 1 / (q + 1) when the estimate is not the plain
         difference of the pair (DOP853's combined estimate is O(h^8): 7).
