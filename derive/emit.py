@@ -118,13 +118,13 @@ def _drop_dirac(expr: sp.Expr) -> sp.Expr:
     return expr.replace(lambda e: isinstance(e, sp.DiracDelta), lambda e: sp.S.Zero)
 
 
-_RESERVED = frozenset({"t", "y", "p", "dy", "out", "math", "numba", "abs", "float", "int", "min",
-                       "max", "pow", "round"}) | frozenset(keyword.kwlist)
+_RESERVED = frozenset({"t", "y", "p", "dy", "out", "Z", "col", "math", "numba", "abs", "float",
+                       "int", "min", "max", "pow", "round"}) | frozenset(keyword.kwlist)
 
 
 def _reserved(name: str) -> bool:
     """Whether a symbol's name cannot be a local variable of a kernel function as it stands."""
-    return name in _RESERVED or re.fullmatch(r"c\d+", name) is not None
+    return name in _RESERVED or re.fullmatch(r"c\d+|z\d+|jac_\d+_\d+", name) is not None
 
 
 def _local_names(
@@ -285,6 +285,42 @@ def _matrix_body(entries: list[tuple[int, int, sp.Expr]], args: tuple) -> str:
     return "    out[:, :] = 0.0\n" + body
 
 
+def _product_term(coefficient: sp.Expr, name: str, factor: str) -> str:
+    """One term ``J_rq z_q`` of a row of J Z as text (a unit coefficient is not multiplied)."""
+    if coefficient == 1:
+        return factor
+    if coefficient == -1:
+        return f"-{factor}"
+    return f"{float(coefficient)!r}*{factor}" if coefficient.is_number else f"{name}*{factor}"
+
+
+def _jvp_body(entries: list[tuple[int, int, sp.Expr]], n: int, args: tuple) -> str:
+    """The body of ``jvp``: J(t, y) Z without J in memory.
+
+    The nonzero entries that are not numbers are computed once, through the same CSE as
+    ``jac``'s, into locals ``jac_<r>_<q>``; then, column by column of Z, each row of J Z is
+    the sum over that row's structural nonzeros only (a numeric entry is printed as a
+    literal, 1 and -1 as a copy and a negation: the kinematic rows of a mechanical model
+    cost nothing). Returns tr J, the sum of the diagonal entries.
+    """
+    variable = [(i, j, e) for i, j, e in entries if not e.is_number]
+    body = _function_body([e for *_, e in variable], [f"jac_{i}_{j}" for i, j, _ in variable],
+                          *args) if variable else ""
+    rows: dict[int, list[str]] = {i: [] for i in range(n)}
+    for i, j, e in entries:
+        rows[i].append(_product_term(e, f"jac_{i}_{j}", f"z{j}"))
+    used = sorted({j for _, j, _ in entries})
+    loop = ["for col in range(Z.shape[1]):"]
+    loop += [f"    z{j} = Z[{j}, col]" for j in used]
+    loop += [f"    out[{i}, col] = {' + '.join(terms) if terms else '0.0'}"
+             for i, terms in rows.items()]
+    diagonal = [repr(float(e)) if e.is_number else f"jac_{i}_{j}" for i, j, e in entries
+                if i == j]
+    loop.append(f"return {' + '.join(diagonal) if diagonal else '0.0'}")
+    text = textwrap.indent("\n".join(loop), "    ")
+    return f"{body}\n{text}" if body else text
+
+
 def _header(model: ModelDefinition, fo: FirstOrderSystem) -> str:
     """The module docstring: name, source, the model's own description, options, the stamp
     (``{body_hash}`` is filled in last) and the layout of ``y`` and ``p``."""
@@ -332,6 +368,7 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     args = (fo.states, fo.params, fo.tau, printer)
     rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
     jac_body = _matrix_body(jac_entries, args)
+    jvp_body = _jvp_body(jac_entries, n, args)
     n_ev = len(fo.events)
     ev_body = _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args)
     out_targets = [f"out[{i}]" for i in range(len(fo.outputs))]
@@ -365,6 +402,7 @@ N_PARAMS = {len(fo.params)}
 N_OUTPUTS = {len(fo.outputs)}
 N_EVENTS = {n_ev}
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = {len(jac_entries)}
 METADATA = {metadata}
 
@@ -379,6 +417,13 @@ def rhs(t, y, p, out):
 def jac(t, y, p, out):
     """d(rhs)/dy, shape (N_STATES, N_STATES), written in full into ``out``."""
 {jac_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+{jvp_body}
 
 
 @numba.njit(cache=True, error_model="numpy")

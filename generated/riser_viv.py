@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             ea7bd333ad44a5ba22621c64d0732dfba324f971029a07166019544c5c3c9da3
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             9be176738279753d14688f222b9201fae1136dbf5392434efb4c01ae1bd8f5e7
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -51,6 +51,7 @@ N_PARAMS = 11
 N_OUTPUTS = 3
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',
@@ -196,6 +197,108 @@ def jac(t, y, p, out):
     out[5, 3] = A*c42 + c34*c48 - c50*(((0.5))*c16*c17*c33*c4 - 4.0*c21)
     out[5, 4] = A*c43 - c36*c51 + c37*c48
     out[5, 5] = -eps*(c23 - 1.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x_r = y[0]
+    q = y[2]
+    dx_r = y[3]
+    dy_r = y[4]
+    dq = y[5]
+    Omega_lr = p[0]
+    zeta_lr = p[1]
+    St = p[2]
+    C_L0 = p[3]
+    C_D0 = p[4]
+    alpha = p[5]
+    eps = p[6]
+    kappa = p[7]
+    A = p[8]
+    m_star = p[9]
+    C_a = p[10]
+    c0 = (Omega_lr*Omega_lr)
+    c1 = -c0
+    c2 = (dy_r*dy_r)
+    c3 = 2.0*dx_r
+    c4 = (1.0/(math.pi))
+    c5 = (1.0/(St))
+    c6 = -c3 + c4*c5
+    c7 = math.sqrt(c2 + ((0.25))*(c6*c6))
+    c8 = 4.0*c7
+    c9 = c8*dy_r
+    c10 = -(0.5)*c4*c5 + dx_r
+    c11 = abs(c10)
+    c12 = (C_L0*C_L0)
+    c13 = alpha*c12
+    c14 = 2.0*c13
+    c15 = C_L0*c9 + c11*c14*c6*q
+    c16 = (1.0/(C_a))
+    c17 = (1.0/(m_star + 1.0))
+    c18 = c16*c17*c4
+    c19 = ((0.25))*c18
+    c20 = c15*c19
+    c21 = Omega_lr*zeta_lr
+    c22 = 2.0*c21
+    c23 = (q*q)
+    c24 = c11*c23
+    c25 = c13*c6
+    c26 = 2.0*C_D0 - c13
+    c27 = (1.0/(c7))
+    c28 = c10*c27
+    c29 = C_L0*q
+    c30 = 4.0*c29
+    c31 = 2.0*c26
+    c32 = c31*c6
+    c33 = -c14*c24 + c23*c25*(1.0 if (c10) > 0 else (-1.0 if (c10) < 0 else 0.0)) - c26*c8 + c28*c30*dy_r + c28*c32
+    c34 = ((0.25))*c16*c17*c33*c4 - c22
+    c35 = c31*dy_r
+    c36 = c2*c27*c30 + c27*c35*c6 + c29*c8
+    c37 = c19*c36
+    c38 = ((0.5))*c18
+    c39 = c38*c7
+    c40 = C_L0*c39*c6
+    c41 = c29*c6 - c35
+    c42 = ((0.5))*c10*c16*c17*c27*c4*c41 - c18*c29*c7
+    c43 = -c22 + c27*c38*c41*dy_r + c39*(-4.0*C_D0 + 2.0*alpha*c12)
+    c44 = -c0*x_r + ((0.25))*c16*c17*c4*(c24*c25 + c29*c9 + c32*c7) - c21*c3
+    c45 = (c44*c44)
+    c46 = c45 + 1.0
+    c47 = kappa/c46
+    c48 = c47*q
+    c49 = (1.0/((c46)*(c46)))
+    c50 = c45*c49*kappa*q
+    c51 = c38*c50
+    jac_3_0 = c1
+    jac_3_2 = c20
+    jac_3_3 = c34
+    jac_3_4 = c37
+    jac_4_1 = c1
+    jac_4_2 = c40
+    jac_4_3 = c42
+    jac_4_4 = c43
+    jac_5_0 = 2.0*c0*c45*c49*kappa*q - c0*c48
+    jac_5_1 = -A*c0
+    jac_5_2 = A*c40 - c15*c51 + c20*c48 + c44*c47 - 2.0*dq*eps*q - 1.0
+    jac_5_3 = A*c42 + c34*c48 - c50*(((0.5))*c16*c17*c33*c4 - 4.0*c21)
+    jac_5_4 = A*c43 - c36*c51 + c37*c48
+    jac_5_5 = -eps*(c23 - 1.0)
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        z4 = Z[4, col]
+        z5 = Z[5, col]
+        out[0, col] = z3
+        out[1, col] = z4
+        out[2, col] = z5
+        out[3, col] = jac_3_0*z0 + jac_3_2*z2 + jac_3_3*z3 + jac_3_4*z4
+        out[4, col] = jac_4_1*z1 + jac_4_2*z2 + jac_4_3*z3 + jac_4_4*z4
+        out[5, col] = jac_5_0*z0 + jac_5_1*z1 + jac_5_2*z2 + jac_5_3*z3 + jac_5_4*z4 + jac_5_5*z5
+    return jac_3_3 + jac_4_4 + jac_5_5
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -175,3 +175,27 @@ def test_sine_and_cosine_of_one_angle_compile_to_one_sincos_call():
              .splitlines() if "movabsq\t$" in ln]
     assert calls.count("sincos") == 1
     assert "sin" not in calls and "cos" not in calls
+
+
+_EXAMPLE_KERNELS = sorted(str(p) for p in (_ROOT / "examples/generated").glob("*.py"))
+
+
+@pytest.mark.parametrize("kernel", ["pip_viv", "pip_dry", "riser_viv", *_EXAMPLE_KERNELS])
+def test_jvp_is_the_jacobian_times_the_tangent_block(kernel):
+    """The fused tangent product (derive.emit._jvp_body) equals jac(t, y) @ Z and returns
+    tr J, for one vector and for a full block, at states in free flight, contact, stick and
+    slip (it is printed from the same nonzero entries as jac, but as row sums)."""
+    m = load(kernel).module
+    n = m.N_STATES
+    rng = np.random.default_rng(11)
+    J = np.empty((n, n))
+    for k in (1, n):
+        for _ in range(20):
+            y = rng.uniform(-1.5, 1.5, n)
+            p = rng.uniform(0.05, 1.5, m.N_PARAMS)
+            Z = rng.standard_normal((n, k))
+            out = np.full((n, k), np.nan)
+            m.jac(0.3, y, p, J)
+            trace = m.jvp(0.3, y, p, Z, out)
+            np.testing.assert_allclose(out, J @ Z, rtol=1e-12, atol=1e-12 * np.abs(J).max())
+            assert trace == pytest.approx(np.trace(J), rel=1e-13, abs=1e-13)

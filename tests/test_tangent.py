@@ -126,6 +126,29 @@ def test_trace_identity_on_a_pip_run_with_contact():
     assert total == pytest.approx(r.trace_integral + r.log_det_saltation, rel=1e-6)
 
 
+def test_fused_tangent_product_agrees_with_the_jacobian_matrix_path():
+    """The kernel's fused jvp (J Z from J's nonzeros, J never formed) and the fallback of a
+    module without it (jac into a matrix, then the product) give the same run: the same
+    steps, switches and saltations, and exponents equal to rounding, on the PIP with contact."""
+    import types
+
+    pip = pytest.importorskip("pipsym.pip")
+    from pipsym.kernels import load
+    from pipsym.plugins import family_of
+
+    k = load("pip_viv")
+    fam = family_of(k)
+    p = fam.build_params(k, pip.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04))
+    y0 = fam.default_state(k, p)
+    legacy = types.SimpleNamespace(**{a: v for a, v in vars(k.module).items()
+                                      if a not in ("jvp", "HAS_JVP")})
+    runs = [tangent(m, y0, p, (0.0, 5.0), method="dopri5", renorm_dt=0.5)
+            for m in (k.module, legacy)]
+    assert k.module.HAS_JVP and runs[0].n_saltations > 5
+    assert runs[0].n_steps == runs[1].n_steps and runs[0].n_saltations == runs[1].n_saltations
+    np.testing.assert_allclose(runs[0].log_sum, runs[1].log_sum, rtol=1e-9, atol=1e-9)
+
+
 def test_trace_identity_in_the_stick_band():
     """Fig. 10's case (drive 3.64 Omega_ld, backward whirl in the stick band most of the time):
     the stiff stick mode (rate ~ -2000) is resolved only with the tangent vectors in the error

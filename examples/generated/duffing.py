@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             e50ba00a0ba472d5dae91c6feef41e51581eac92cc97024f5ca2d78d583f8fd3
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -40,6 +40,7 @@ N_PARAMS = 5
 N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -77,6 +78,24 @@ def jac(t, y, p, out):
     out[0, 1] = 1.0
     out[1, 0] = -alpha - 3.0*beta*(x*x)
     out[1, 1] = -delta
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x = y[0]
+    delta = p[0]
+    alpha = p[1]
+    beta = p[2]
+    jac_1_0 = -alpha - 3.0*beta*(x*x)
+    jac_1_1 = -delta
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
@@ -44,6 +44,7 @@ N_PARAMS = 7
 N_OUTPUTS = 4
 N_EVENTS = 2
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 10
 METADATA = {'family': None,
  'param_set': None,
@@ -165,6 +166,76 @@ def jac(t, y, p, out):
     out[3, 1] = ((Y*c12*c13*c32*kappa - c18*(c26*c34 + 1.0) - c25*c32) if c21 else (0.0) if c20 else (Y*c12*c13*c35*kappa - c18 - c25*c35) if c19 else (0.0)) - 1.0
     out[3, 2] = c31
     out[3, 3] = -c28 + ((-c0*c30) if c21 else (0.0))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    X = y[0]
+    Y = y[1]
+    dX = y[2]
+    dY = y[3]
+    Omega = p[0]
+    zeta = p[1]
+    kappa = p[2]
+    R_star = p[4]
+    mu0 = p[5]
+    v_st = p[6]
+    c0 = (X*X)
+    c1 = (Y*Y)
+    c2 = c0 + c1
+    c3 = (1.0/(c2))
+    c4 = c3*kappa
+    c5 = X*dY - Y*dX
+    c6 = math.sqrt(c2)
+    c7 = (1.0/(c6))
+    c8 = Omega*R_star + c5*c7
+    c9 = mu0/v_st
+    c10 = c8*c9
+    c11 = X - Y*c10
+    c12 = ((c2)**((-1.5)))
+    c13 = c6 - 1.0
+    c14 = c12*c5
+    c15 = -X*c14 + c7*dY
+    c16 = Y*c9
+    c17 = c13*kappa
+    c18 = c17*c7
+    c19 = (c6 >= 1.0)
+    c20 = (v_st - abs(c8) >= 0.0)
+    c21 = c19 and c20
+    c22 = mu0*(1.0 if (c8) > 0 else (-1.0 if (c8) < 0 else 0.0))
+    c23 = X - Y*c22
+    c24 = c23*c4
+    c25 = Y*c4
+    c26 = -Y*c14 - c7*dX
+    c27 = c18*c22
+    c28 = 2.0*zeta
+    c29 = c17*c3
+    c30 = c29*c9
+    c31 = ((X*c16*c29) if c21 else (0.0))
+    c32 = X*c10 + Y
+    c33 = X*c4
+    c34 = X*c9
+    c35 = X*c22 + Y
+    jac_2_0 = ((X*c11*c12*c13*kappa - X*c11*c4 - c18*(-c15*c16 + 1.0)) if c21 else (0.0) if c20 else (X*c12*c13*c23*kappa - X*c24 - c18) if c19 else (0.0)) - 1.0
+    jac_2_1 = ((Y*c11*c12*c13*kappa - c11*c25 - c18*(-c10 - c16*c26)) if c21 else (0.0) if c20 else (Y*c12*c17*c23 - Y*c24 + c27) if c19 else (0.0))
+    jac_2_2 = -c28 + ((-c1*c30) if c21 else (0.0))
+    jac_2_3 = c31
+    jac_3_0 = ((X*c12*c13*c32*kappa - c18*(c10 + c15*c34) - c32*c33) if c21 else (0.0) if c20 else (X*c12*c13*c35*kappa - c27 - c33*c35) if c19 else (0.0))
+    jac_3_1 = ((Y*c12*c13*c32*kappa - c18*(c26*c34 + 1.0) - c25*c32) if c21 else (0.0) if c20 else (Y*c12*c13*c35*kappa - c18 - c25*c35) if c19 else (0.0)) - 1.0
+    jac_3_2 = c31
+    jac_3_3 = -c28 + ((-c0*c30) if c21 else (0.0))
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        out[0, col] = z2
+        out[1, col] = z3
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2 + jac_2_3*z3
+        out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
+    return jac_2_2 + jac_3_3
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             d2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -38,6 +38,7 @@ N_PARAMS = 3
 N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,
@@ -83,6 +84,33 @@ def jac(t, y, p, out):
     out[2, 0] = y_
     out[2, 1] = x
     out[2, 2] = -beta
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    sigma = p[0]
+    rho = p[1]
+    beta = p[2]
+    jac_0_0 = -sigma
+    jac_0_1 = sigma
+    jac_1_0 = rho - z
+    jac_1_2 = -x
+    jac_2_0 = y_
+    jac_2_1 = x
+    jac_2_2 = -beta
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        out[0, col] = jac_0_0*z0 + jac_0_1*z1
+        out[1, col] = jac_1_0*z0 + -z1 + jac_1_2*z2
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
+    return jac_0_0 + -1.0 + jac_2_2
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()
@@ -38,6 +38,7 @@ N_PARAMS = 3
 N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 6
 METADATA = {'family': None,
  'param_set': None,
@@ -77,6 +78,27 @@ def jac(t, y, p, out):
     out[1, 1] = a
     out[2, 0] = z
     out[2, 2] = -c + x
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x = y[0]
+    z = y[2]
+    a = p[0]
+    c = p[2]
+    jac_1_1 = a
+    jac_2_0 = z
+    jac_2_2 = -c + x
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        out[0, col] = -z1 + -z2
+        out[1, col] = z0 + jac_1_1*z1
+        out[2, col] = jac_2_0*z0 + jac_2_2*z2
+    return jac_1_1 + jac_2_2
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -45,6 +45,7 @@ N_PARAMS = 8
 N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 9
 METADATA = {'family': None,
  'param_set': None,
@@ -120,6 +121,44 @@ def jac(t, y, p, out):
     out[3, 1] = ((0.0625))*A*C_L0*c1*c2*c3 - 2.0*dq*eps*q - 1.0
     out[3, 2] = A*c4
     out[3, 3] = -eps*((q*q) - 1.0)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    q = y[1]
+    dq = y[3]
+    delta = p[0]
+    xi = p[1]
+    mu = p[2]
+    St = p[3]
+    C_L0 = p[4]
+    C_D = p[5]
+    eps = p[6]
+    A = p[7]
+    c0 = (delta*delta)
+    c1 = (1.0/((math.pi)*(math.pi)))
+    c2 = (1.0/((St)*(St)))
+    c3 = (1.0/(mu))
+    c4 = -(0.25)*C_D*c3/(math.pi*St) - 2.0*delta*xi
+    jac_2_0 = -c0
+    jac_2_1 = ((0.0625))*C_L0*c1*c2*c3
+    jac_2_2 = c4
+    jac_3_0 = -A*c0
+    jac_3_1 = ((0.0625))*A*C_L0*c1*c2*c3 - 2.0*dq*eps*q - 1.0
+    jac_3_2 = A*c4
+    jac_3_3 = -eps*((q*q) - 1.0)
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        out[0, col] = z2
+        out[1, col] = z3
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
+        out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
+    return jac_2_2 + jac_3_3
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()
@@ -35,6 +35,7 @@ N_PARAMS = 1
 N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -66,6 +67,23 @@ def jac(t, y, p, out):
     out[0, 1] = 1.0
     out[1, 0] = -2.0*dx*mu*x - 1.0
     out[1, 1] = mu*(1.0 - (x*x))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x = y[0]
+    dx = y[1]
+    mu = p[0]
+    jac_1_0 = -2.0*dx*mu*x - 1.0
+    jac_1_1 = mu*(1.0 - (x*x))
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      36d105ed9a51f47a61deade63254812325609126a21e1c701d4c0a6afbc628be
-Body hash:             f8356a544c39c1a767b0fd45e972c39a2a4a3c066a782f76d2ee5b9aa7876980
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      7a0e734bbd62dd7e65098d8789fb31d19e21265630972cd8dc174278833b061c
+Body hash:             a2879c6da067463f877ffce626064407167d0941195d81b2427f135a48954083
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '36d105ed9a51f47a61deade63254812325609126a21e1c701d4c0a6afbc628be'
+KERNEL_BODY_HASH = '7a0e734bbd62dd7e65098d8789fb31d19e21265630972cd8dc174278833b061c'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

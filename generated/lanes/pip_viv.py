@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      01559597a3b29a73f44327c9aab925cfb9a635e9cabd5041672259327e4d73b1
-Body hash:             3a7d517bc7bff3c6bb1e27bb8ca6f0cc88ea03d4326ef66fd66a08dbb238a3c6
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      5a1dcf5639ac1cdeff644284299e4d12f9b0ba5b621d1aef72800d1f299a9dcf
+Body hash:             9c546d36ebb1b612e2ed6b53f55691345093713af42bdc2deebf944812adc56f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '01559597a3b29a73f44327c9aab925cfb9a635e9cabd5041672259327e4d73b1'
+KERNEL_BODY_HASH = '5a1dcf5639ac1cdeff644284299e4d12f9b0ba5b621d1aef72800d1f299a9dcf'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      6bfdc3aa5d320c33f1c851ccb34269623d28c7383c13c461fefb28bef5a1453e
-Body hash:             b98336ebfec8aa5f4214c4a92f7214decd324c7e1ff0d105c3c4ca7fcad88dac
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      6a71b75ae7f72cf8879c3916bdf3ecf32f308f3f0bea761d2922c0a16c93f841
+Body hash:             03487a1ee37ac6c88962ffddbb7995692722c189feb029d92e839cfdc7e9689f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '6bfdc3aa5d320c33f1c851ccb34269623d28c7383c13c461fefb28bef5a1453e'
+KERNEL_BODY_HASH = '6a71b75ae7f72cf8879c3916bdf3ecf32f308f3f0bea761d2922c0a16c93f841'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      66318d663e64019b998e4312e7418b49594bead41719ad7c9cefcde060eb80dc
-Body hash:             8ec8c22b3feeee048d50e1404a77a7f3f669ee38fa19e86a497f2eb17360ec49
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      0b333448344a871749e5f7d704d6b7093008aa773bd35855cbf73f75e89ef11c
+Body hash:             c3ad2b30a458440a16ce7edcb531a6662149af51571c3441aeb297d97a551dc1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = '66318d663e64019b998e4312e7418b49594bead41719ad7c9cefcde060eb80dc'
+KERNEL_BODY_HASH = '0b333448344a871749e5f7d704d6b7093008aa773bd35855cbf73f75e89ef11c'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      73fb49fcc52be03cfab64858c944d54604e2e4a84bf0243efc206da50a668979
-Body hash:             659a4892457cfbb6d531091417aeb09761a546567893f1103b306edd43383099
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      357257ebabfe9ac9b45622fea2a1842d30730d643f1138e942f7915a3b91d160
+Body hash:             3007ea3865e767bba5205d112e71c5159f0fc14bd75f5706e60fe5960dd277ba
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = '73fb49fcc52be03cfab64858c944d54604e2e4a84bf0243efc206da50a668979'
+KERNEL_BODY_HASH = '357257ebabfe9ac9b45622fea2a1842d30730d643f1138e942f7915a3b91d160'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      37e9a3b1bf34378b925adaa5d21d33e37d2ca515b5a2efc7cc9f10bd7cb28f16
-Body hash:             61d32fc4a45963cb29dc4f0414a72becb8fcbb6bd7012594a607ca9a86cc593d
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      6c53bec23e43f611ca3b4e4bea8186cc88878339c3b77476e65b4dc67e113304
+Body hash:             ac4d955c4a47e7afd83919d32c63f19fde35214d6926fa46cf68575e37082b8a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '37e9a3b1bf34378b925adaa5d21d33e37d2ca515b5a2efc7cc9f10bd7cb28f16'
+KERNEL_BODY_HASH = '6c53bec23e43f611ca3b4e4bea8186cc88878339c3b77476e65b4dc67e113304'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

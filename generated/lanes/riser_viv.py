@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      ea7bd333ad44a5ba22621c64d0732dfba324f971029a07166019544c5c3c9da3
-Body hash:             64a69e7fba2e0eb533afd4037ab34c98d018601eb8f5dc27be1c0bb5df3fe318
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      9be176738279753d14688f222b9201fae1136dbf5392434efb4c01ae1bd8f5e7
+Body hash:             29de6abd6cdda2e69d11ab4048ff3e50e9a4f3515446f57e58002cf9c0dd21cf
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = 'ea7bd333ad44a5ba22621c64d0732dfba324f971029a07166019544c5c3c9da3'
+KERNEL_BODY_HASH = '9be176738279753d14688f222b9201fae1136dbf5392434efb4c01ae1bd8f5e7'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

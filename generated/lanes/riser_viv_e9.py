@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      424f6c619ba83bf58c1869be19ea09ce616bf1c8a4fe65c0cbb2546dce62684c
-Body hash:             b2f3b9a2a99b5674a17063568f278984f5afa2f27152505e93262eaf308d42b0
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      da1b6cc30d88785bbbeb35ccadbf12ff9bf78125c812faff136c02d669f37580
+Body hash:             a9eee1c75df78d9e65d901cea8eaef80e6b2a418afcce4044824fa401bd51449
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '424f6c619ba83bf58c1869be19ea09ce616bf1c8a4fe65c0cbb2546dce62684c'
+KERNEL_BODY_HASH = 'da1b6cc30d88785bbbeb35ccadbf12ff9bf78125c812faff136c02d669f37580'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -94,10 +94,10 @@ from .api import (
     _step_control,
 )
 from .config import FAIL_MAX_STEPS, STATE
-from .driver import JAC_ARGS
+from .driver import JAC_ARGS, JVP_ARGS
 from .raw import _status_message
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
-from .validate import check_kernel_function, count, kernel_module, no_jac, pos_float
+from .validate import check_kernel_function, count, kernel_module, no_jac, no_jvp, pos_float
 
 __all__ = ["MAX_STEPS", "TangentResult", "flow_map", "tangent"]
 
@@ -182,6 +182,15 @@ def _kernel_v2(mod: Any, saltation: bool) -> tuple[Any, Any]:
     return ej, ed
 
 
+def _kernel_jvp(mod: Any) -> tuple[Any, int]:
+    """The kernel's fused tangent product ``jvp`` and 1, or a placeholder and 0 (a module
+    without ``HAS_JVP``: the loop multiplies ``jac``'s matrix instead)."""
+    if not getattr(mod, "HAS_JVP", False):
+        return no_jvp, 0
+    check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
+    return mod.jvp, 1
+
+
 def _initial_vectors(phi0: Any, n_vectors: Any, n: int) -> np.ndarray:
     """The initial tangent vectors (n, k): ``phi0``, or k columns of the identity."""
     if phi0 is None:
@@ -258,6 +267,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
         raise ValueError(f"renorm_dt = {renorm_dt} over t = {t0} .. {t1} gives {cap} intervals; "
                          "pass a larger renorm_dt or max_renorm=")
     jac = _kernel_functions(mod, meth, False)[0]
+    jvp, fused = _kernel_jvp(mod)
     ej, ed = _kernel_v2(mod, saltation)
     if not fixed:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, math.inf, rtol_f, atol_a, meth.order)
@@ -271,6 +281,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     tc[0]["renorm_dt"] = rdt
     tc[0]["saltation"] = 1 if saltation else 0
     tc[0]["error_control"] = 1 if error_control else 0
+    tc[0]["fused_jvp"] = fused
     ts = np.zeros(1, dtype=TSTATE)
     if k == n:  # the orthogonality defect's reference: log|det Phi| = log|det phi0| + ...
         with np.errstate(divide="ignore"):
@@ -281,7 +292,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     logr = np.zeros((cap, k))
     taus = np.zeros(cap)
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
-    tangent_driver()(mod.rhs, jac, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc, ts,
+    tangent_driver()(mod.rhs, jac, jvp, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc, ts,
                      st, yo, phi, lsum, logr, taus, gext)
     return _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
         cfg_a[0]["max_steps"]), float(cfg_a[0]["runaway"]),

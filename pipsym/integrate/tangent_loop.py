@@ -30,6 +30,7 @@ from .driver import (
     _RETRY,
     _STOP,
     JAC_FN,
+    JVP_FN,
     KERNEL_FN,
     SOURCE_HASH,
     _commit_nudge,
@@ -50,7 +51,7 @@ __all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "ta
 
 #: The tangent run's own configuration and counters (one record each).
 TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64),
-                    ("error_control", np.int64)], align=True)
+                    ("error_control", np.int64), ("fused_jvp", np.int64)], align=True)
 TSTATE = np.dtype([
     ("n_renorm", np.int64), ("n_renorm_dropped", np.int64), ("n_saltations", np.int64),
     ("n_grazing", np.int64), ("n_jac", np.int64), ("n_tangent_rejected", np.int64),
@@ -93,29 +94,44 @@ def _trace(J):
 
 
 @jit_hot
-def tangent_trial(jac, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J, Jend, tr0):
+def jacobian_product(jac, jvp, fused, t, y, p, Z, out, J):
+    """out = J(t, y) Z; returns tr J(t, y).
+
+    With the kernel's fused ``jvp`` (``fused`` != 0; generated kernels) J is never formed: the
+    product is the sum over each row's structural nonzeros, with the nonzero entries in
+    registers. A kernel without it (a hand-written module) evaluates ``jac`` into the
+    workspace ``J`` and multiplies, skipping J's zeros."""
+    if fused != 0:
+        return jvp(t, y, p, Z, out)
+    jac(t, y, p, J)
+    _matmul(J, Z, out)
+    return _trace(J)
+
+
+@jit_hot
+def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J,
+                  tr0):
     """The tangent vectors' trial step along the state's trial (t, y) -> (t + h, ynew), with
     the state's stage derivatives in ``K`` (tangent.py, "the exact derivative of the discrete
     step"): Phin = D(step)(y) Phi.
 
     On entry ``KP[0]`` = J(t, y) Phi and ``tr0`` = tr J(t, y) (the previous step's end). Fills
-    the stage products KP[1 .. s - 1], ``Phin``, ``Jend`` = J(t + h, ynew) and KP[s] = Jend Phin
-    (the error estimate's last stage and the next step's first). ``PhiF``, ``PhinF`` and
-    ``KPF`` are the flat (n k) views of Phi, Phin and KP. Returns h sum_i b_i tr J(Y_i), the
-    step's quadrature of the integral of tr J.
+    the stage products KP[1 .. s - 1], ``Phin`` and KP[s] = J(t + h, ynew) Phin (the error
+    estimate's last stage and the next step's first). ``PhiF``, ``PhinF`` and ``KPF`` are the
+    flat (n k) views of Phi, Phin and KP; ``J`` is workspace (:func:`jacobian_product`).
+    Returns h sum_i b_i tr J(Y_i), the step's quadrature of the integral of tr J, and
+    tr J(t + h, ynew).
     """
     s = T.shape[1] - 1
     stage_states(T, y, h, K, Y)
     tr = h * T[s, 0] * tr0
     for i in range(1, s):
         combine(PhiF, h, T, i, KPF, i, PhinF)  # the stage's tangent vectors Z_i
-        jac(t + T[s + 2, i] * h, Y[i], p, J)
-        _matmul(J, Phin, KP[i])
-        tr += h * T[s, i] * _trace(J)
+        tr_i = jacobian_product(jac, jvp, fused, t + T[s + 2, i] * h, Y[i], p, Phin, KP[i], J)
+        tr += h * T[s, i] * tr_i
     combine(PhiF, h, T, s, KPF, s, PhinF)
-    jac(t + h, ynew, p, Jend)
-    _matmul(Jend, Phin, KP[s])
-    return tr
+    tr_end = jacobian_product(jac, jvp, fused, t + h, ynew, p, Phin, KP[s], J)
+    return tr, tr_end
 
 
 @jit_hot
@@ -141,13 +157,12 @@ def tangent_error_norm(cfg, T, h, KPF, Phi, PhiF, PhinF, atol, errF, scol):
 
 
 @jit
-def _euler_tangent(J, d, Phi, Z):
-    """Phi <- (I + d J) Phi (the nudge)."""
-    _matmul(J, Phi, Z)
+def _euler_tangent(JPhi, d, Phi):
+    """Phi <- (I + d J) Phi (the nudge), from ``JPhi`` = J Phi."""
     n, k = Phi.shape
     for r in range(n):
         for c in range(k):
-            Phi[r, c] += d * Z[r, c]
+            Phi[r, c] += d * JPhi[r, c]
 
 
 @jit
@@ -250,9 +265,9 @@ def _track_extrema(G, gext):
 
 @jit
 def _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, yb, term, E,
-            Phi, Z, J, tr_j, gj, gd, fm):
+            Phi, JPhi, tr_j, gj, gd, fm):
     """The nudge across the located switch at (t, y) with the tangent update (Euler step with
-    ``J`` = J(t, y), of trace ``tr_j``, then saltation). Returns ``(outcome, t)``."""
+    ``JPhi`` = J(t, y) Phi, J of trace ``tr_j``, then saltation). Returns ``(outcome, t)``."""
     n = y.shape[0]
     for i in range(n):
         fm[i] = K[0, i]  # f- : the old branch at the event point
@@ -262,7 +277,7 @@ def _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, 
     if outcome != _ACCEPT:
         return outcome, t
     ts.trace_integral += d * tr_j
-    _euler_tangent(J, d, Phi, Z)
+    _euler_tangent(JPhi, d, Phi)
     kev = st.kev
     if kev < 0 or not flipped(G[G0, kev], G[GN, kev]):
         for i in range(G.shape[1]):
@@ -286,16 +301,18 @@ def _accept_tangent(nk, PhiF, PhinF, KPF, s):
         KPF[0, i] = KPF[s, i]
 
 
-def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E, st,
-                     yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
-                     PhinF, KP, KPF, Jw, gj, gd, wr, lpend, errF, scol):
+def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E,
+                     st, yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
+                     PhinF, KP, KPF, J, gj, gd, wr, lpend, errF, scol):
     """The driver's step loop (driver._loop_py without observers) with the tangent updates.
 
-    ``Jw[cur]`` holds J at the current point when ``j_ok`` (trace ``tr_j``), and KP[0] = J Phi
-    when ``kp_ok``; ``Jw[1 - cur]`` receives J at a trial's end, ``Jw[2]`` the stages'."""
+    ``KP[0]`` holds J Phi at the current point when ``kp_ok``, with ``tr_j`` = tr J there: a
+    step's end product is the next step's first, so it is recomputed only after a switch or
+    a QR (which change J or Phi)."""
     n = y0.shape[0]
     s = T.shape[1] - 1
     nk = PhiF.shape[0]
+    fused = tc.fused_jvp
     y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
     t = loop_start(rhs, events, y0, p, cfg, st, y, K, G)
     if cfg.evmode != EV_OFF:
@@ -304,24 +321,20 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
     ts.t_next_renorm = t + tc.renorm_dt if tc.renorm_dt > 0.0 else np.inf
     control = cfg.adaptive != 0 and tc.error_control != 0
     square = tc.renorm_dt > 0.0 and Phi.shape[0] == Phi.shape[1]  # extra QRs (DEFECT_MAX)
-    cur = 0
-    j_ok = False
     kp_ok = False
     tr_j = 0.0
     while True:
-        if not j_ok and (st.pending != 0 or not kp_ok):
-            jac(t, y, p, Jw[cur])
+        if not kp_ok:
+            tr_j = jacobian_product(jac, jvp, fused, t, y, p, Phi, KP[0], J)
             ts.n_jac += 1
-            tr_j = _trace(Jw[cur])
-            j_ok = True
+            kp_ok = True
         if st.pending != 0:
             outcome, t = _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc,
-                                 ts, yb, term, E, Phi, Phin, Jw[cur], tr_j, gj, gd, V[5])
+                                 ts, yb, term, E, Phi, KP[0], tr_j, gj, gd, V[5])
             if outcome == _STOP:
                 break
             if outcome == _RETRY:
                 continue
-            j_ok = False
             kp_ok = False
         else:
             facold, last_rejected = st.facold, st.last_rejected
@@ -331,11 +344,8 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
                 break
             if outcome == _RETRY:
                 continue
-            if not kp_ok:
-                _matmul(Jw[cur], Phi, KP[0])
-                kp_ok = True
-            tr = tangent_trial(jac, T, t, y, ynew, h_try, p, K, Y, PhiF, PhinF, Phin, KPF, KP,
-                               Jw[2], Jw[1 - cur], tr_j)
+            tr, tr_end = tangent_trial(jac, jvp, fused, T, t, y, ynew, h_try, p, K, Y, PhiF,
+                                       PhinF, Phin, KPF, KP, J, tr_j)
             ts.n_jac += s
             if control:  # the step size from the state's and the tangent vectors' errors
                 err = max(error_norm(cfg, y, ynew, yerr, atol),
@@ -350,10 +360,7 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
                     continue
             ts.trace_integral += tr
             _accept_tangent(nk, PhiF, PhinF, KPF, s)
-            cur = 1 - cur  # J at the step end is J at the new point
-            tr_j = _trace(Jw[cur])
-            j_ok = True
-            kp_ok = True
+            tr_j = tr_end  # J at the step end is J at the new point
             t_a = t
             t = cfg.t_end if last else t + h_try
             for i in range(n):
@@ -380,8 +387,8 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
         yo[0, i] = y[i]
 
 
-def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a, atol, term,
-                       tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext):
+def _tangent_driver_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg_a, atol,
+                       term, tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext):
     """Allocate the workspace and run the tangent loop (compiled without reference counting).
     The tangent block is worked on as (n, k) matrices and as flat (n k) views of them."""
     n = y0.shape[0]
@@ -398,16 +405,16 @@ def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a,
     PhiF = Phi.reshape(n * k)
     PhinF = np.zeros(n * k)
     KPF = np.zeros((s + 1, n * k))  # the stage products J(Y_i) Z_i, flat
-    Jw = np.zeros((3, n, n))
+    J = np.zeros((n, n))
     gj = np.zeros((m, n))
     gd = np.zeros(m)
     wr = np.zeros(k)
     errF = np.zeros(n * k)
     scol = np.zeros(k)
-    _tangent_loop(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term, E,
-                  st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc,
-                  G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, Jw, gj, gd,
-                  wr, np.zeros(k), errF, scol)
+    _tangent_loop(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term,
+                  E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V,
+                  rc, G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, J, gj,
+                  gd, wr, np.zeros(k), errF, scol)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
@@ -415,7 +422,7 @@ _F8 = types.float64
 _A1 = types.Array(_F8, 1, "C")
 _A2 = types.Array(_F8, 2, "C")
 _TANGENT_SIG = types.void(
-    KERNEL_FN, JAC_FN, KERNEL_FN, JAC_FN, KERNEL_FN,  # rhs, jac, events, events_jac, events_dt
+    KERNEL_FN, JAC_FN, JVP_FN, KERNEL_FN, JAC_FN, KERNEL_FN,  # rhs, jac, jvp, events, grad g, g_t
     _A1, _A1, _A2, types.Array(numba.from_dtype(CONFIG), 1, "C"), _A1,  # y0, p, T, cfg, atol
     types.Array(types.int64, 1, "C"),  # terminal flags
     types.Array(numba.from_dtype(TCONFIG), 1, "C"), types.Array(numba.from_dtype(TSTATE), 1, "C"),
@@ -423,6 +430,7 @@ _TANGENT_SIG = types.void(
     _A2, _A1, _A2, _A1, _A2,  # Phi, log sums, log R per interval, interval lengths, event extrema
 )
 _COMPILED: dict[str, Any] = {}
+
 
 
 def tangent_driver() -> Any:

@@ -19,7 +19,7 @@ from numba import types
 # absolute import: tests/test_compile_cache.py runs a copy of this package under another name
 from pipsym.validation import ParameterError, check_int, check_real
 
-from .driver import JAC_ARGS, KERNEL_ARGS, RHS_OUT_ARGS
+from .driver import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_OUT_ARGS
 
 _CHECKED_FUNCS: dict[int, Any] = {}
 
@@ -35,6 +35,11 @@ def no_jac(t, y, p, out):  # pragma: no cover - placeholder for kernels without 
 def no_rhs_outputs(t, y, p, dy, out):  # pragma: no cover - placeholder (CONFIG.fused = 0)
     for i in range(dy.shape[0]):
         dy[i] = np.nan
+
+
+@numba.njit(cache=True)
+def no_jvp(t, y, p, Z, out):  # pragma: no cover - placeholder (TCONFIG.fused_jvp = 0)
+    return np.nan
 
 
 def kernel_module(kernel: Any) -> Any:
@@ -56,8 +61,9 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
         raise TypeError(
             f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
         )
-    last = {JAC_ARGS: "out: float64[:, ::1]",
+    last = {JAC_ARGS: "out: float64[:, ::1]", JVP_ARGS: "Z: float64[:, ::1], out: float64[:, ::1]",
             RHS_OUT_ARGS: "dy: float64[::1], out: float64[::1]"}.get(args, "out: float64[::1]")
+    returns = types.float64 if args == JVP_ARGS else types.none
     try:
         func.compile(args)
     except Exception as exc:  # numba's typing errors are many classes
@@ -66,9 +72,9 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
             f"p: float64[::1], {last}): {exc}"
         ) from exc
     cres = func.overloads[args]
-    if cres.signature.return_type != types.none:
+    if cres.signature.return_type != returns:
         raise TypeError(
-            f"kernel function {name!r} must write into out and return None, "
+            f"kernel function {name!r} must write into out and return {returns}, "
             f"it returns {cres.signature.return_type}"
         )
     _CHECKED_FUNCS[key] = func

@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0
-Body hash:             f5458874425f12bb348ec134edd0d500de819e98122e07d94c1390971ac8c6cb
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      e50ba00a0ba472d5dae91c6feef41e51581eac92cc97024f5ca2d78d583f8fd3
+Body hash:             bb4ed1b3337e77f65c69fd403cf82676f503f4527f6c7bd9e76262c11329f67c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'f20ac6109bbdb28f4a825635583aa68cd93a4d372cc8d245beb41b9a3069aec0'
+KERNEL_BODY_HASH = 'e50ba00a0ba472d5dae91c6feef41e51581eac92cc97024f5ca2d78d583f8fd3'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b
-Body hash:             bbfdd1e64f36ae59c397f01b6fe3deb97442a9961af168759bb7e7f4f5e64ca0
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9
+Body hash:             b5ec8f2aca0330150b35e60a071975f1dd7a1e8a36e366bdb1f890b4b2aea963
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = 'fe3fdbf5a18891959842e19bc5fad52de9deb293fb9fae911ae88dd8b63ee00b'
+KERNEL_BODY_HASH = '74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a
-Body hash:             379aded27ad6e56d46e6f8544dc5052f1b3498ba1c840cecbe7fa6fc912efd68
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      d2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7
+Body hash:             e8066011a52153119424a554ad166c5f678adf6ea3b530a7913d7f43ff05eba3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = 'c1027a4385afa886d80d2fefea3f15d4a7dcc6b30b19944e760410a3ee1c954a'
+KERNEL_BODY_HASH = 'd2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

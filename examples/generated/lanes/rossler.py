@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21
-Body hash:             7d526bc50863834fbe542b5a71f78b99bd75cc37202138a9e93b48e40bdd3e4e
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc
+Body hash:             4be3998581f7e9e77941b0fd0c4b99123535a25f2d2d6b0891d6eb12c042c298
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '8af93b263b80e498f1b0d62be7c26d2773c575edf631c1668cb09705644b0a21'
+KERNEL_BODY_HASH = '53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

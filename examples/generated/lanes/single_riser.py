@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f
-Body hash:             9eb23283bcee673a66d4ea6deb55dea77a279eecbc0a4ff3acb9311b11ca6668
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3
+Body hash:             c6ab5bbbbdc8d074091d3efc63c1f1edad1195ca20523e55dd32442af80b8038
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '65f642a960a468ca39b7fd5d40e2e43c3320c7b0f13462232dff76a87f96ff7f'
+KERNEL_BODY_HASH = '2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

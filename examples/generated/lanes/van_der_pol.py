@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea
-Body hash:             c2bbed783db6ab62ffdf411266493e14a6b37dcee0a5e3f946fd2808a1f4fbd5
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3
+Body hash:             2199bc3e33374b590b3c6020e3d5e59ae18797644bddb1ed63bf0af38b62c722
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = 'ce12d27b5ef550af9f6466e932fd4005ba6f75ef3c5b28bf1daa67885da11aea'
+KERNEL_BODY_HASH = '8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

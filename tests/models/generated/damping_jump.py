@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             d8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -39,6 +39,7 @@ N_PARAMS = 5
 N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -79,6 +80,24 @@ def jac(t, y, p, out):
     out[0, 1] = 1.0
     out[1, 0] = -k
     out[1, 1] = ((-c_neg) if (x < 0.0) else (-c_pos))
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    x = y[0]
+    c_neg = p[0]
+    c_pos = p[1]
+    k = p[2]
+    jac_1_0 = -k
+    jac_1_1 = ((-c_neg) if (x < 0.0) else (-c_pos))
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Body hash:             7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Body hash:             5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = 'ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb'
+GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -39,6 +39,7 @@ N_PARAMS = 5
 N_OUTPUTS = 0
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
+HAS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -76,6 +77,24 @@ def jac(t, y, p, out):
     out[0, 1] = 1.0
     out[1, 0] = -c0*k
     out[1, 1] = -c*c0
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jvp(t, y, p, Z, out):
+    """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
+    forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
+    m = p[0]
+    c = p[1]
+    k = p[2]
+    c0 = (1.0/(m))
+    jac_1_0 = -c0*k
+    jac_1_1 = -c*c0
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
 
 
 @numba.njit(cache=True, error_model="numpy")

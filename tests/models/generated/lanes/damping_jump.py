@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      d8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60
-Body hash:             a614b793c0f2577ee805a42449953587a93f55beb3a981bd84e25b57332599b1
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6
+Body hash:             ed2c6679ea7feed3ce23f984359dafa1d082114b034af1281b3859d7cae9c226
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = 'd8069941a70a2119643f6cb82d55d965118bbe21c2f9346162c09ec0d0cf9b60'
+KERNEL_BODY_HASH = 'f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

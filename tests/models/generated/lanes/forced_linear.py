@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        ee07f9a545fcc3b759457852d698e749678210160dd9df2b01201b458b952ffb
-Lanes generator hash:  f45d4f1eff89e957d19a8802cb05f281b422f82a97dfed0b93f31cad1b21da1e
-Kernel body hash:      7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600
-Body hash:             981cc1079bce2e44fb1a4c57d0f1225a6be96525e72defb0516abd28b5e2db8f
+Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
+Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
+Kernel body hash:      5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198
+Body hash:             b4d7554b87a29141a75313e4d478af09081d8d0166240d940457bacef4b7f6f0
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '7c55185901e50c91b7f580e876ffa9a7e48fd2c3f5c91301b79ba9e192e93600'
+KERNEL_BODY_HASH = '5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
