@@ -179,9 +179,14 @@ def section_subset(n_drive: int) -> dict[str, Any]:
 # ----------------------------------------------------------------------------------------------
 
 INRUN_DRIVES = (2.0, 2.5, 3.0, 5.0, 8.0)
-INRUN_CASES = (("half window, tangent in the step control", {}),
+INRUN_CASES = (("half window, tangent in the step control", {"error_control": True}),
                ("half window, state-only step control", {"error_control": False}),
-               ("whole window, tangent in the step control", {"lyapunov_window": 1.0}))
+               ("whole window, tangent in the step control",
+                {"lyapunov_window": 1.0, "error_control": True}),
+               ("whole window, state-only step control",
+                {"lyapunov_window": 1.0, "error_control": False}))
+"""Each case sets ``error_control`` itself (the ``lyap8`` figure's configuration, the base of
+these runs, switches it off)."""
 
 
 def section_inrun() -> dict[str, Any]:
@@ -217,7 +222,8 @@ def _window_state(drive: float) -> tuple[Any, np.ndarray, np.ndarray, float]:
 
 
 def _call_costs() -> dict[str, float]:
-    """ns per rhs and per jac call of pip_viv in a bare compiled loop."""
+    """ns per rhs, per jac and per jvp call (one tangent vector: the products of a k = 1 tangent
+    run) of pip_viv in a bare compiled loop."""
     import numba
 
     k = load("pip_viv")
@@ -234,12 +240,24 @@ def _call_costs() -> dict[str, float]:
             s += out.ravel()[3]
         return s
 
+    @numba.njit
+    def loop_jvp(f, y, p, Z, out, n):  # pragma: no cover - compiled
+        s = 0.0
+        for _ in range(n):
+            y[0] += 1e-12
+            s += f(0.1, y, p, Z, out) + out[3, 0]
+        return s
+
     out = {}
+    n = 500_000
     for name, f, buf in (("rhs", m.rhs, np.zeros(12)), ("jac", m.jac, np.zeros((12, 12)))):
         loop(f, y, p, buf, 10)
-        n = 500_000
         _, cpu, _ = _timed(loop, f, y, p, buf, n)
         out[f"{name}_ns"] = cpu / n * 1e9
+    Z, buf = np.ones((12, 1)), np.zeros((12, 1))
+    loop_jvp(m.jvp, y, p, Z, buf, 10)
+    _, cpu, _ = _timed(loop_jvp, m.jvp, y, p, Z, buf, n)
+    out["jvp_ns"] = cpu / n * 1e9
     return out
 
 
@@ -262,7 +280,7 @@ def section_profile(drives: tuple[float, ...] = (1.04, 3.0, 6.0)) -> dict[str, A
         t = row["tangent_renorm_quarter"]
         row["plain_ns_per_step"] = c_plain / plain.n_steps * 1e9
         row["tangent_ns_per_step"] = t["cpu_s"] / t["steps"] * 1e9
-        row["jac_share_of_tangent"] = t["n_jac"] * res["calls"]["jac_ns"] * 1e-9 / t["cpu_s"]
+        row["jvp_share_of_tangent"] = t["n_jac"] * res["calls"]["jvp_ns"] * 1e-9 / t["cpu_s"]
         res["points"].append(row)
     return res
 
@@ -385,12 +403,13 @@ def _md_inrun(r: dict[str, Any]) -> list[str]:
 def _md_profile(pr: dict[str, Any]) -> list[str]:
     c = pr["calls"]
     lines = _head("Where the time of the reduction goes",
-                  f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns "
-                  f"({c['jac_ns'] / c['rhs_ns']:.1f} rhs) in a bare compiled loop; load "
+                  f"One rhs call {c['rhs_ns']:.0f} ns, one jac call {c['jac_ns']:.0f} ns, one "
+                  f"jvp call with one tangent vector {c.get('jvp_ns', math.nan):.0f} ns (what "
+                  "the tangent run calls per stage) in a bare compiled loop; load "
                   f"{pr['machine']['loadavg']}. Per point: the window (30 riser periods) after "
                   "30 periods from the default state, DOPRI5 rtol 1e-8.",
                   ["drive", "region", "plain CPU [s]", "steps", "ns/step", "tangent CPU [s]",
-                   "steps", "jac/step", "ns/step", "tangent / plain", "jac share",
+                   "steps", "jvp/step", "ns/step", "tangent / plain", "jvp share",
                    "renorm 1 period: tangent / plain"])
     for r in pr["points"]:
         t, t1 = r["tangent_renorm_quarter"], r["tangent_renorm_one"]
@@ -398,7 +417,7 @@ def _md_profile(pr: dict[str, Any]) -> list[str]:
             f"| {r['drive']} | {r['region']} | {r['plain_cpu_s']:.3f} | {r['plain_steps']} | "
             f"{r['plain_ns_per_step']:.0f} | {t['cpu_s']:.3f} | {t['steps']} | "
             f"{t['n_jac'] / t['steps']:.1f} | {r['tangent_ns_per_step']:.0f} | "
-            f"{t['ratio_to_plain']:.2f} | {r['jac_share_of_tangent']:.0%} | "
+            f"{t['ratio_to_plain']:.2f} | {r.get('jvp_share_of_tangent', math.nan):.0%} | "
             f"{t1['ratio_to_plain']:.2f} |")
     return lines
 

@@ -31,16 +31,16 @@ the PIP at the default RK4 step (30 % of the contact stability limit) the stick 
 |v_r| < v_st is not resolved: at Omega_0 = 5 Omega_ld two-trajectory RK4 gives lambda_1 ~ 11,
 DOPRI5 0.003 (and RK4 at a quarter of the step 0.006).
 
-*Cost.* The tangent run integrates the state again, with one Jacobian per stage on top (on the
-PIP the generated ``jac`` costs 3.5 right-hand sides), so per unit time it costs 4.3-5.6 times
-the plain run (state-only step control). Over the whole observation window (transient =
-window) lambda_1 costs 3.2-3.8 times the plain sweep; over the first half of the window (the
-default ``lyapunov_window``) 2.13 times along the full Fig. 8 sweep (measured in-run,
-``chaos_seconds``; 2.47 on five points of regions II and III after the plain driver got
-faster), with blocked error bars sqrt(2) larger. The tangent vectors in the step
-control (``error_control``, ``pipsym.lyapunov``'s default) add 1.3-2 times the steps: 3.15
-times the plain sweep at half the window (``benchmarks/bench_chaos_sweep.py``, results in
-``benchmarks/results/chaos_sweep.md``).
+*Cost.* The tangent run integrates the state again, with the kernel's fused tangent product
+``jvp`` per stage on top (on the PIP it costs about 2 right-hand sides, most of it the
+Jacobian's entries), and with the tangent vector in DOPRI5's step-size control
+(``error_control``, ``pipsym.lyapunov``'s default) it takes 1.2-1.4 times the plain run's
+steps. Measured in-run (``chaos_seconds``, ``benchmarks/bench_chaos_sweep.py inrun`` on five
+points of regions II and III; results in ``benchmarks/results/chaos_sweep.md``): lambda_1 over
+the first half of the observation window (the default ``lyapunov_window``, blocked error bars
+sqrt(2) larger than over the whole window) costs 2.0 times the plain sweep (1.6 with the
+state-only step control), over the whole window 3.3 times (2.6 state-only). The floor of the
+whole window is 2: the tangent run repeats the plain run's state integration.
 
 Configuration keys (``chaos`` mapping): ``lyapunov`` (number of exponents k >= 0; 0 or absent:
 none), ``zero_one`` (a state name, or None), ``zero_one_spacing`` (in the family's time unit,
