@@ -19,21 +19,18 @@ of exponents, the same renormalization interval and the same transient:
 The peers get the *symbolic* first-order system the pipsym kernel was generated from (derive's
 ``first_order`` of the variant or of the model file; nothing is retyped):
 
-* **jitcode_lyap** (SymEngine -> C compiled by gcc; the tangent system J(t, y) Phi is derived
-  symbolically and integrated together with the state by SciPy's Fortran ``dopri5``; the tangent
-  vectors are orthonormalized at every ``integrate`` call). SymEngine cannot differentiate
-  ``Abs`` (the wake's relative flow speed), so |u| is handed to it as sqrt(u^2), and its
-  default simplification of the tangent expressions (``simplify`` for n <= 10) crashes on the
-  riser too, so it is off (as for the state system). The compiled module is cached under
-  ``benchmarks/build/`` (the compile time is reported separately, not in the wall time).
-* **lyapynov** (pure Python/NumPy: classical RK4 for the state with a fixed step, and for the
-  tangent vectors RK4 with the Jacobian frozen at the step start, so its tangent map is only
-  first-order accurate; QR after every step). f and J are ``sympy.lambdify`` NumPy functions of
-  the same expressions. Its step is the largest of a few that reaches the accuracy target.
+* **jitcode_lyap** and **lyapynov**, as :mod:`lyapunov_peers` describes them. SymEngine
+  cannot differentiate ``Abs`` (the wake's relative flow speed), so |u| is handed to it as
+  sqrt(u^2), and its default simplification of the tangent expressions (``simplify`` for
+  n <= 10) crashes on the riser too, so it is off (as for the state system). The compiled module
+  is cached under ``benchmarks/build/`` (the compile time is reported separately, not in the
+  wall time). lyapynov's step is the largest of a few that reaches the accuracy target.
 
 pipsym runs ``pipsym.lyapunov`` (variational equations with the method's own stages, compiled
-driver) with DOPRI5 at the same tolerances as JiTCODE; first-call (numba cache load) time is
-reported separately. Until ``pipsym.lyapunov`` exists the script says so and times the peers.
+driver, the kernel's fused ``jvp``) with DOPRI5 over the same tolerance ladder as JiTCODE
+(:data:`RTOLS`, best of 3 per rung); first-call (numba cache load) time is reported separately.
+"Equal accuracy" is the loosest rung within the case's tolerance, and on riser_viv also the time
+at a given error on each tool's work-precision curve (:func:`time_at_error`).
 
     python benchmarks/bench_lyapunov.py            # both systems, table -> results/lyapunov.md
     python benchmarks/bench_lyapunov.py --quick    # T = 200 (smoke test)
@@ -46,15 +43,16 @@ from __future__ import annotations
 
 import argparse
 import functools
-import hashlib
 import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import lyapunov_peers as LP  # noqa: E402  (sibling module)
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -71,9 +69,13 @@ CASES = {
                   "transient": 100.0, "T": 1000.0, "renorm": 1.0, "literature": None,
                   "tol": [2e-3] * 6, "lyapynov_dt": (0.01, 0.005)},
 }
-RTOLS = (1e-8, 1e-10, 1e-12)
-"""The tolerance ladder of the adaptive tools: each runs at the loosest rtol (atol = rtol / 100)
-that reaches the accuracy target of the case."""
+RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+"""The tolerance ladder of the adaptive tools (atol = rtol / 100). Each runs the whole ladder
+(its work-precision curve); "equal accuracy" is the loosest rung within the case's tolerance,
+and on riser_viv (a deterministic reference) also the time to reach a given error, log-log
+interpolated on each tool's curve (:func:`time_at_error`)."""
+ERROR_LEVELS = (1e-5, 1e-7, 1e-9)
+"""The errors at which the riser_viv work-precision curves are compared."""
 RTOL, ATOL = RTOLS[0], RTOLS[0] * 1e-2
 
 
@@ -109,115 +111,14 @@ def _symbolic(name: str):
     return first_order(model)
 
 
-# ------------------------------------------------------------------------------------------
-# jitcode_lyap
+def run_jitcode(name: str, p, y0, **kw) -> dict:
+    """:func:`lyapunov_peers.run_jitcode` on case ``name``'s symbolic system."""
+    return LP.run_jitcode(name, _symbolic(name), p, y0, build_dir=BUILD_DIR, **kw)
 
 
-def _without_abs(expr, se):
-    """The SymEngine form of ``expr`` with every |u| written as sqrt(u^2).
-
-    SymEngine has no derivative of ``Abs`` (jitcode_lyap leaves ``Derivative(abs(u))`` in the
-    tangent system, which cannot be printed as C); sqrt(u^2) is the same real function with the
-    derivative u / |u|. (In SymPy, sqrt(u^2) of a real u evaluates back to Abs, so the rewrite
-    happens on the SymEngine side, whose symbols carry no assumptions.)
-    """
-    import sympy as sp
-
-    marks = {a: sp.Symbol(f"_abs_{i}") for i, a in enumerate(expr.atoms(sp.Abs))}
-    out = se.sympify(expr.xreplace(marks))
-    return out.subs({se.Symbol(m.name): se.sqrt(se.sympify(a.args[0]) ** 2)
-                     for a, m in marks.items()})
-
-
-def _jitcode_lyap(name: str, k: int) -> tuple[object, float]:
-    """A compiled jitcode_lyap object (cached .so keyed by the expressions) and compile time."""
-    import symengine as se
-    import sympy as sp
-    from jitcode import jitcode_lyap, t, y
-
-    fo = _symbolic(name)
-    pars = [se.Symbol(s.name) for s in fo.params]
-    subs = {se.sympify(s): y(i) for i, s in enumerate(fo.states)}
-    subs[se.Symbol(fo.tau.name)] = t
-    f = [_without_abs(sp.sympify(e), se).subs(subs) for e in fo.f]
-    key = hashlib.sha256(repr((name, k, [str(e) for e in f])).encode()).hexdigest()[:16]
-    path = BUILD_DIR / f"jitcode_lyap_{name}_{k}_{key}.so"
-    start = time.perf_counter()
-    if path.is_file():
-        ode = jitcode_lyap(f, n_lyap=k, control_pars=pars, verbose=False, simplify=False,
-                           module_location=str(path))
-        return ode, time.perf_counter() - start
-    ode = jitcode_lyap(f, n_lyap=k, control_pars=pars, verbose=False, simplify=False)
-    ode.generate_f_C(simplify=False, do_cse=False, chunk_size=0)
-    here = os.getcwd()
-    BUILD_DIR.mkdir(parents=True, exist_ok=True)
-    try:  # setuptools builds in the current folder and must not see pipsym's pyproject.toml
-        os.chdir(BUILD_DIR)
-        ode.compile_C(modulename=path.stem)
-        ode.save_compiled(str(path), overwrite=True)
-    finally:
-        os.chdir(here)
-    return ode, time.perf_counter() - start
-
-
-def run_jitcode(name: str, p, y0, *, k: int, transient: float, T: float, renorm: float,
-                method: str = "dopri5", rtol: float = RTOL, atol: float = ATOL) -> dict:
-    """jitcode_lyap: exponents = time average of its local exponents after the transient.
-
-    Like pipsym and lyapynov, the tangent vectors start as the first k unit vectors at the end
-    of the transient (jitcode_lyap's own start is random directions at t = 0): on the riser's
-    limit cycle two exponents nearly coincide, and the finite-time values depend on the start.
-    """
-    from jitcode import jitcode
-
-    ode, build = _jitcode_lyap(name, k)
-    ode.set_parameters(*np.asarray(p, dtype=float))
-    n = int(round(T / renorm))
-    y = np.asarray(y0, dtype=float)
-    start = time.perf_counter()
-    ode.set_integrator(method, rtol=rtol, atol=atol)
-    ode.set_initial_value(y, 0.0)
-    if transient > 0:
-        y = np.array(ode.integrate(transient)[0])
-    jitcode.set_initial_value(ode, np.hstack([y, np.eye(len(y))[:k].ravel()]), transient)
-    acc = np.zeros(k)
-    for i in range(1, n + 1):
-        _, lyaps, _ = ode.integrate(transient + i * renorm)
-        acc += lyaps * renorm
-    wall = time.perf_counter() - start
-    return {"exponents": (acc / (n * renorm)).tolist(), "wall": wall, "build": build,
-            "settings": f"{method} rtol {rtol:g} atol {atol:g}"}
-
-
-# ------------------------------------------------------------------------------------------
-# lyapynov
-
-
-@functools.cache
-def _numpy_functions(name: str, p: tuple[float, ...]):
-    import sympy as sp
-
-    fo = _symbolic(name)
-    vals = dict(zip(fo.params, p, strict=True))
-    f = [sp.sympify(e).xreplace(vals) for e in fo.f]
-    J = sp.Matrix(f).jacobian(fo.states)
-    args = (fo.states, fo.tau)
-    lf = sp.lambdify(args, f, "numpy", cse=True)
-    lj = sp.lambdify(args, J, "numpy", cse=True)
-    return (lambda x, t: np.array(lf(x, t), dtype=float),
-            lambda x, t: np.array(lj(x, t), dtype=float))
-
-
-def run_lyapynov(name: str, p, y0, *, k: int, transient: float, T: float, dt: float) -> dict:
-    """lyapynov.LCE with a fixed RK4 step ``dt`` (QR every step)."""
-    import lyapynov
-
-    f, jac = _numpy_functions(name, tuple(float(v) for v in p))
-    system = lyapynov.ContinuousDS(np.asarray(y0, dtype=float), 0.0, f, jac, dt)
-    start = time.perf_counter()
-    lce = lyapynov.LCE(system, k, int(round(transient / dt)), int(round(T / dt)), False)
-    return {"exponents": np.asarray(lce, dtype=float).tolist(),
-            "wall": time.perf_counter() - start, "build": 0.0, "settings": f"RK4 dt {dt:g}"}
+def run_lyapynov(name: str, p, y0, **kw) -> dict:
+    """:func:`lyapunov_peers.run_lyapynov` on case ``name``'s symbolic system."""
+    return LP.run_lyapynov(name, _symbolic(name), p, y0, **kw)
 
 
 # ------------------------------------------------------------------------------------------
@@ -258,23 +159,28 @@ def run_pipsym(kernel, p, y0, *, k: int, transient: float, T: float, renorm: flo
             "n_steps": res.n_steps}
 
 
-def _per_call_ns(fn, y, p, n: int, jac: bool, reps: int = 200_000) -> float:
-    """ns per call of a kernel function (rhs, or jac when ``jac``) from compiled code, as the
-    loops call it (a first-class function value); best of 5."""
+def _per_call_ns(fn, y, p, n: int, kind: str, reps: int = 200_000) -> float:
+    """ns per call of a kernel function from compiled code, as the loops call it (a
+    first-class function value); best of 5. ``kind``: "rhs", "jac" (an n x n matrix) or "jvp"
+    (the fused product with an n x n block of tangent vectors)."""
     import numba
     from numba import types
 
-    from pipsym.integrate.driver import JAC_FN, KERNEL_FN
+    from pipsym.integrate.driver import JAC_FN, JVP_FN, KERNEL_FN
 
     a1 = types.Array(types.float64, 1, "C")
-    sig = types.float64(JAC_FN if jac else KERNEL_FN, a1, a1, types.int64)
+    fn_type = {"rhs": KERNEL_FN, "jac": JAC_FN, "jvp": JVP_FN}[kind]
+    code = {"rhs": 0, "jac": 1, "jvp": 2}[kind]
 
-    @numba.njit(sig)
+    @numba.njit(types.float64(fn_type, a1, a1, types.int64))
     def loop(f, y, p, m):
-        out = np.zeros((n, n)) if jac else np.zeros((1, n))
+        out = np.zeros((n, n))
+        Z = np.eye(n)
         acc = 0.0
         for _ in range(m):
-            if jac:
+            if code == 2:
+                acc += f(0.0, y, p, Z, out)
+            elif code == 1:
                 f(0.0, y, p, out)
             else:
                 f(0.0, y, p, out[0])
@@ -294,7 +200,8 @@ def where_the_time_goes(name: str) -> dict:
     """pipsym's cost split for case ``name`` at rtol 1e-8 over T = 200 after the transient:
     steps and time per step of the plain state integration, of the tangent run with the
     state's error control only, and with the tangent vectors in the error control; and the
-    cost of one rhs and one jac call (a DOPRI5 tangent step takes 6 of each)."""
+    cost of one rhs, one jac and one jvp call (a DOPRI5 tangent step takes 6 jvp calls: the
+    stages 2-6 and the step end, which is the next step's first)."""
     from pipsym.integrate import integrate
     from pipsym.integrate.tangent import tangent
 
@@ -324,27 +231,9 @@ def where_the_time_goes(name: str) -> dict:
         out[label] = {"wall": best, "n_steps": int(res.n_steps),
                       "us_per_step": 1e6 * best / res.n_steps}
     n = len(y)
-    out["ns_per_rhs"] = _per_call_ns(mod.rhs, y, p, n, False)
-    out["ns_per_jac"] = _per_call_ns(mod.jac, y, p, n, True)
-    out["ns_per_jac_without_clearing"] = _per_call_ns(_jac_without_clearing(mod), y, p, n, True)
+    for kind in ("rhs", "jac", "jvp"):
+        out[f"ns_per_{kind}"] = _per_call_ns(getattr(mod, kind), y, p, n, kind)
     return out
-
-
-def _jac_without_clearing(mod):
-    """The kernel's jac recompiled without its first line ``out[:, :] = 0.0`` (it then writes
-    only the nonzeros: the cost of the clearing, for the table; not a correct jac on its own)."""
-    import inspect
-
-    import numba
-
-    from pipsym.integrate.driver import JAC_ARGS
-
-    src = inspect.getsource(mod.jac.py_func)
-    src = "\n".join(line for line in src.splitlines()
-                    if not line.startswith("@") and line.strip() != "out[:, :] = 0.0")
-    namespace = dict(vars(mod))
-    exec(compile(src, f"<{mod.__name__}.jac without clearing>", "exec"), namespace)
-    return numba.njit(numba.types.void(*JAC_ARGS), error_model="numpy")(namespace["jac"])
 
 
 # ------------------------------------------------------------------------------------------
@@ -352,6 +241,27 @@ def _jac_without_clearing(mod):
 
 def _error(exps: list[float], ref: list[float]) -> float:
     return float(np.max(np.abs(np.asarray(exps) - np.asarray(ref))))
+
+
+def best_of(run, repeats: int = 3) -> dict:
+    """``run()`` ``repeats`` times; the result of the fastest (the least disturbed on a shared
+    machine: the exponents are the same every time)."""
+    return min((run() for _ in range(repeats)), key=lambda r: r["wall"])
+
+
+def time_at_error(curve: list[dict], target: float) -> float:
+    """The wall time at which a tool's work-precision curve (runs of one ladder, loose to
+    tight) first reaches max error ``target``: log-log interpolated between the last run above
+    it and the first at or below it; NaN when no run reaches it, the first run's time when
+    every run does."""
+    for i, r in enumerate(curve):
+        if r["max_error"] <= target:
+            if i == 0:
+                return r["wall"]
+            a, b = curve[i - 1], r
+            w = math.log(target / a["max_error"]) / math.log(b["max_error"] / a["max_error"])
+            return math.exp(math.log(a["wall"]) + w * math.log(b["wall"] / a["wall"]))
+    return math.nan
 
 
 def bench_case(name: str, quick: bool) -> dict:
@@ -368,33 +278,68 @@ def bench_case(name: str, quick: bool) -> dict:
         ref, ref_label = r["exponents"], "JiTCODE dop853 rtol 1e-13"
     tol = np.asarray(case["tol"])
 
-    def first_accurate(runs) -> dict:
-        for run in runs:
-            r = run()
-            r["max_error"] = _error(r["exponents"], ref)
-            r["accurate"] = bool(np.all(np.abs(np.asarray(r["exponents"]) - ref) <= tol))
-            if r["accurate"]:
-                break
+    def scored(r: dict) -> dict:
+        r["max_error"] = _error(r["exponents"], ref)
+        r["accurate"] = bool(np.all(np.abs(np.asarray(r["exponents"]) - ref) <= tol))
         return r
 
+    def loosest_accurate(curve: list[dict]) -> dict:
+        return next((r for r in curve if r["accurate"]), curve[-1])
+
     rn = case["renorm"]
-    rows["jitcode_lyap"] = first_accurate(
-        functools.partial(run_jitcode, name, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
-                          **common) for rt in RTOLS)
-    rows["lyapynov"] = first_accurate(
-        functools.partial(run_lyapynov, name, p, y0, dt=dt, **common)
-        for dt in case["lyapynov_dt"])
+    curves = {
+        "jitcode_lyap": [scored(best_of(functools.partial(
+            run_jitcode, name, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2, **common)))
+            for rt in RTOLS],
+    }
     if pipsym_lyapunov() is not None:
-        rows["pipsym"] = first_accurate(
-            functools.partial(run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
-                              **common) for rt in RTOLS)
-        rows["pipsym (state error only)"] = first_accurate(
-            functools.partial(run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
-                              error_control=False, **common) for rt in RTOLS)
+        curves["pipsym"] = [scored(best_of(functools.partial(
+            run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2, **common)))
+            for rt in RTOLS]
+        curves["pipsym (state error only)"] = [scored(best_of(functools.partial(
+            run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
+            error_control=False, **common))) for rt in RTOLS]
+    for tool, curve in curves.items():
+        rows[tool] = loosest_accurate(curve)
+    for dt in case["lyapynov_dt"]:
+        rows["lyapynov"] = scored(run_lyapynov(name, p, y0, dt=dt, **common))
+        if rows["lyapynov"]["accurate"]:
+            break
+    at_error = {}
+    if case["literature"] is None:  # deterministic: compare the curves at equal error
+        at_error = {f"{e:g}": {tool: time_at_error(c, e) for tool, c in curves.items()}
+                    for e in ERROR_LEVELS}
     return {"case": name, "T": T, "k": case["k"], "renorm": case["renorm"],
             "profile": where_the_time_goes(name) if pipsym_lyapunov() else None,
             "transient": case["transient"], "reference": list(map(float, ref)),
-            "reference_label": ref_label, "tolerance": tol.tolist(), "rows": rows}
+            "reference_label": ref_label, "tolerance": tol.tolist(), "rows": rows,
+            "curves": curves, "time_at_error": at_error}
+
+
+def _curve_table(results: list[dict]) -> str:
+    """The work-precision curves: wall time and max error per rtol and tool."""
+    lines = ["| system | rtol | " + " | ".join(
+        f"{t} [s] / error" for t in ("jitcode_lyap", "pipsym", "pipsym (state error only)"))
+        + " | jitcode_lyap / pipsym at equal rtol |", "|---|---|---|---|---|---|"]
+    for res in results:
+        c = res["curves"]
+        for i, rt in enumerate(RTOLS):
+            cells = [f"{c[t][i]['wall']:.4f} / {c[t][i]['max_error']:.1e}" if t in c else "-"
+                     for t in ("jitcode_lyap", "pipsym", "pipsym (state error only)")]
+            ratio = (f"{c['jitcode_lyap'][i]['wall'] / c['pipsym'][i]['wall']:.1f}x"
+                     if "pipsym" in c else "-")
+            lines.append(f"| {res['case']} | {rt:g} | " + " | ".join(cells) + f" | {ratio} |")
+    return "\n".join(lines)
+
+
+def _equal_error_table(results: list[dict]) -> str:
+    lines = ["| system | max error | jitcode_lyap [s] | pipsym [s] | speed-up of pipsym |",
+             "|---|---|---|---|---|"]
+    for res in results:
+        for e, t in res["time_at_error"].items():
+            jc, ps = t["jitcode_lyap"], t.get("pipsym", math.nan)
+            lines.append(f"| {res['case']} | {e} | {jc:.4f} | {ps:.4f} | {jc / ps:.1f}x |")
+    return "\n".join(lines)
 
 
 def _table(results: list[dict]) -> str:
@@ -430,30 +375,38 @@ def _profile_table(results: list[dict]) -> str:
             if isinstance(v, dict):
                 lines.append(f"| {res['case']} | {label} | {v['n_steps']} | {v['wall']:.3f} | "
                              f"{v['us_per_step']:.2f} |")
-        lines.append(f"| {res['case']} | one rhs call / one jac call (without its clearing) "
-                     f"[ns] | | | {prof['ns_per_rhs']:.0f} / {prof['ns_per_jac']:.0f} "
-                     f"({prof['ns_per_jac_without_clearing']:.0f}) |")
+        lines.append(f"| {res['case']} | one rhs / jac / jvp (k = n) call [ns] | | | "
+                     f"{prof['ns_per_rhs']:.0f} / {prof['ns_per_jac']:.0f} / "
+                     f"{prof['ns_per_jvp']:.0f} |")
     return "\n".join(lines)
 
 
 WHERE_NOTE = """\
-The tangent vectors are in pipsym's step-size control by default (without it the step grows
-once the state has settled while the tangent vectors still evolve: Lorenz at rho = 10 gives
-lambda ~ 0 instead of -0.5955, and the PIP's stick band misses the trace identity). That costs
-steps: 2.6x on riser_viv and 1.6x on Lorenz (rows "tangent, state error control" against
-"state + tangent error control"). jitcode_lyap integrates its tangent vectors as part of its
-system, so they are in its error norm too (one RMS over the n + n k components; SciPy's dopri5
-wrapper does not report its step count); the earlier 5.3x (riser_viv) and 13.3x (Lorenz) came
-from pipsym's state-only control taking fewer steps ("pipsym (state error only)" rows: the same
-run today). At equal error control the speed-up is the cost per step. A DOPRI5 tangent step
-evaluates the kernel's jac 6 times (stages 2-6 and the step end, which is the next step's first
-stage), forms 7 products J Phi (skipping J's zeros) and sums the stages over the n k entries;
-on riser_viv the 6 jac calls alone take about 0.9 us of the step, and most of a jac call is
-the generated kernel clearing its whole n x n output (`out[:, :] = 0.0`) before writing the
-nonzeros (the value in parentheses: the same jac without that line). The 10x target against
-jitcode_lyap is not reached at equal error control: the measured floor is the jac calls plus
-the n x k tangent arithmetic per stage. Emitting a jac that writes only its nonzeros into an
-array cleared once (a generator change, derive/emit.py) is the next step."""
+How the comparison is made. Both adaptive tools run DOPRI5 over the whole tolerance ladder
+(best of 3 per rung). Their tangent vectors are both in the step-size control: jitcode_lyap
+integrates them as part of one system (one RMS over the n + n k components), pipsym takes the
+larger of the state's and the tangent block's RMS norms, each column measured against its own
+length (without it, Lorenz at rho = 10 gives lambda ~ 0 instead of -0.5955 and the PIP's stick
+band misses the trace identity; the "state error only" column shows what the step-size control
+alone would cost and how inaccurate it is). pipsym is 20-40x more accurate than jitcode_lyap at
+the same rtol on riser_viv, so a comparison at equal rtol understates it; the fair one is at
+equal error: on riser_viv, the work-precision curves interpolated at the same max error; on
+Lorenz (chaotic: every run's error against the literature is the statistical error of a
+finite-time average, ~0.005 at T = 1000, at every tolerance) the loosest rung within that
+error, which is rtol 1e-4 for both.
+
+Where pipsym's time goes. A DOPRI5 tangent step is the state's step (~0.3 us on riser_viv)
+plus, for the k tangent vectors, 6 calls of the kernel's fused product `jvp` (J Z from the
+structural nonzeros of J, J never formed: the "jvp" column above against "jac", which only
+writes the n x n matrix), the stage sums over the n k entries, the stage states rebuilt from
+the state's stage derivatives, the tangent error norm (n k divisions), the orthogonality
+defect (k = n: extra QRs when the columns turn towards each other) and the QR itself. Each is
+50-300 ns on riser_viv; none dominates (the profile rows: a tangent step with k = n costs
+3-4 state steps). The 10x target at equal error would need the whole tangent run to cost
+less than about twice the state's integration alone at the same steps: the k = n tangent
+block is n k = 36 more components integrated with the method's own stages against the
+state's 6."""
+
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -465,6 +418,8 @@ def main(argv: list[str] | None = None) -> int:
     results = [bench_case(name, args.quick) for name in (args.case or list(CASES))]
     table = _table(results)
     print(table)
+    print(_curve_table(results))
+    print(_equal_error_table(results))
     have = pipsym_lyapunov() is not None
     verdicts = []
     for res in results:
@@ -485,7 +440,13 @@ def main(argv: list[str] | None = None) -> int:
         "Generated by `python benchmarks/bench_lyapunov.py"
         f"{' --quick' if args.quick else ''}` (wall times of one run on the shared 2-core "
         "machine; build/first = compile or cache-load time, not in the wall time).\n\n"
-        + table + "\n\n## Where the time goes\n\n" + _profile_table(results) + "\n\n"
+        + "At equal accuracy (each tool at the loosest rtol of the ladder within the case's "
+        "tolerance):\n\n" + table
+        + "\n\n## Work-precision\n\nEvery rung of the ladder, one run each:\n\n"
+        + _curve_table(results)
+        + "\n\nriser_viv at equal error (log-log interpolated on each curve):\n\n"
+        + _equal_error_table(results)
+        + "\n\n## Where the time goes\n\n" + _profile_table(results) + "\n\n"
         + WHERE_NOTE + "\n")
     if not have:
         return 2
