@@ -12,12 +12,10 @@
     lambda_1 over (Omega_0 / Omega_ld, mu0) at Ur = 6, continuation up the drive for each mu0
     (a grid sweep: distributed over local processes or Dask like any sweep).
 
-Run lengths (riser periods): quick 10 transient + 10 window, full 30 + 30 (Fig. 8's) at every
-other drive speed of Fig. 8's grid (100 speeds, step 0.1 Omega_ld: in region III the tangent
-dynamics of the stick band take DOPRI5 ~10^5 steps per riser period, about 5 CPU seconds per
-point); the map
-uses 10 + 10 and 30 x 6 points (quick 12 x 4). lambda_1 is in units of the dimensionless time
-tau = w_s t.
+Run lengths (riser periods): quick 10 transient + 10 window, full 30 + 30 (Fig. 8's) on Fig.
+8's grid of drive speeds (:func:`pipsym.pip.paper.sweeps.drive_grid`: 200 speeds up and
+down, about 5 CPU seconds per point); the map uses 10 + 10 and 30 x 6 points (quick 12 x 4).
+lambda_1 is in units of the dimensionless time tau = w_s t.
 """
 
 from __future__ import annotations
@@ -29,15 +27,15 @@ import numpy as np
 
 from ...plots import save_figure
 from ...sweep import RunConfig, Sweep, continuation, grid
-from .sweeps import OMEGA_C
+from .sweeps import OMEGA_C, drive_grid
 
 __all__ = ["lyap8_sweeps", "lyap_map_sweeps", "plot_lyap8", "plot_lyap_map"]
 
-_CHAOS = {"lyapunov": 1, "zero_one": "x_r", "method": "dopri5", "rtol": 1e-8, "atol": 1e-10,
-          "error_control": False}
-"""State-only step control for the tangent run: the drive keeps the orbit moving, and on the
-Fig. 8 sweep lambda_1 with the tangent vector in the control agrees (region III to all printed
-digits, region II within the error) at 1.3-2 times the steps (benchmarks/results/chaos_sweep)."""
+_CHAOS = {"lyapunov": 1, "zero_one": "x_r", "method": "dopri5", "rtol": 1e-8, "atol": 1e-10}
+"""The tangent vector in DOPRI5's step-size control (``pipsym.lyapunov``'s default): with the
+state's control only, lambda_1 in region II differs by more than its error bar (0.34 against
+0.22 at Omega_0 = 3 Omega_ld, benchmarks/results/chaos_sweep.md); the control costs 1.2-1.4
+times the steps, and lambda_1 over half the window 2.0 times the plain sweep."""
 _OPTIONS = {"rtol": 1e-8, "atol": 1e-10}
 _REGION_II = (1.925, 3.675)
 """Fig. 8's region II over Omega_0 / Omega_ld as the sweep finds it (claim C4: [1.95, 3.65])."""
@@ -54,8 +52,7 @@ def _run(periods: float) -> RunConfig:
 
 def lyap8_sweeps(quick: bool = False) -> dict[str, Sweep]:
     """The Fig. 8 drive sweep with lambda_1 and K per point."""
-    drives = np.round(np.linspace(0.2, 10.0, 30) if quick else np.linspace(0.1, 10.0, 100), 6)
-    s = continuation("pip_viv", "drive", drives, fixed={"Ur": 6.0, "mu0": 0.2},
+    s = continuation("pip_viv", "drive", drive_grid(quick), fixed={"Ur": 6.0, "mu0": 0.2},
                      run=_run(10.0 if quick else 30.0), name=f"lyap8{_q(quick)}")
     return {s.name: s}
 

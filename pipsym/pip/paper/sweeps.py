@@ -36,9 +36,9 @@ import numpy as np
 from ...sweep import RunConfig, Sweep, continuation
 from ..tables import coupling_frequency, paper_groups
 
-__all__ = ["A_FIT", "GAP_DRIVE", "OMEGA_C", "fig5_sweeps", "fig6_sweeps", "fig8_sweeps",
-           "fig14_sweeps", "fig16_sweeps", "lockin_range", "wake_figure_sweeps", "wake_labels",
-           "wake_sweeps", "whirl_class"]
+__all__ = ["A_FIT", "GAP_DRIVE", "OMEGA_C", "drive_grid", "fig5_sweeps", "fig6_sweeps",
+           "fig8_sweeps", "fig14_sweeps", "fig16_sweeps", "lockin_range", "wake_figure_sweeps",
+           "wake_labels", "wake_sweeps", "whirl_class"]
 
 GAP_DRIVE = 3.64
 """Drive speed / Omega_ld of the Ur sweeps of Figs. 14 and 16 (our choice, module docstring)."""
@@ -95,9 +95,14 @@ def fig5_sweeps(quick: bool = False) -> dict[str, Sweep]:
     return {s.name: s}
 
 
+def drive_grid(quick: bool = False) -> np.ndarray:
+    """The drive speeds Omega_0 / Omega_ld of the pip_viv drive sweeps (Figs. 6, 8, 12 and the
+    lambda_1 figure ``lyap8``): 200 in [0.05, 10] (quick: 30 in [0.2, 10])."""
+    return np.round(np.linspace(0.2, 10.0, 30) if quick else np.linspace(0.05, 10.0, 200), 6)
+
+
 def _drive_sweep(key: str, Ur: float, mu0: float, quick: bool) -> dict[str, Sweep]:
-    drives = np.round(np.linspace(0.2, 10.0, 30) if quick else np.linspace(0.05, 10.0, 200), 6)
-    s = continuation("pip_viv", "drive", drives, fixed={"Ur": Ur, "mu0": mu0},
+    s = continuation("pip_viv", "drive", drive_grid(quick), fixed={"Ur": Ur, "mu0": mu0},
                      run=_drive_run(quick, "section", None), name=f"{key}{_sfx(quick)}")
     return {s.name: s}
 
