@@ -339,6 +339,22 @@ def test_sigkill_and_resume_equals_uninterrupted(reference, tmp_path, workers):
     assert_same(ds.load(), reference)
 
 
+def test_a_script_without_the_main_guard_gets_a_clear_error(tmp_path):
+    """Local processes start with spawn and import the script again: without the
+    ``__main__`` guard the workers die at start-up, and the sweep says what to do instead of
+    a BrokenProcessPool traceback."""
+    script = tmp_path / "unguarded.py"
+    script.write_text(_KILL_SCRIPT.format(tests=str(Path(__file__).parent),
+                                          store=str(tmp_path / "u.zarr"), workers=2)
+                      .replace('if __name__ == "__main__":\n    ', ""))
+    proc = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                          timeout=300)
+    assert proc.returncode != 0
+    last = proc.stderr.strip().splitlines()[-1]
+    assert last.startswith("pipsym.sweep.run.WorkerPoolError"), proc.stderr[-2000:]
+    assert '__name__ == "__main__"' in last and "n_workers=1" in last
+
+
 # ---------------------------------------------------------------------------------------------
 # executors and progress
 # ---------------------------------------------------------------------------------------------

@@ -45,13 +45,14 @@ from .executors import local_pool
 from .kernel_ref import cached_kernel, kernel_ref
 from .plan import Line, SweepPlan
 from .point import bin_spectrum, run_chained, run_point, start_task, warmup
-from .run import run_sweep
+from .run import SchedulerLostError, WorkerPoolError, run_sweep
 from .spec import RunConfig, Sweep, continuation, grid, multistart
 from .store import open_sweep
 
 __all__ = [
     "Line",
     "RunConfig",
+    "SchedulerLostError",
     "Sweep",
     "SweepPlan",
     "bin_spectrum",
@@ -70,4 +71,5 @@ __all__ = [
     "start_task",
     "sweep_from_args",
     "warmup",
+    "WorkerPoolError",
 ]

@@ -7,6 +7,7 @@ import sys
 import time
 import warnings
 from collections.abc import Callable
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -19,7 +20,7 @@ from .progress import make_progress
 from .spec import Sweep
 from .store import MemoryStore, ZarrStore
 
-__all__ = ["SchedulerLostError", "run_sweep"]
+__all__ = ["SchedulerLostError", "WorkerPoolError", "run_sweep"]
 
 
 
@@ -41,9 +42,23 @@ def _run_local(ex: Serial | Futures, plan: SweepPlan, active: list[Line],
                 finish(line, index, h.result())
                 if line.pos < len(line.points):
                     submit(line)
+    except BrokenProcessPool as err:
+        ex.cancel(list(in_flight))
+        raise WorkerPoolError(
+            "the sweep's worker processes died before returning their points (the points "
+            "already finished are stored; rerunning resumes). A script that runs a sweep on "
+            "local processes must call it under `if __name__ == \"__main__\":` (the workers "
+            "are started with spawn and import the script's main module), or pass "
+            "n_workers=1 to run in this process; otherwise a worker was killed, e.g. out of "
+            "memory") from err
     except BaseException:
         ex.cancel(list(in_flight))
         raise
+
+
+class WorkerPoolError(RuntimeError):
+    """The local worker processes of a sweep died (a script without the ``__main__`` guard,
+    or a killed worker); the finished points are in the store."""
 
 
 class SchedulerLostError(RuntimeError):
@@ -200,6 +215,9 @@ def run_sweep(
         (:class:`pipsym.sweep.lock.StoreLockedError`, naming it).
     SchedulerLostError
         The Dask scheduler went away; rerunning resumes.
+    WorkerPoolError
+        The local worker processes died (a script without ``if __name__ == "__main__":``, or
+        a killed worker); rerunning resumes.
 
     Points that fail (a blow-up: status -1 with the integrator's message; an exception in the
     point: status -3) are stored with their status and message, and the sweep goes on; a
