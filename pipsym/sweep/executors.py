@@ -60,9 +60,17 @@ class Serial:
 class Futures:
     """A concurrent.futures executor (ours, or one passed in)."""
 
-    def __init__(self, executor: cf.Executor, own: bool) -> None:
+    def __init__(self, executor: cf.Executor, own: bool, n_workers: int = 0) -> None:
         self.ex = executor
         self.own = own
+        self.n_workers = n_workers
+
+    def start(self) -> None:
+        """Start the workers of an own process pool now (a no-op task per worker: the pool
+        spawns a process per task while none is idle) instead of at the first point."""
+        if self.own:
+            for _ in range(self.n_workers):
+                self.ex.submit(os.getpid)
 
     def submit(self, fn: Callable, arg: Any) -> cf.Future:
         return self.ex.submit(fn, arg)
@@ -75,8 +83,10 @@ class Futures:
             h.cancel()
 
     def close(self) -> None:
+        """Shut an own pool down without waiting for its idle workers to exit (their
+        interpreter teardown takes most of a second; every result is in by then)."""
         if self.own:
-            self.ex.shutdown(wait=True, cancel_futures=True)
+            self.ex.shutdown(wait=False, cancel_futures=True)
 
 
 class Dask:
@@ -133,7 +143,7 @@ def make_executor(n_lines: int, *, n_workers: int | None,
         return Serial()
     pool = cf.ProcessPoolExecutor(max_workers=n, mp_context=multiprocessing.get_context("spawn"),
                                   initializer=worker_init, initargs=(list(variants),))
-    return Futures(pool, own=True)
+    return Futures(pool, own=True, n_workers=n)
 
 
 def local_pool(n_workers: int | None = None, variants: Sequence[str] = ("pip_viv",)

@@ -226,18 +226,46 @@ def run_sweep(
     if not isinstance(sweep, Sweep):
         raise ParameterError(f"sweep = {sweep!r:.80} is not a pipsym.sweep.Sweep")
     plan = SweepPlan(sweep)
-    st: MemoryStore | ZarrStore
-    st = MemoryStore(plan) if store is None else ZarrStore(plan, Path(store), overwrite)
+    if lanes is not None:
+        lanes = check_lanes(lanes)
+        if client is not None or scheduler is not None:
+            raise ParameterError("lanes: the lockstep executor runs on local executors only "
+                                 "(drop scheduler/client, or lanes)")
+    ex = _start_executor(plan, n_workers=n_workers, executor=executor, scheduler=scheduler,
+                         client=client, lanes=lanes)
     try:
-        failures = _run(plan, st, n_workers=n_workers, executor=executor, scheduler=scheduler,
-                        client=client, progress=progress, lanes=lanes)
-        if failures:
-            warnings.warn(f"{len(failures)} sweep point(s) failed (stored with their status "
-                          f"and message): {failures[0]}" + (" ..." if len(failures) > 1 else ""),
-                          RuntimeWarning, stacklevel=2)
-        return st.dataset()
+        st: MemoryStore | ZarrStore  # opened while the workers start
+        st = MemoryStore(plan) if store is None else ZarrStore(plan, Path(store), overwrite)
+        try:
+            failures = _run(plan, st, ex, progress=progress, lanes=lanes)
+            if failures:
+                warnings.warn(f"{len(failures)} sweep point(s) failed (stored with their "
+                              f"status and message): {failures[0]}"
+                              + (" ..." if len(failures) > 1 else ""), RuntimeWarning,
+                              stacklevel=2)
+            return st.dataset()
+        finally:
+            st.close()
     finally:
-        st.close()
+        ex.close()
+
+
+def _start_executor(plan: SweepPlan, *, n_workers: int | None, executor: cf.Executor | None,
+                    scheduler: str | None, client: Any, lanes: int | None
+                    ) -> Serial | Futures | Dask:
+    """The executor of the sweep, its workers starting (before the store is opened: local
+    processes take a second or more to import and load the compiled kernels, which then
+    overlaps the store's creation). Sized for every line (a resumed sweep may need fewer)."""
+    variants = [plan.sweep.variant]
+    if executor is None and client is None and scheduler is None:
+        warmup(variants)  # compile once here; workers then load numba's cache
+    n_lines = len(plan.lines)
+    n_tasks = n_lines if lanes is None else -(-n_lines // lanes)
+    ex = make_executor(n_tasks, n_workers=n_workers, executor=executor,
+                       scheduler=scheduler, client=client, variants=variants)
+    if isinstance(ex, Futures):
+        ex.start()
+    return ex
 
 
 def _resume(plan: SweepPlan, st: MemoryStore | ZarrStore) -> tuple[list[Line], int]:
@@ -259,24 +287,12 @@ def _resume(plan: SweepPlan, st: MemoryStore | ZarrStore) -> tuple[list[Line], i
     return active, n_skip
 
 
-def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, *, n_workers: int | None,
-         executor: cf.Executor | None, scheduler: str | None, client: Any,
+def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, ex: Serial | Futures | Dask, *,
          progress: bool, lanes: int | None = None) -> list[str]:
-    """Run the points left; returns the failures (``where: message``)."""
-    if lanes is not None:
-        lanes = check_lanes(lanes)
-        if client is not None or scheduler is not None:
-            raise ParameterError("lanes: the lockstep executor runs on local executors only "
-                                 "(drop scheduler/client, or lanes)")
+    """Run the points left on ``ex``; returns the failures (``where: message``)."""
     active, n_skip = _resume(plan, st)
     if not active:
         return []
-    variants = [plan.sweep.variant]
-    if executor is None and client is None and scheduler is None:
-        warmup(variants)  # compile once here; workers then load numba's cache
-    n_tasks = len(active) if lanes is None else -(-len(active) // lanes)
-    ex = make_executor(n_tasks, n_workers=n_workers, executor=executor,
-                       scheduler=scheduler, client=client, variants=variants)
     bar = make_progress(plan.n_points, n_skip, plan.sweep.name, progress, sys.stderr)
     failures: list[str] = []
 
@@ -298,5 +314,4 @@ def _run(plan: SweepPlan, st: MemoryStore | ZarrStore, *, n_workers: int | None,
             _run_local(ex, plan, active, finish)
     finally:
         bar.close()
-        ex.close()
     return failures
