@@ -76,6 +76,24 @@ and on riser_viv (a deterministic reference) also the time to reach a given erro
 interpolated on each tool's curve (:func:`time_at_error`)."""
 ERROR_LEVELS = (1e-5, 1e-7, 1e-9)
 """The errors at which the riser_viv work-precision curves are compared."""
+CONFIGS = {
+    "jitcode_lyap dopri5": ("jitcode_lyap", {"method": "dopri5"}),
+    "jitcode_lyap dop853": ("jitcode_lyap", {"method": "dop853"}),
+    "pipsym dopri5": ("pipsym", {"method": "dopri5"}),
+    "pipsym dop853": ("pipsym", {"method": "dop853"}),
+    "pipsym dopri5, state error only": ("pipsym", {"method": "dopri5", "error_control": False}),
+}
+"""The adaptive runs: each tool with SciPy's / its own DOPRI5 and DOP853 (the comparison takes
+each tool's faster method at equal accuracy, :func:`best`), and pipsym with the step size from
+the state's error alone (shown, not compared: it is not accurate on riser_viv)."""
+
+
+def best(values: dict, tool: str) -> tuple[float, str]:
+    """The smallest of ``values`` (label -> seconds) over ``tool``'s compared configurations,
+    and its label."""
+    pairs = [(v, k) for k, v in values.items() if CONFIGS.get(k, ("",))[0] == tool
+             and "state error only" not in k and not math.isnan(v)]
+    return min(pairs) if pairs else (math.nan, "-")
 RTOL, ATOL = RTOLS[0], RTOLS[0] * 1e-2
 
 
@@ -287,27 +305,24 @@ def bench_case(name: str, quick: bool) -> dict:
         return next((r for r in curve if r["accurate"]), curve[-1])
 
     rn = case["renorm"]
-    curves = {
-        "jitcode_lyap": [scored(best_of(functools.partial(
-            run_jitcode, name, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2, **common)))
-            for rt in RTOLS],
-    }
-    if pipsym_lyapunov() is not None:
-        curves["pipsym"] = [scored(best_of(functools.partial(
-            run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2, **common)))
+    runners = {"jitcode_lyap": functools.partial(run_jitcode, name),
+               "pipsym": functools.partial(run_pipsym, kernel)}
+    curves = {}
+    for label, (tool, kw) in CONFIGS.items():
+        if tool == "pipsym" and pipsym_lyapunov() is None:
+            continue
+        curves[label] = [scored(best_of(functools.partial(
+            runners[tool], p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2, **kw, **common)))
             for rt in RTOLS]
-        curves["pipsym (state error only)"] = [scored(best_of(functools.partial(
-            run_pipsym, kernel, p, y0, renorm=rn, rtol=rt, atol=rt * 1e-2,
-            error_control=False, **common))) for rt in RTOLS]
-    for tool, curve in curves.items():
-        rows[tool] = loosest_accurate(curve)
+    for label, curve in curves.items():
+        rows[label] = loosest_accurate(curve)
     for dt in case["lyapynov_dt"]:
         rows["lyapynov"] = scored(run_lyapynov(name, p, y0, dt=dt, **common))
         if rows["lyapynov"]["accurate"]:
             break
     at_error = {}
     if case["literature"] is None:  # deterministic: compare the curves at equal error
-        at_error = {f"{e:g}": {tool: time_at_error(c, e) for tool, c in curves.items()}
+        at_error = {f"{e:g}": {label: time_at_error(c, e) for label, c in curves.items()}
                     for e in ERROR_LEVELS}
     return {"case": name, "T": T, "k": case["k"], "renorm": case["renorm"],
             "profile": where_the_time_goes(name) if pipsym_lyapunov() else None,
@@ -317,49 +332,59 @@ def bench_case(name: str, quick: bool) -> dict:
 
 
 def _curve_table(results: list[dict]) -> str:
-    """The work-precision curves: wall time and max error per rtol and tool."""
-    lines = ["| system | rtol | " + " | ".join(
-        f"{t} [s] / error" for t in ("jitcode_lyap", "pipsym", "pipsym (state error only)"))
-        + " | jitcode_lyap / pipsym at equal rtol |", "|---|---|---|---|---|---|"]
+    """The work-precision curves: wall time and max error per rtol and configuration."""
+    labels = list(CONFIGS)
+    lines = ["| system | rtol | " + " | ".join(f"{t} [s] / error" for t in labels) + " |",
+             "|---|---|" + "---|" * len(labels)]
     for res in results:
         c = res["curves"]
         for i, rt in enumerate(RTOLS):
             cells = [f"{c[t][i]['wall']:.4f} / {c[t][i]['max_error']:.1e}" if t in c else "-"
-                     for t in ("jitcode_lyap", "pipsym", "pipsym (state error only)")]
-            ratio = (f"{c['jitcode_lyap'][i]['wall'] / c['pipsym'][i]['wall']:.1f}x"
-                     if "pipsym" in c else "-")
-            lines.append(f"| {res['case']} | {rt:g} | " + " | ".join(cells) + f" | {ratio} |")
+                     for t in labels]
+            lines.append(f"| {res['case']} | {rt:g} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
+def speedups(res: dict) -> dict[str, float]:
+    """jitcode_lyap's time over pipsym's at equal accuracy, each tool with its faster method:
+    at every error level of the work-precision curves (riser_viv), or at the loosest rung
+    within the tolerance (Lorenz)."""
+    if res["time_at_error"]:
+        return {e: best(t, "jitcode_lyap")[0] / best(t, "pipsym")[0]
+                for e, t in res["time_at_error"].items()}
+    walls = {k: r["wall"] for k, r in res["rows"].items() if r.get("accurate")}
+    return {"loosest accurate": best(walls, "jitcode_lyap")[0] / best(walls, "pipsym")[0]}
+
+
 def _equal_error_table(results: list[dict]) -> str:
-    lines = ["| system | max error | jitcode_lyap [s] | pipsym [s] | speed-up of pipsym |",
-             "|---|---|---|---|---|"]
+    lines = ["| system | accuracy | jitcode_lyap [s] (method) | pipsym [s] (method) | "
+             "speed-up of pipsym |", "|---|---|---|---|---|"]
     for res in results:
-        for e, t in res["time_at_error"].items():
-            jc, ps = t["jitcode_lyap"], t.get("pipsym", math.nan)
-            lines.append(f"| {res['case']} | {e} | {jc:.4f} | {ps:.4f} | {jc / ps:.1f}x |")
+        if res["time_at_error"]:
+            items = [(f"max error {e}", t) for e, t in res["time_at_error"].items()]
+        else:
+            items = [("loosest rung within the tolerance",
+                      {k: r["wall"] for k, r in res["rows"].items() if r.get("accurate")})]
+        for what, t in items:
+            (jc, jl), (ps, pl) = best(t, "jitcode_lyap"), best(t, "pipsym")
+            lines.append(f"| {res['case']} | {what} | {jc:.4f} ({jl}) | {ps:.4f} ({pl}) | "
+                         f"{jc / ps:.1f}x |")
     return "\n".join(lines)
 
 
 def _table(results: list[dict]) -> str:
-    lines = ["| system | tool | settings | wall [s] | build/first [s] | exponents | "
-             "max error | within tolerance | speed-up of pipsym |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| system | run | settings | wall [s] | build/first [s] | exponents | "
+             "max error | within tolerance |",
+             "|---|---|---|---|---|---|---|---|"]
     for res in results:
-        rows = res["rows"]
-        ps = rows.get("pipsym")
-        for tool, r in rows.items():
-            su = f"{r['wall'] / ps['wall']:.1f}x" if ps and tool != "pipsym" else ""
-            if tool.startswith("pipsym ("):
-                su = f"(jitcode_lyap / this: {rows['jitcode_lyap']['wall'] / r['wall']:.1f}x)"
+        for tool, r in res["rows"].items():
             ex = ", ".join(f"{v:.4f}" for v in r["exponents"])
             lines.append(f"| {res['case']} (T = {res['T']:g}, k = {res['k']}) | {tool} | "
                          f"{r['settings']} | {r['wall']:.3f} | {r['build']:.2f} | {ex} | "
-                         f"{r['max_error']:.2g} | {'yes' if r['accurate'] else 'NO'} | {su} |")
+                         f"{r['max_error']:.2g} | {'yes' if r['accurate'] else 'NO'} |")
         ref = ", ".join(f"{v:.4f}" for v in res["reference"])
         lines.append(f"| {res['case']} | reference ({res['reference_label']}) | | | | {ref} | "
-                     "| | |")
+                     "| |")
     return "\n".join(lines)
 
 
@@ -382,8 +407,10 @@ def _profile_table(results: list[dict]) -> str:
 
 
 WHERE_NOTE = """\
-How the comparison is made. Both adaptive tools run DOPRI5 over the whole tolerance ladder
-(best of 3 per rung). Their tangent vectors are both in the step-size control: jitcode_lyap
+How the comparison is made. Both adaptive tools run DOPRI5 and DOP853 (SciPy's Fortran codes
+for jitcode_lyap, pipsym's own) over the whole tolerance ladder, best of 3 per rung, and each
+tool is compared with its faster method. Their tangent vectors are both in the step-size
+control: jitcode_lyap
 integrates them as part of one system (one RMS over the n + n k components), pipsym takes the
 larger of the state's and the tangent block's RMS norms, each column measured against its own
 length (without it, Lorenz at rho = 10 gives lambda ~ 0 instead of -0.5955 and the PIP's stick
@@ -395,7 +422,7 @@ Lorenz (chaotic: every run's error against the literature is the statistical err
 finite-time average, ~0.005 at T = 1000, at every tolerance) the loosest rung within that
 error, which is rtol 1e-4 for both.
 
-Where pipsym's time goes. A DOPRI5 tangent step is the state's step (~0.3 us on riser_viv)
+Where pipsym's time goes (DOPRI5). A tangent step is the state's step (~0.3 us on riser_viv)
 plus, for the k tangent vectors, 6 calls of the kernel's fused product `jvp` (J Z from the
 structural nonzeros of J, J never formed: the "jvp" column above against "jac", which only
 writes the n x n matrix), the stage sums over the n k entries, the stage states rebuilt from
@@ -417,21 +444,21 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     results = [bench_case(name, args.quick) for name in (args.case or list(CASES))]
     table = _table(results)
-    print(table)
-    print(_curve_table(results))
-    print(_equal_error_table(results))
+    equal = _equal_error_table(results)
+    print(table, _curve_table(results), equal, sep="\n\n")
     have = pipsym_lyapunov() is not None
     verdicts = []
     for res in results:
-        ps, jc = res["rows"].get("pipsym"), res["rows"]["jitcode_lyap"]
-        if ps:
-            ratio = jc["wall"] / ps["wall"]
-            ok = ratio >= 10.0 and ps["accurate"]
-            verdicts.append(ok)
-            print(f"{res['case']}: pipsym {ratio:.1f}x faster than jitcode_lyap "
-                  f"({'PASS' if ok else 'FAIL'}: target >= 10x at equal accuracy)")
+        if not have:
+            break
+        ratios = speedups(res)
+        ok = min(ratios.values()) >= 10.0
+        verdicts.append(ok)
+        print(f"{res['case']}: pipsym " + ", ".join(f"{v:.1f}x ({k})" for k, v in ratios.items())
+              + f" faster than jitcode_lyap ({'PASS' if ok else 'FAIL'}: target >= 10x at "
+              "equal accuracy)")
     if not have:
-        print("pipsym.lyapunov is missing (issue 10, integrate engineer): peers timed only")
+        print("pipsym.lyapunov is missing: peers timed only")
     RESULTS.mkdir(exist_ok=True)
     suffix = "_quick" if args.quick else ""
     (RESULTS / f"lyapunov{suffix}.json").write_text(json.dumps(results, indent=1))
@@ -439,18 +466,16 @@ def main(argv: list[str] | None = None) -> int:
         "# Lyapunov spectra: pipsym vs jitcode_lyap vs lyapynov\n\n"
         "Generated by `python benchmarks/bench_lyapunov.py"
         f"{' --quick' if args.quick else ''}` (wall times of one run on the shared 2-core "
-        "machine; build/first = compile or cache-load time, not in the wall time).\n\n"
-        + "At equal accuracy (each tool at the loosest rtol of the ladder within the case's "
-        "tolerance):\n\n" + table
-        + "\n\n## Work-precision\n\nEvery rung of the ladder, one run each:\n\n"
-        + _curve_table(results)
-        + "\n\nriser_viv at equal error (log-log interpolated on each curve):\n\n"
-        + _equal_error_table(results)
+        "machine, best of 3 per adaptive run; build/first = compile or cache-load time, not in "
+        "the wall time).\n\n## At equal accuracy\n\nEach tool with its faster method:\n\n"
+        + equal + "\n\nEvery run at the loosest rtol of the ladder within the case's "
+        "tolerance:\n\n" + table
+        + "\n\n## Work-precision\n\nEvery rung of the ladder:\n\n" + _curve_table(results)
         + "\n\n## Where the time goes\n\n" + _profile_table(results) + "\n\n"
         + WHERE_NOTE + "\n")
     if not have:
         return 2
-    return 0 if all(verdicts) and not math.isnan(sum(map(float, verdicts))) else 1
+    return 0 if verdicts and all(verdicts) else 1
 
 
 if __name__ == "__main__":
