@@ -397,6 +397,7 @@ PARAM_NAMES = {_names(fo.params)}
 OUTPUT_NAMES = {tuple(fo.output_names)!r}
 ANGLE_OUTPUTS = {tuple(fo.angle_outputs)!r}
 EVENT_NAMES = {tuple(fo.event_names)!r}
+EVENT_SWITCHES = {tuple(fo.event_switches)!r}
 N_STATES = {n}
 N_PARAMS = {len(fo.params)}
 N_OUTPUTS = {len(fo.outputs)}

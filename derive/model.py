@@ -281,6 +281,10 @@ class FirstOrderSystem:
     angle_outputs: tuple[int, ...]
     event_names: tuple[str, ...]
     events: tuple[sp.Expr, ...]
+    event_switches: tuple[bool, ...] = ()
+    """Per event: whether ``f`` or its Jacobian changes across it (a branch condition, or the
+    argument of a sign, Heaviside or Abs of ``f``); False for a declared event no part of
+    ``f`` depends on (a Poincare section), which a tangent run need not locate."""
 
     def jacobian(self) -> sp.Matrix:
         """d f / d y, branch by branch (see :func:`branchwise_jacobian`)."""
@@ -355,6 +359,19 @@ def _switching_functions(exprs) -> list[sp.Expr]:
     return found
 
 
+def _kink_arguments(exprs) -> list[sp.Expr]:
+    """The arguments of every sign, Heaviside and Abs in ``exprs`` (where f or its Jacobian
+    jumps without a Piecewise)."""
+    kinds = (sp.sign, sp.Heaviside, sp.Abs, _LocalSign, _RealAbs)
+    return [a.args[0] for e in exprs for a in sp.sympify(e).atoms(*kinds)]
+
+
+def _same_surface(e: sp.Expr, g: sp.Expr) -> bool:
+    """Whether ``e = 0`` and ``g = 0`` are one surface (equal up to positive factors and sign)."""
+    es, gs = strip_positive_factors(e), strip_positive_factors(g)
+    return any(sp.expand(es + s * gs) == 0 for s in (1, -1))
+
+
 def first_order(model: ModelDefinition) -> FirstOrderSystem:
     """Scale a model and solve it for the highest derivatives (no run-time linear solve).
 
@@ -407,20 +424,20 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
     declared = [(q.name, scaled(q, "event")) for q in model.events]
     event_names, events = [], []
     for g in _switching_functions(f):
-        gs = strip_positive_factors(g)
-        name = next((n for n, e in declared
-                     if any(sp.expand(strip_positive_factors(e) + s * gs) == 0 for s in (1, -1))),
-                    None)
+        name = next((n for n, e in declared if _same_surface(e, g)), None)
         if name is None:
             name = f"switch_{len(event_names)}"
         if name in event_names:
             continue
         event_names.append(name)
         events.append(next((e for n, e in declared if n == name), g))
+    switches = [True] * len(events)
+    kinks = _kink_arguments(f)
     for name, e in declared:  # declared switches that no branch uses (e.g. Poincare sections)
         if name not in event_names:
             event_names.append(name)
             events.append(e)
+            switches.append(any(_same_surface(e, a) for a in kinks))
 
     used = set().union(*(sp.sympify(e).free_symbols for e in (*f, *events, *outputs)))
     unused = [s.name for s in model.param_symbols if s not in used]
@@ -439,4 +456,5 @@ def first_order(model: ModelDefinition) -> FirstOrderSystem:
         angle_outputs=tuple(i for i, q in enumerate(model.outputs) if q.angle),
         event_names=tuple(event_names),
         events=tuple(events),
+        event_switches=tuple(switches),
     )

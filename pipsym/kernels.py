@@ -165,6 +165,12 @@ class Kernel:
         return tuple(self.module.EVENT_NAMES)
 
     @property
+    def event_switches(self) -> tuple[bool, ...]:
+        """Per event: whether the vector field or its Jacobian changes across it (False: a
+        Poincare section). Kernels emitted before ``EVENT_SWITCHES`` count every event."""
+        return tuple(getattr(self.module, "EVENT_SWITCHES", (True,) * self.n_events))
+
+    @property
     def angle_outputs(self) -> tuple[int, ...]:
         return tuple(self.module.ANGLE_OUTPUTS)
 

@@ -7,6 +7,7 @@ from __future__ import annotations
 import subprocess
 import sys
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -216,3 +217,29 @@ def test_plain_python_errors_in_a_model_file_are_model_errors(tmp_path):
         path.write_text(text)
         with pytest.raises(ModelError, match=message):
             load_model(path)
+
+
+def test_events_that_switch_the_vector_field_are_told_from_sections(tmp_path):
+    """EVENT_SWITCHES: a Piecewise condition and the argument of a sign switch the vector
+    field; a declared event nothing depends on is a Poincare section, which
+    ``pipsym.lyapunov`` then leaves alone (its exponents equal, within the finite-time
+    scatter of a chaotic orbit, those of a run that evaluates the section)."""
+    m = Model("switches")
+    x, v = m.states("x v")
+    (c,) = m.parameters("c")
+    m.ode(x, v)
+    m.ode(v, -x - sp.Piecewise((c, x < 0), (2 * c, True)) * v - 0.1 * sp.sign(v))
+    m.event("kink", 2 * x > 0)  # the Piecewise's surface, scaled
+    m.event("friction", v > 0)  # the sign's argument
+    m.event("section", x - v > 1)  # nothing depends on it
+    k = load(derive_model(m, tmp_path))
+    assert dict(zip(k.event_names, k.event_switches, strict=True)) == {
+        "kink": True, "friction": True, "section": False}
+    lorenz = load(str(Path(__file__).resolve().parents[1] / "examples" / "generated"
+                      / "lorenz.py"))
+    assert lorenz.event_switches == (False,)
+    kw = dict(t_end=60.0, t_transient=10.0, method="dopri5", rtol=1e-9, atol=1e-11)
+    auto = pipsym.lyapunov(lorenz, None, [1.0, 1.0, 20.0], **kw)
+    located = pipsym.lyapunov(lorenz, None, [1.0, 1.0, 20.0], events="detect", **kw)
+    assert auto.n_events == 0 and auto.options["events"] is False
+    np.testing.assert_allclose(auto.exponents, located.exponents, atol=0.05)

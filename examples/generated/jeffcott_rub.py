@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,12 +33,13 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ('contact', 'slip')
+EVENT_SWITCHES = (True, True)
 N_STATES = 4
 N_PARAMS = 7
 N_OUTPUTS = 4

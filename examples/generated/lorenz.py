@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             d2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,12 +27,13 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ('section',)
+EVENT_SWITCHES = (False,)
 N_STATES = 3
 N_PARAMS = 3
 N_OUTPUTS = 0

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,12 +27,13 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ('section',)
+EVENT_SWITCHES = (False,)
 N_STATES = 3
 N_PARAMS = 3
 N_OUTPUTS = 0

@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,12 +34,13 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ()
+EVENT_SWITCHES = ()
 N_STATES = 4
 N_PARAMS = 8
 N_OUTPUTS = 1

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,12 +24,13 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ('section',)
+EVENT_SWITCHES = (False,)
 N_STATES = 2
 N_PARAMS = 1
 N_OUTPUTS = 0

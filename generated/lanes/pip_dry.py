@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      7a0e734bbd62dd7e65098d8789fb31d19e21265630972cd8dc174278833b061c
-Body hash:             a2879c6da067463f877ffce626064407167d0941195d81b2427f135a48954083
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      50b658b74415daaf8bc16d76fdde6b556a3265c3df64bb176f24db71229927a3
+Body hash:             9873de8b5dde8e82d257711a413c97937315d7668f314725f49ddfcfec9f4137
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '7a0e734bbd62dd7e65098d8789fb31d19e21265630972cd8dc174278833b061c'
+KERNEL_BODY_HASH = '50b658b74415daaf8bc16d76fdde6b556a3265c3df64bb176f24db71229927a3'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

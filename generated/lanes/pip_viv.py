@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      5a1dcf5639ac1cdeff644284299e4d12f9b0ba5b621d1aef72800d1f299a9dcf
-Body hash:             9c546d36ebb1b612e2ed6b53f55691345093713af42bdc2deebf944812adc56f
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      34cffc86348939418500630bcef90a90ec84d1f922408aaa3e34679c3d8e5e40
+Body hash:             92723e26507c3d1fbc763fd6bdd4d786ba06f6e33b12cad2363b49253c6f975e
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '5a1dcf5639ac1cdeff644284299e4d12f9b0ba5b621d1aef72800d1f299a9dcf'
+KERNEL_BODY_HASH = '34cffc86348939418500630bcef90a90ec84d1f922408aaa3e34679c3d8e5e40'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      6a71b75ae7f72cf8879c3916bdf3ecf32f308f3f0bea761d2922c0a16c93f841
-Body hash:             03487a1ee37ac6c88962ffddbb7995692722c189feb029d92e839cfdc7e9689f
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      4ffadb4695be6810f4366b6058fc8499536304f5f76ec7af2aa8a6a6cdf07445
+Body hash:             881e44274ce12fc5a08f422040fab97a4201f149e560cf78b8a7510f099daa1c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '6a71b75ae7f72cf8879c3916bdf3ecf32f308f3f0bea761d2922c0a16c93f841'
+KERNEL_BODY_HASH = '4ffadb4695be6810f4366b6058fc8499536304f5f76ec7af2aa8a6a6cdf07445'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      0b333448344a871749e5f7d704d6b7093008aa773bd35855cbf73f75e89ef11c
-Body hash:             c3ad2b30a458440a16ce7edcb531a6662149af51571c3441aeb297d97a551dc1
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      c0b7aede6600e988f9c5c879f346be9de495627d3753000c18b61d3eb9dab70c
+Body hash:             0f41b6d2871b3a3ed1e41a6b103641d2cab682b63763026dc882b0667d176a07
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = '0b333448344a871749e5f7d704d6b7093008aa773bd35855cbf73f75e89ef11c'
+KERNEL_BODY_HASH = 'c0b7aede6600e988f9c5c879f346be9de495627d3753000c18b61d3eb9dab70c'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

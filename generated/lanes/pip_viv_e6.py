@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      357257ebabfe9ac9b45622fea2a1842d30730d643f1138e942f7915a3b91d160
-Body hash:             3007ea3865e767bba5205d112e71c5159f0fc14bd75f5706e60fe5960dd277ba
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      ac834e6f985cf0a7f81da72c1f512e429381dcfd4aae770fe35ac01b8ba59727
+Body hash:             b161a3d25c2e6516b19c23558d88ba6a4aa9d7e42240d08970bd9f3458811f50
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = '357257ebabfe9ac9b45622fea2a1842d30730d643f1138e942f7915a3b91d160'
+KERNEL_BODY_HASH = 'ac834e6f985cf0a7f81da72c1f512e429381dcfd4aae770fe35ac01b8ba59727'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      6c53bec23e43f611ca3b4e4bea8186cc88878339c3b77476e65b4dc67e113304
-Body hash:             ac4d955c4a47e7afd83919d32c63f19fde35214d6926fa46cf68575e37082b8a
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      c9dcb5899856936e9e164f5a4ef8dbc4041a3c0460ec08427675c46b917bc398
+Body hash:             1e319dcda9117c77c02486892c1d4f9bb223e9a777017da692e5ab238bbfc053
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '6c53bec23e43f611ca3b4e4bea8186cc88878339c3b77476e65b4dc67e113304'
+KERNEL_BODY_HASH = 'c9dcb5899856936e9e164f5a4ef8dbc4041a3c0460ec08427675c46b917bc398'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      9be176738279753d14688f222b9201fae1136dbf5392434efb4c01ae1bd8f5e7
-Body hash:             29de6abd6cdda2e69d11ab4048ff3e50e9a4f3515446f57e58002cf9c0dd21cf
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      cfb8e62485521b4848411f0225d9c740334a96b1f443c6f693178445704ba27b
+Body hash:             2141bd5245516ab0141e5bc772d48bd0067ab03ae30f00d0e7775caa2dd4f164
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '9be176738279753d14688f222b9201fae1136dbf5392434efb4c01ae1bd8f5e7'
+KERNEL_BODY_HASH = 'cfb8e62485521b4848411f0225d9c740334a96b1f443c6f693178445704ba27b'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      da1b6cc30d88785bbbeb35ccadbf12ff9bf78125c812faff136c02d669f37580
-Body hash:             a9eee1c75df78d9e65d901cea8eaef80e6b2a418afcce4044824fa401bd51449
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      0a74e93380ed99806f243f0152eab31c31de93051b4f8c7482b49e36521be01c
+Body hash:             a3b705dbce05cbfb821d3b8dea7396b0d96e668fa40733d80460dd097a9a445b
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = 'da1b6cc30d88785bbbeb35ccadbf12ff9bf78125c812faff136c02d669f37580'
+KERNEL_BODY_HASH = '0a74e93380ed99806f243f0152eab31c31de93051b4f8c7482b49e36521be01c'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -163,8 +163,9 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         only to see that it matters: the exponents of an orbit that settles on an equilibrium
         come out near 0 without it).
     events : True, False or "detect"
-        Event handling (default: locate the switches, needed for the saltation matrices;
-        False for a smooth model whose events are only Poincare sections).
+        Event handling (default: locate the switches, needed for the saltation matrices). A
+        model whose events are all Poincare sections (``Kernel.event_switches``: no part of
+        the vector field changes across them) has nothing to locate: True means False there.
     max_steps : int or None
         Step budget of the tangent run (``pipsym.integrate.tangent.MAX_STEPS``; None: none).
 
@@ -185,6 +186,8 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
     if fixed:
         family.check_step(k, p, dt)
     kw = {"dt": dt} if fixed else {"rtol": rtol, "atol": atol}
+    if events is True and not any(k.event_switches):
+        events = False  # only sections: the tangent vectors see no switch
     if t0 > t_start:
         pre = integrate(k.module, y, p, (t_start, t0), method=method, max_samples=0,
                         outputs=False, events=events, raise_on_failure=True,

@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      e50ba00a0ba472d5dae91c6feef41e51581eac92cc97024f5ca2d78d583f8fd3
-Body hash:             bb4ed1b3337e77f65c69fd403cf82676f503f4527f6c7bd9e76262c11329f67c
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      fa8192f4c14da66d49fae1b54f659d538f312cede08dab86724dc4267b6c1503
+Body hash:             2dcc91b3fa95e30cdaf66cdefa2394e7633590e7e0851c40f941af4efc632f7a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'e50ba00a0ba472d5dae91c6feef41e51581eac92cc97024f5ca2d78d583f8fd3'
+KERNEL_BODY_HASH = 'fa8192f4c14da66d49fae1b54f659d538f312cede08dab86724dc4267b6c1503'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9
-Body hash:             b5ec8f2aca0330150b35e60a071975f1dd7a1e8a36e366bdb1f890b4b2aea963
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2
+Body hash:             99db688d37b185d12969b9176effa73c017e388d13967af764bb1477015f4373
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '74dd6f2ddb0196ea0216d8754f396cf33f456246b6e7bfaf3fe36abf3f7f2cb9'
+KERNEL_BODY_HASH = '3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      d2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7
-Body hash:             e8066011a52153119424a554ad166c5f678adf6ea3b530a7913d7f43ff05eba3
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976
+Body hash:             b69eec7c37129033d9a808f952f4ab3bb82919307226245a3c890982a0eb2fc4
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = 'd2cc826580406afedd738b38db901a593798a2bff35b7e1b10d3a7ff97359fc7'
+KERNEL_BODY_HASH = '05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc
-Body hash:             4be3998581f7e9e77941b0fd0c4b99123535a25f2d2d6b0891d6eb12c042c298
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93
+Body hash:             58d0c8736eac1c5c35718ed894cf32a84d08873d18d392d076f93ca515906c7a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '53bec6e6621872fc49a9fcf5ba4c35ff10df442357d6bcf09de1f4da5d220cdc'
+KERNEL_BODY_HASH = '2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

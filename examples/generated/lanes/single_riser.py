@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3
-Body hash:             c6ab5bbbbdc8d074091d3efc63c1f1edad1195ca20523e55dd32442af80b8038
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284
+Body hash:             e077f60ee568c51962a3069750060ea5e9b99fce6fd4aed1ee57ef211e92fc24
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '2c13c22b1e5d4bf39c5d9176cd3c483a8a2d4dcc2bca7a280b3cae3aa9ad11a3'
+KERNEL_BODY_HASH = 'b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

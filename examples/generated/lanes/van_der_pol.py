@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3
-Body hash:             2199bc3e33374b590b3c6020e3d5e59ae18797644bddb1ed63bf0af38b62c722
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4
+Body hash:             41cf33b2303f9b8886a31cb5c1f82dcf024ea26f841d8b4585f8e37582481a0c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '8ef7dbcc51107ac1045be96b1f8fc63a0c6afe662cbbe17cc3ed2c1f077079b3'
+KERNEL_BODY_HASH = '1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,12 +28,13 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ('x_zero',)
+EVENT_SWITCHES = (True,)
 N_STATES = 2
 N_PARAMS = 5
 N_OUTPUTS = 0

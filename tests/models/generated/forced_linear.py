@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Body hash:             5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Body hash:             c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,12 +28,13 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d'
+GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
 ANGLE_OUTPUTS = ()
 EVENT_NAMES = ()
+EVENT_SWITCHES = ()
 N_STATES = 2
 N_PARAMS = 5
 N_OUTPUTS = 0

@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6
-Body hash:             ed2c6679ea7feed3ce23f984359dafa1d082114b034af1281b3859d7cae9c226
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b
+Body hash:             2f6a0c9f593683c5fd2978f40bf7113654fdf71391d938db66fc490b1d40c968
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = 'f61daf5b754dfb3ed25ad28d5070673fdd5d8445eb6ee0c9bf9eba1a699bc9c6'
+KERNEL_BODY_HASH = '5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

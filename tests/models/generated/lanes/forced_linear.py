@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        932dcade38a2a2c086e793586fba175657d80bdb2d48c87d2f6f63176592812d
-Lanes generator hash:  f5a1f0b53ad192d71f2e6319c5ff446f03fe2efcb6b1eb6ff3b8a71234d487d8
-Kernel body hash:      5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198
-Body hash:             b4d7554b87a29141a75313e4d478af09081d8d0166240d940457bacef4b7f6f0
+Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
+Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
+Kernel body hash:      c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01
+Body hash:             c18e0f34ff89c1c66e0148cade935b9b49e628c737334f7d77fddcf53ad6d27f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '5e749a87a02a0ba0ed40ef769963d7bc9a2a76845b7a574f52ccdedf13317198'
+KERNEL_BODY_HASH = 'c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
