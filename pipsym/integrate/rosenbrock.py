@@ -55,14 +55,20 @@ def workspace_rows(n: int) -> int:
 
 
 @jit
-def lu_factor(a, piv):
-    """In-place LU factorization with partial pivoting (Doolittle, row interchanges in
-    ``piv`` as floats). Returns False for an exactly singular matrix."""
-    n = a.shape[0]
-    for k in range(n):
+def lu_factor(a, piv, m):
+    """In-place LU factorization of the leading m x m block of ``a`` with partial pivoting
+    (Doolittle; the row interchanges in ``piv[:m]`` as floats). The diagonal holds the
+    reciprocals 1 / u_kk (the back substitution multiplies instead of dividing). Returns
+    False for an exactly singular block.
+
+    The block is addressed inside the full array, not through a slice: a slice ``a[:m, :m]``
+    is a non-contiguous view, and the strided indexing through it made a 6 x 6 solve about
+    three times slower.
+    """
+    for k in range(m):
         p = k
         big = abs(a[k, k])
-        for i in range(k + 1, n):
+        for i in range(k + 1, m):
             if abs(a[i, k]) > big:
                 big = abs(a[i, k])
                 p = i
@@ -70,46 +76,48 @@ def lu_factor(a, piv):
         if big == 0.0:
             return False
         if p != k:
-            for j in range(n):
+            for j in range(m):
                 tmp = a[k, j]
                 a[k, j] = a[p, j]
                 a[p, j] = tmp
         inv = 1.0 / a[k, k]
-        for i in range(k + 1, n):
-            a[i, k] *= inv
-            f = a[i, k]
+        a[k, k] = inv
+        for i in range(k + 1, m):
+            f = a[i, k] * inv
+            a[i, k] = f
             if f != 0.0:
-                for j in range(k + 1, n):
+                for j in range(k + 1, m):
                     a[i, j] -= f * a[k, j]
     return True
 
 
 @jit
-def lu_solve(lu, piv, b):
-    """Solve ``A x = b`` in place (``b`` becomes x) with the factors of :func:`lu_factor`."""
-    n = lu.shape[0]
-    for k in range(n):
+def lu_solve(lu, piv, b, m):
+    """Solve ``A x = b[:m]`` in place (``b[:m]`` becomes x) with the factors of
+    :func:`lu_factor` of the leading m x m block."""
+    for k in range(m):
         p = int(piv[k])
         if p != k:
             tmp = b[k]
             b[k] = b[p]
             b[p] = tmp
-    for i in range(n):
+    for i in range(1, m):
         s = b[i]
         for j in range(i):
             s -= lu[i, j] * b[j]
         b[i] = s
-    for i in range(n - 1, -1, -1):
+    for i in range(m - 1, -1, -1):
         s = b[i]
-        for j in range(i + 1, n):
+        for j in range(i + 1, m):
             s -= lu[i, j] * b[j]
-        b[i] = s / lu[i, i]
+        b[i] = s * lu[i, i]
 
 
 @jit_hot
 def _same_point(Wk, n, t, y):
-    """Whether J and f_t in the workspace were evaluated at (t, y). The record (t, a flag) needs
-    two columns: a one-state system re-evaluates J at every trial."""
+    """Whether J and f_t in the workspace were evaluated at (t, y). The record (t, 1 + the
+    structure flag m of :func:`second_order_half`) needs two columns: a one-state system
+    re-evaluates J at every trial."""
     info = Wk[2 * n + 5]
     if n < 2 or info[1] == 0.0 or info[0] != t:
         return False
@@ -122,8 +130,9 @@ def _same_point(Wk, n, t, y):
 
 @jit
 def _jacobians(rhs, jac, t, y, p, K, Wk):
-    """J = df/dy (kernel) and f_t (forward difference) at (t, y) into the workspace; returns
-    the number of rhs evaluations (1)."""
+    """J = df/dy (kernel), its structure m (:func:`second_order_half`, read once per J) and
+    f_t (forward difference) at (t, y) into the workspace; returns the number of rhs
+    evaluations (1)."""
     n = y.shape[0]
     J = Wk[0:n]
     ft = Wk[2 * n]
@@ -137,7 +146,7 @@ def _jacobians(rhs, jac, t, y, p, K, Wk):
         ref[i] = y[i]
     Wk[2 * n + 5, 0] = t
     if n >= 2:
-        Wk[2 * n + 5, 1] = 1.0
+        Wk[2 * n + 5, 1] = 1.0 + second_order_half(J)
     return 1
 
 
@@ -160,10 +169,18 @@ def second_order_half(J):
 def factor_w(J, fac, m, lu, piv):
     """Factor W = fac I - J (fac = 1 / (h gamma)) into ``lu``/``piv``; False if singular.
 
-    With the second-order structure J = [[0, I], [A, B]] (m = n / 2 > 0, see
-    :func:`second_order_half`) W is reduced to its Schur complement
-    ``S = fac I - B - A / fac`` (m x m), factored in ``lu[:m, :m]``: an eighth of the LU work
-    and half the work of each of the s solves (:func:`solve_w`).
+    Full form (m = 0): the LU factors of W (:func:`lu_factor`). Reduced form, for the
+    second-order structure J = [[0, I], [A, B]] (m = n / 2 > 0, see
+    :func:`second_order_half`): W u = r is fac u1 - u2 = r1, -A u1 + (fac I - B) u2 = r2, so
+    u2 solves the Schur complement system ``S u2 = r2 + A r1 / fac`` with
+    ``S = fac I - B - A / fac`` (m x m), and ``u1 = (r1 + u2) / fac``. The m x n matrix
+    ``P = S^-1 [A / fac | I]`` (so that ``u2 = P r``) is formed here, once per
+    factorization, by Gauss-Jordan elimination on ``[S | A / fac | I]`` (:func:`_gauss_jordan`;
+    S in ``lu[:m, :m]``, the right-hand block in ``lu[m:2m]``). Each of the s solves is then
+    one m x n product of independent dot products: the stages are sequential, and the
+    dependency chain of two triangular substitutions (with their divisions) was what a solve
+    cost inside the step (measured on the PIP kernel, m = 6: a Rodas5P trial 150 ns faster
+    than with the LU factors of S, benchmarks/results/stiff.md).
     """
     n = J.shape[0]
     if m == 0:
@@ -171,32 +188,80 @@ def factor_w(J, fac, m, lu, piv):
             for j in range(n):
                 lu[i, j] = -J[i, j]
             lu[i, i] += fac
-        return lu_factor(lu, piv)
+        return lu_factor(lu, piv, n)
     inv = 1.0 / fac
     for i in range(m):
         for j in range(m):
-            lu[i, j] = -J[m + i, m + j] - inv * J[m + i, j]
+            a = inv * J[m + i, j]
+            lu[i, j] = -J[m + i, m + j] - a
+            lu[m + i, j] = a
+            lu[m + i, m + j] = 0.0
         lu[i, i] += fac
-    return lu_factor(lu[:m, :m], piv[:m])
+        lu[m + i, m + i] = 1.0
+    return _gauss_jordan(lu, m, n)
+
+
+@jit
+def _gauss_jordan(lu, m, n):
+    """``lu[m:2m] <- S^-1 lu[m:2m]`` for S = ``lu[:m, :m]`` (destroyed): elimination below
+    the diagonal with partial pivoting, then above it. Row interchanges reorder equations, so
+    they act on both blocks alike and need no record. False for an exactly singular S."""
+    for k in range(m):
+        p = k
+        big = abs(lu[k, k])
+        for i in range(k + 1, m):
+            if abs(lu[i, k]) > big:
+                big = abs(lu[i, k])
+                p = i
+        if big == 0.0:
+            return False
+        if p != k:
+            for j in range(k, m):
+                tmp = lu[k, j]
+                lu[k, j] = lu[p, j]
+                lu[p, j] = tmp
+            for j in range(n):
+                tmp = lu[m + k, j]
+                lu[m + k, j] = lu[m + p, j]
+                lu[m + p, j] = tmp
+        inv = 1.0 / lu[k, k]
+        for j in range(k + 1, m):
+            lu[k, j] *= inv
+        for j in range(n):
+            lu[m + k, j] *= inv
+        for i in range(k + 1, m):
+            f = lu[i, k]
+            if f != 0.0:
+                for j in range(k + 1, m):
+                    lu[i, j] -= f * lu[k, j]
+                for j in range(n):
+                    lu[m + i, j] -= f * lu[m + k, j]
+    for k in range(m - 1, 0, -1):
+        for i in range(k):
+            f = lu[i, k]
+            if f != 0.0:
+                for j in range(n):
+                    lu[m + i, j] -= f * lu[m + k, j]
+    return True
 
 
 @jit
 def solve_w(J, fac, m, lu, piv, b, w):
     """Solve ``W x = b`` in place with the factors of :func:`factor_w` (``w``: scratch).
 
-    Reduced form (m > 0): with b = (b1, b2), ``S x2 = b2 + A b1 / fac`` and
-    ``x1 = (b1 + x2) / fac`` (from fac x1 - x2 = b1).
+    Reduced form (m > 0): ``x2 = P b`` (P in ``lu[m:2m]``) and ``x1 = (b1 + x2) / fac``
+    (from fac x1 - x2 = b1).
     """
     if m == 0:
-        lu_solve(lu, piv, b)
+        lu_solve(lu, piv, b, b.shape[0])
         return
-    inv = 1.0 / fac
+    n = b.shape[0]
     for i in range(m):
-        acc = b[m + i]
-        for j in range(m):
-            acc += inv * J[m + i, j] * b[j]
+        acc = 0.0
+        for j in range(n):
+            acc += lu[m + i, j] * b[j]
         w[i] = acc
-    lu_solve(lu[:m, :m], piv[:m], w[:m])
+    inv = 1.0 / fac
     for i in range(m):
         b[i] = (b[i] + w[i]) * inv
         b[m + i] = w[i]
@@ -261,45 +326,50 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     ys = Wk[2 * n + 2]
     v = Wk[2 * n + 3]
     fac = 1.0 / (h * gamma)
-    m = second_order_half(J)
+    m = int(Wk[2 * n + 5, 1]) - 1 if n >= 2 else 0
     ok = factor_w(J, fac, m, lu, piv)
+    inv_h = 1.0 / h
     for i in range(1, s + 1):
+        hd = h * T[r + s, i]
         if i == 1:
             for k in range(n):
-                v[k] = K[0, k]
+                v[k] = K[0, k] + hd * ft[k]
         else:
-            for k in range(n):
-                ys[k] = y[k]
-            _add_rows(ys, h, T, i, K, i)
+            # the stage state into ys, sum_j c_ij K[j] into K[i] (not yet written: scratch)
+            _two_sums(y, h, T, i, r + i - 1, K, i, ys, K[i])
             rhs(t + T[S + 2, i] * h, ys, p, v)
             count += 1
-        hd = h * T[r + s, i]
-        for k in range(n):
-            v[k] += hd * ft[k]
-        _add_rows(v, 1.0, T, r + i - 1, K, i)
+            for k in range(n):
+                v[k] += K[i, k] + hd * ft[k]
         if ok:
             solve_w(J, fac, m, lu, piv, v, ys)
         else:
             for k in range(n):
                 v[k] = math.nan
         for k in range(n):
-            K[i, k] = v[k] / h
+            K[i, k] = v[k] * inv_h
+    _two_sums(y, h, T, S, S + 1, K, S, ynew, yerr)
     for k in range(n):
-        ynew[k] = y[k]
-        yerr[k] = 0.0
-    _add_rows(ynew, h, T, S, K, S)
-    _add_rows(yerr, h, T, S + 1, K, S)
+        yerr[k] *= h
     rhs(t + h, ynew, p, K[S])
     return count + 1
 
 
 @jit_hot
-def _add_rows(out, scale, T, row, K, ncols):
-    """out += scale sum_{1 <= j < ncols} T[row, j] K[j] (zero coefficients skipped; rows of K
-    contiguous, so the inner loop vectorizes)."""
-    n = out.shape[0]
+def _two_sums(y, h, T, row_a, row_b, K, ncols, out_a, out_b):
+    """``out_a = y + h sum_j T[row_a, j] K[j]`` and ``out_b = sum_j T[row_b, j] K[j]``
+    (1 <= j < ncols) in one pass over the rows of K: a stage's state and its c_ij sum, or
+    the step's end and its error estimate. The two sums share each row's loads and one loop;
+    done as two separate passes (each with its own loop and alias checks on K's rows) they
+    cost about as much as the rhs calls of the step."""
+    n = y.shape[0]
+    for k in range(n):
+        out_a[k] = y[k]
+        out_b[k] = 0.0
     for j in range(1, ncols):
-        a = scale * T[row, j]
-        if a != 0.0:
-            for k in range(n):
-                out[k] += a * K[j, k]
+        a = h * T[row_a, j]
+        b = T[row_b, j]
+        for k in range(n):
+            x = K[j, k]
+            out_a[k] += a * x
+            out_b[k] += b * x
