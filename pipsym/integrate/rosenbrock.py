@@ -158,11 +158,11 @@ def second_order_half(J):
     m = n // 2
     if n < 2 or 2 * m != n:
         return 0
+    off = False  # one pass without early exit (vectorizes): the structure is the common case
     for i in range(m):
         for j in range(n):
-            if J[i, j] != (1.0 if j == m + i else 0.0):
-                return 0
-    return m
+            off |= J[i, j] != (1.0 if j == m + i else 0.0)
+    return 0 if off else m
 
 
 @jit
