@@ -4,6 +4,12 @@ Run from the repository root::
 
     python benchmarks/bench_stiff.py            # windows of 10 tau (15-20 minutes)
     python benchmarks/bench_stiff.py --quick    # windows of 3 tau, fewer tolerances
+    python benchmarks/bench_stiff.py --baseline /path/to/older/tree   # + "before" rows
+
+``--baseline SRC`` reruns the stiff methods' rows, in the same run, with the pipsym of another
+source tree (``git archive <commit> | tar -x -C SRC``): this script in a subprocess with
+``PYTHONPATH=SRC`` (``--methods rodas5p,rodas4 --json-out``), so the report shows before and
+after side by side.
 
 The Fig. 10 case (pip_viv, Ur = 6, mu0 = 0.2, Omega_0 = 3.64 Omega_ld, backward whirl in
 rubbing contact) at Table 2's critical stick velocity v_st and at v_st / 10, / 100, / 1000. In
@@ -19,7 +25,8 @@ at error 1e-6 is read off each work-precision curve by log-log interpolation bet
 runs that bracket it (and, for reference, the first run that meets it). Also measured: the
 fraction of the window spent stuck (in contact with |v_r| <= v_st) from 4000 samples of the
 kernel's outputs, the tolerance from which it stays within 1 % of the references' value,
-where the time of a Rosenbrock step goes (:func:`step_costs`) and the local error of one step
+where the time of a Rosenbrock step goes (:func:`step_costs`: the kernel calls and the
+linear algebra alone, and the whole compiled trial step) and the local error of one step
 against h at a stuck point (:func:`local_orders`: RODAS4's order reduction). Target (issue
 12): >= 5x faster than DOPRI5+events at error 1e-6 where the stick phase dominates. Results go
 to ``benchmarks/results/stiff.json`` and ``.md``.
@@ -31,7 +38,10 @@ import argparse
 import datetime as _dt
 import json
 import math
+import os
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -39,7 +49,7 @@ import numba
 import numpy as np
 
 from pipsym.integrate import METHODS, integrate
-from pipsym.integrate.rosenbrock import factor_w, second_order_half, solve_w
+from pipsym.integrate.rosenbrock import factor_w, rosenbrock_trial, second_order_half, solve_w
 from pipsym.kernels import load
 
 HERE = Path(__file__).resolve().parent
@@ -102,7 +112,8 @@ def _trials_per_step(method: str) -> int:
     return meth.stages + (1 if meth.name in STIFF else 0)
 
 
-def bench_factor(kernel, factor: int, T: float, rtols, repeats: int) -> dict:
+def bench_factor(kernel, factor: int, T: float, rtols, repeats: int,
+                 methods=(*STIFF, EXPLICIT)) -> dict:
     p, v_st, y0, t0 = _case(kernel, factor)
     refs = {m: _run(kernel, y0, p, t0, T, m, 1e-11, SAMPLES, repeats=1)
             for m in (STIFF[0], EXPLICIT)}
@@ -110,7 +121,7 @@ def bench_factor(kernel, factor: int, T: float, rtols, repeats: int) -> dict:
     gap = float(np.abs(ref - _checkpoints(refs[EXPLICIT][0], SAMPLES)).max())
     stuck_ref = stuck_fraction(kernel, refs[STIFF[0]][0], v_st)
     rows = []
-    for method in (*STIFF, EXPLICIT):
+    for method in methods:
         for rtol in rtols:
             raw, cpu = _run(kernel, y0, p, t0, T, method, rtol, SAMPLES, repeats)
             ok = raw.status >= 0
@@ -182,19 +193,44 @@ def _cost_loop(rhs, jac, t, y, p, n_rep, what):
     return acc
 
 
+@numba.njit
+def _trial_loop(rhs, jac, T, t, y, p, n_rep, h):
+    """``n_rep`` Rosenbrock trial steps of size h from (t, y), J and f_t evaluated afresh each
+    time (their point record in the workspace cleared), as for every new step of a run."""
+    n = y.shape[0]
+    K = np.zeros((T.shape[1], n))
+    ynew = np.zeros(n)
+    yerr = np.zeros(n)
+    Wk = np.zeros((2 * n + 6, n))
+    rhs(t, y, p, K[0])
+    acc = 0.0
+    for _ in range(n_rep):
+        Wk[2 * n + 5, 1] = 0.0
+        acc += rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk) + ynew[0]
+    return acc
+
+
+def _best_ns(fn, n_rep: int, repeats: int = 3) -> float:
+    fn(10)
+    best = float("inf")
+    for _ in range(repeats):
+        c0 = time.process_time()
+        fn(n_rep)
+        best = min(best, time.process_time() - c0)
+    return best / n_rep * 1e9
+
+
 def step_costs(kernel, p, y, t, n_rep: int = 200_000) -> dict:
     """CPU ns of one rhs, one jac, one factorization of W (Schur complement and full LU) and
-    one solve with the Schur factors, on the PIP kernel at (t, y); best of 3."""
+    one solve with the Schur factors, on the PIP kernel at (t, y), and of a whole trial step
+    of each stiff method (h = 1e-4, J fresh); best of 3."""
     names = ("rhs", "jac", "factor_schur", "factor_full_lu", "solve_schur")
-    res = {}
-    for what, name in enumerate(names):
-        _cost_loop(kernel.rhs, kernel.jac, t, y, p, 10, what)
-        best = float("inf")
-        for _ in range(3):
-            c0 = time.process_time()
-            _cost_loop(kernel.rhs, kernel.jac, t, y, p, n_rep, what)
-            best = min(best, time.process_time() - c0)
-        res[name] = best / n_rep * 1e9
+    res = {name: _best_ns(lambda n, w=what: _cost_loop(kernel.rhs, kernel.jac, t, y, p, n, w),
+                          n_rep) for what, name in enumerate(names)}
+    for m in STIFF:
+        T = METHODS[m].packed()
+        res[f"trial_{m}"] = _best_ns(
+            lambda n, T=T: _trial_loop(kernel.rhs, kernel.jac, T, t, y, p, n, 1e-4), n_rep // 4)
     return res
 
 
@@ -234,26 +270,50 @@ def _table(results) -> list[str]:
     return lines
 
 
-def _summary(results) -> list[str]:
-    lines = ["| v_st | stuck fraction | " + " | ".join(f"{m} [s]" for m in (*STIFF, EXPLICIT))
-             + f" | ratio {EXPLICIT}/{STIFF[0]} | ratio {EXPLICIT}/{STIFF[1]} |",
-             "|---|---|---|---|---|---|---|"]
-    for res in results:
+def _summary(results, before=None) -> list[str]:
+    """The summary table; with ``before`` (the baseline run's results) its stiff methods'
+    times and ratios too (the ratio against this run's DOPRI5)."""
+    head = "| v_st | stuck fraction | " + " | ".join(f"{m} [s]" for m in (*STIFF, EXPLICIT))
+    head += "".join(f" | ratio {EXPLICIT}/{m}" for m in STIFF)
+    if before:
+        head += "".join(f" | {m} before [s] | ratio before" for m in STIFF)
+    lines = [head + " |", "|" + "---|" * head.count("|")]
+    for k, res in enumerate(results):
         t = {m: time_at(res["rows"], m) for m in (*STIFF, EXPLICIT)}
         cells = " | ".join(f"{t[m][0]:.4f} ({t[m][1]:.4f})" if np.isfinite(t[m][0])
                            else "not reached" for m in (*STIFF, EXPLICIT))
         ratios = " | ".join(f"{t[EXPLICIT][0] / t[m][0]:.1f}x" if np.isfinite(t[m][0]) else "-"
                             for m in STIFF)
-        lines.append(f"| v_st/{res['factor']} ({res['v_st']:.3g}) | {res['stuck_reference']:.4f}"
-                     f" | {cells} | {ratios} |")
+        row = (f"| v_st/{res['factor']} ({res['v_st']:.3g}) | {res['stuck_reference']:.4f}"
+               f" | {cells} | {ratios}")
+        if before:
+            for m in STIFF:
+                tb = time_at(before[k]["rows"], m)[0]
+                row += (f" | {tb:.4f} | {t[EXPLICIT][0] / tb:.1f}x" if np.isfinite(tb)
+                        else " | not reached | -")
+        lines.append(row + " |")
     return lines
 
 
-def report(results: list[dict], costs: dict) -> str:
+def _cost_lines(costs: dict, label: str) -> list[str]:
+    budget = (9 * costs["rhs"] + costs["jac"] + costs["factor_schur"]
+              + 8 * costs["solve_schur"])
+    line = (f"{label}CPU ns on the PIP kernel (12 states): "
+            + ", ".join(f"{k} {v:.0f}" for k, v in costs.items()) + ". A Rodas5P step is 9 rhs "
+            "(7 stages, the step end, the f_t difference), 1 jac, 1 factorization and 8 solves: "
+            f"{budget:.0f} ns of kernel calls and linear algebra")
+    if "trial_rodas5p" in costs:
+        line += f"; the whole compiled trial step {costs['trial_rodas5p']:.0f} ns"
+    return [line + f"; DOPRI5's 6 rhs: {6 * costs['rhs']:.0f} ns.", ""]
+
+
+def report(results: list[dict], costs: dict, before: dict | None = None) -> str:
     lines = ["# Stiff methods on stick-slip (Fig. 10 case, issue 12 item 4)", "",
              f"CPU seconds at error {TARGET:g} (log-log interpolated on the work-precision "
-             "curve; in brackets the first run that meets it), all with event location:", ""]
-    lines += _summary(results)
+             "curve; in brackets the first run that meets it), all with event location"
+             + (", and the stiff methods of the baseline tree in the same run" if before
+                else "") + ":", ""]
+    lines += _summary(results, before["results"] if before else None)
     lines += [""]
     for res in results:
         conv = {m: _stuck_converged(res["rows"], m, res["stuck_reference"])
@@ -263,22 +323,22 @@ def report(results: list[dict], costs: dict) -> str:
             f"reference {res['stuck_reference_dopri5']:.4f}; references "
             f"{res['reference_gap']:.1e} apart). It stays within 1 % of the reference from rtol "
             + ", ".join(f"{conv[m]:.0e} ({m})" for m in (*STIFF, EXPLICIT)) + ".")
-    budget = (9 * costs["rhs"] + costs["jac"] + costs["factor_schur"]
-              + 8 * costs["solve_schur"])
-    lines += ["", "## Where the time of a Rosenbrock step goes", "",
-              "CPU ns on the PIP kernel (12 states), measured in this run: "
-              + ", ".join(f"{k} {v:.0f}" for k, v in costs.items()) + ". A Rodas5P step is "
-              "9 rhs (7 stages, the step end, the f_t difference), 1 jac, 1 factorization and "
-              f"8 solves: {budget:.0f} ns; "
-              "DOPRI5's is 6 rhs: " + f"{6 * costs['rhs']:.0f} ns.", ""]
-    for res in results:
-        for m in (*STIFF, EXPLICIT):
-            rs = [r for r in res["rows"] if r["method"] == m and r["rtol"] in (1e-8, 1e-9)]
-            for r in rs:
-                lines.append(f"- v_st/{res['factor']} {m} rtol {r['rtol']:.0e}: "
-                             f"{r['cpu_s'] / r['n_steps'] * 1e9:.0f} ns per accepted step, "
-                             f"{r['n_rejected']} rejected, {r['location_trials']} location "
-                             f"re-steps, {r['n_events']} events.")
+    lines += ["", "## Where the time of a Rosenbrock step goes", ""]
+    lines += _cost_lines(costs, "")
+    if before:
+        lines += _cost_lines(before["step_costs_ns"], "Baseline tree, same run: ")
+    runs = [("", results)] + ([("before: ", before["results"])] if before else [])
+    for tag, rs in runs:
+        for res in rs:
+            for m in (*STIFF, EXPLICIT):
+                for r in res["rows"]:
+                    if r["method"] != m or r["rtol"] not in (1e-8, 1e-9):
+                        continue
+                    lines.append(f"- {tag}v_st/{res['factor']} {m} rtol {r['rtol']:.0e}: "
+                                 f"{r['cpu_s'] / r['n_steps'] * 1e9:.0f} ns per accepted step, "
+                                 f"{r['n_steps']} steps, {r['n_rejected']} rejected, "
+                                 f"{r['location_trials']} location re-steps, "
+                                 f"{r['n_events']} events, error {r['error']:.1e}.")
     lines += ["", "## Local error of one step at a stuck point (RODAS4's order reduction)", ""]
     for res in results:
         for m, d in res["local_orders"].items():
@@ -290,17 +350,36 @@ def report(results: list[dict], costs: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _baseline(src: Path, quick: bool) -> dict:
+    """The stiff methods' rows and step costs measured with the pipsym of the tree ``src``
+    (this script in a subprocess, ``PYTHONPATH=src``)."""
+    out = Path(tempfile.mkdtemp()) / "stiff_baseline.json"
+    env = dict(os.environ, PYTHONPATH=str(src))
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--methods", ",".join(STIFF),
+           "--json-out", str(out)] + (["--quick"] if quick else [])
+    subprocess.run(cmd, env=env, check=True)
+    return json.loads(out.read_text())
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--from-json", action="store_true",
                     help="only rewrite results/stiff.md from results/stiff.json")
+    ap.add_argument("--methods", default=",".join((*STIFF, EXPLICIT)),
+                    help="comma-separated methods to run (default: all)")
+    ap.add_argument("--json-out", type=Path, default=None,
+                    help="write the JSON here (and no report)")
+    ap.add_argument("--baseline", type=Path, default=None,
+                    help="source tree of an earlier pipsym: its stiff methods' rows, same run")
     args = ap.parse_args(argv)
     if args.from_json:
         saved = json.loads((RESULTS / "stiff.json").read_text())
-        (RESULTS / "stiff.md").write_text(report(saved["results"], saved["step_costs_ns"]))
+        (RESULTS / "stiff.md").write_text(report(saved["results"], saved["step_costs_ns"],
+                                                 saved.get("baseline")))
         return 0
-    missing = [m for m in (*STIFF, EXPLICIT) if m not in METHODS]
+    methods = tuple(args.methods.split(","))
+    missing = [m for m in methods if m not in METHODS]
     if missing:
         print(f"{', '.join(missing)} not among the integrator's methods ({', '.join(METHODS)})")
         return 1
@@ -308,17 +387,23 @@ def main(argv: list[str] | None = None) -> int:
     T = 3.0 if args.quick else 10.0
     rtols = (1e-5, 1e-7, 1e-9) if args.quick else (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10)
     factors = (1, 100) if args.quick else FACTORS
-    results = [bench_factor(kernel, f, T, rtols, 1 if args.quick else 3) for f in factors]
+    results = [bench_factor(kernel, f, T, rtols, 1 if args.quick else 3, methods)
+               for f in factors]
     p, _, y0, t0 = _case(kernel, 1)
     costs = step_costs(kernel, p, y0, t0, 20_000 if args.quick else 200_000)
-    md = report(results, costs)
+    data = {"date": _dt.datetime.now().isoformat(timespec="seconds"),
+            "machine": machine_info(), "step_costs_ns": costs, "results": results}
+    if args.json_out is not None:
+        args.json_out.write_text(json.dumps(data, indent=2) + "\n")
+        return 0
+    if args.baseline is not None:
+        data["baseline"] = _baseline(args.baseline, args.quick)
+        data["baseline"]["source"] = str(args.baseline)
+    md = report(results, costs, data.get("baseline"))
     print("\n" + md)
     if not args.quick:
         RESULTS.mkdir(exist_ok=True)
-        (RESULTS / "stiff.json").write_text(json.dumps(
-            {"date": _dt.datetime.now().isoformat(timespec="seconds"),
-             "machine": machine_info(), "step_costs_ns": costs, "results": results},
-            indent=2) + "\n")
+        (RESULTS / "stiff.json").write_text(json.dumps(data, indent=2) + "\n")
         (RESULTS / "stiff.md").write_text(md)
     return 0
 
