@@ -160,3 +160,53 @@ def test_needs_the_kernels_jacobian():
             setattr(mod, name, getattr(harmonic, name))
     with pytest.raises(ValueError, match="has no jac"):
         integrate(mod, [1.0, 0.0], [2.0], (0.0, 1.0), method="rodas4")
+
+
+@pytest.fixture(scope="module")
+def w_solver():
+    """factor_w + solve_w of rosenbrock.py behind a compiled wrapper (the helpers have no
+    Python entry point): returns (factored, x) for W = fac I - J and right-hand side b."""
+    import numba
+
+    from pipsym.integrate.rosenbrock import factor_w, second_order_half, solve_w
+
+    @numba.njit
+    def solve(J, fac, b, structured):
+        n = J.shape[0]
+        m = second_order_half(J) if structured else 0
+        lu = np.zeros((n, n))
+        piv = np.zeros(n)
+        w = np.zeros(n)
+        ok = factor_w(J, fac, m, lu, piv)
+        x = b.copy()
+        if ok:
+            solve_w(J, fac, m, lu, piv, x, w)
+        return ok, m, x
+
+    return solve
+
+
+@pytest.mark.parametrize("structured", [True, False])
+def test_w_solves_match_numpy(w_solver, structured):
+    """W x = b through the Schur-complement operator (J = [[0, I], [A, B]]) and through the
+    full LU, against numpy.linalg.solve; fac from 1e-2 (S far from diagonally dominant: the
+    Gauss-Jordan pivoting matters) to 1e4; an exactly singular W is reported."""
+    rng = np.random.default_rng(7)
+    n, m = 12, 6
+    J = rng.normal(size=(n, n))
+    if structured:
+        J[:m] = 0.0
+        J[:m, m:] = np.eye(m)
+    b = rng.normal(size=n)
+    for fac in (1e-2, 0.3, 3.0, 1e2, 1e4):
+        ok, m_used, x = w_solver(J, fac, b, structured)
+        assert ok and m_used == (m if structured else 0)
+        ref = np.linalg.solve(fac * np.eye(n) - J, b)
+        assert np.abs(x - ref).max() < 1e-10 * max(1.0, np.abs(ref).max()), fac
+    # a singular W: J with eigenvalue fac (S singular for the structured form)
+    Js = np.zeros((n, n))
+    Js[:m, m:] = np.eye(m)
+    Js[m:, :m] = np.eye(m)  # x'' = x: J's eigenvalues +-1, W = I - J singular at fac = 1
+    if not structured:
+        Js[0, 0] = 1e-300  # break the structure, not the singularity
+    assert not w_solver(Js, 1.0, b, structured)[0]

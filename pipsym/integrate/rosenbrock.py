@@ -24,9 +24,15 @@ vectors. J and f_t are evaluated once per starting point (t, y): a rejected or s
 (event location) trial from the same point only refactors W for its new h.
 
 *Second-order structure.* A mechanical kernel's first n/2 equations are x' = v, so
-J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement (:func:`factor_w`,
-:func:`solve_w`), an eighth of the LU work and half of each solve. The structure is read off
-J at every factorization (exact zeros and ones), so any other kernel takes the full LU.
+J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement S
+(:func:`factor_w`, :func:`solve_w`): the factorization forms ``S^-1 [A h gamma | I]`` once
+(Gauss-Jordan), and each of the s solves is one (n/2) x n product. The structure is read off
+J once per evaluation of J (exact zeros and ones), so any other kernel takes the full LU.
+
+*Cost* (PIP kernel, 12 states; benchmarks/results/stiff.md): a Rodas5P trial is about 1.4 us,
+of which 9 rhs and 1 jac calls are 0.52 us, the factorization 0.25-0.3 us and the 8 solves
+0.12-0.3 us; the rest is the stage combinations (one fused pass per stage,
+:func:`_two_sums`) and the small per-stage vector updates.
 
 *Order reduction.* In the stick band of the regularized friction the slip velocity is a stiff
 component that follows a moving quasi-static value: a Prothero-Robinson situation, y' =
