@@ -69,7 +69,7 @@ def lu_factor(a, piv, m):
 
     The block is addressed inside the full array, not through a slice: a slice ``a[:m, :m]``
     is a non-contiguous view, and the strided indexing through it made a 6 x 6 solve about
-    three times slower.
+    2.5 times slower.
     """
     for k in range(m):
         p = k
@@ -185,8 +185,8 @@ def factor_w(J, fac, m, lu, piv):
     S in ``lu[:m, :m]``, the right-hand block in ``lu[m:2m]``). Each of the s solves is then
     one m x n product of independent dot products: the stages are sequential, and the
     dependency chain of two triangular substitutions (with their divisions) was what a solve
-    cost inside the step (measured on the PIP kernel, m = 6: a Rodas5P trial 150 ns faster
-    than with the LU factors of S, benchmarks/results/stiff.md).
+    cost inside the step (measured on the PIP kernel, m = 6: a Rodas5P trial 160 ns faster
+    than with the LU factors of S; benchmarks/README.md, stiff methods).
     """
     n = J.shape[0]
     if m == 0:
