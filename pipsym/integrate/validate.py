@@ -74,7 +74,8 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
     cres = func.overloads[args]
     if cres.signature.return_type != returns:
         raise TypeError(
-            f"kernel function {name!r} must write into out and return {returns}, "
+            f"kernel function {name!r} must write into out and return "
+            f"{'tr J (a float)' if returns == types.float64 else 'None'}, "
             f"it returns {cres.signature.return_type}"
         )
     _CHECKED_FUNCS[key] = func
