@@ -22,27 +22,38 @@ def lorenz_rk4():
                     dt=0.01)
 
 
-def test_lorenz_spectrum(lorenz_rk4):
-    """Lorenz (10, 28, 8/3): (0.9056, 0, -14.5723) (Sprott 2003) within 1 % / 0.01."""
-    lam = lorenz_rk4.exponents
+@pytest.fixture(scope="module")
+def lorenz_dop853():
+    return lyapunov(EXAMPLES / "lorenz.py", t_end=4020.0, t_transient=20.0, method="dop853",
+                    rtol=1e-9, atol=1e-11)
+
+
+@pytest.mark.parametrize("run, det_error", [("lorenz_rk4", 2e-5), ("lorenz_dop853", 1e-9)])
+def test_lorenz_spectrum(run, det_error, request):
+    """Lorenz (10, 28, 8/3): (0.9056, 0, -14.5723) (Sprott 2003) within 1 % / 0.01, by RK4
+    and by DOP853 (its 12 stages taken by the tangent vectors, its mixed error estimate
+    controlling them)."""
+    res = request.getfixturevalue(run)
+    lam = res.exponents
     assert lam[0] == pytest.approx(0.9056, rel=0.01)
     assert abs(lam[1]) < 0.01
     assert lam[2] == pytest.approx(-14.5723, rel=0.01)
-    assert np.all(lorenz_rk4.stderr < 0.02) and np.all(lorenz_rk4.stderr > 0)
+    assert np.all(res.stderr < 0.02) and np.all(res.stderr > 0)
     # the trace identity: tr J = -(sigma + 1 + beta) everywhere
-    total, identity = lorenz_rk4.trace_check
+    total, identity = res.trace_check
     assert identity == pytest.approx(-(10 + 1 + 8 / 3), rel=1e-9)
-    assert total == pytest.approx(identity, rel=2e-5)  # RK4's det error at dt = 0.01
+    assert total == pytest.approx(identity, rel=det_error)  # RK4's det error at dt = 0.01
     # the running estimate ends at the result
-    assert np.allclose(lorenz_rk4.running[-1], lam)
+    assert np.allclose(res.running[-1], lam)
 
 
-def test_rk4_and_dopri5_agree_within_the_stated_error(lorenz_rk4):
+def test_rk4_dopri5_and_dop853_agree_within_the_stated_error(lorenz_rk4, lorenz_dop853):
     d = lyapunov(EXAMPLES / "lorenz.py", t_end=4020.0, t_transient=20.0, method="dopri5",
                  rtol=1e-9, atol=1e-11)
-    err = np.hypot(d.stderr, lorenz_rk4.stderr)
-    assert np.all(np.abs(d.exponents - lorenz_rk4.exponents) < 4 * err + 1e-3), (
-        d.exponents, lorenz_rk4.exponents, err)
+    for other in (lorenz_rk4, lorenz_dop853):
+        err = np.hypot(d.stderr, other.stderr)
+        assert np.all(np.abs(d.exponents - other.exponents) < 4 * err + 1e-3), (
+            d.exponents, other.exponents, err)
 
 
 def test_lorenz_stable_fixed_point_with_dopri5():
@@ -80,6 +91,20 @@ def test_piecewise_linear_oscillator_exact_exponents():
     exact = damping_jump.exact_exponent(*p)
     assert r.n_saltations > 50
     assert np.abs(r.exponents - exact).max() < 3e-3
+
+
+def test_dop853_and_dopri5_agree_through_switches():
+    """The damping-jump oscillator (a saltation at every crossing of x = 0): DOP853 and DOPRI5
+    at tight tolerances give the same finite-time exponents from the same start (the orbit is
+    regular: the two runs do not separate), both near the exact rate."""
+    p = [0.1, 1.0]
+    kw = dict(t_end=200.0, rtol=1e-10, atol=1e-12)
+    r8 = lyapunov(damping_jump, p, [1.0, 0.0], method="dop853", **kw)
+    r5 = lyapunov(damping_jump, p, [1.0, 0.0], method="dopri5", **kw)
+    assert r8.n_saltations == r5.n_saltations > 50
+    assert r8.n_steps < r5.n_steps / 3  # the higher order takes longer steps
+    assert np.abs(r8.exponents - r5.exponents).max() < 1e-6
+    assert np.abs(r8.exponents - damping_jump.exact_exponent(*p)).max() < 3e-3
 
 
 def test_saltation_matters_for_the_exponents():

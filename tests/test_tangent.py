@@ -31,7 +31,8 @@ def _one_step(method, dt, **kw):
     return step
 
 
-@pytest.mark.parametrize("method, kw", [("rk4", {}), ("dopri5", {"adaptive": False})])
+@pytest.mark.parametrize("method, kw", [("rk4", {}), ("dopri5", {"adaptive": False}),
+                                        ("dop853", {"adaptive": False})])
 def test_one_step_tangent_is_the_derivative_of_the_step_without_a_switch(method, kw):
     y0 = np.array([0.3, 1.0])  # free flight: no switch in the step
     fm = flow_map(bouncer, y0, BOUNCER_P, 0.0, 0.01, method=method, dt=0.01)
@@ -40,21 +41,24 @@ def test_one_step_tangent_is_the_derivative_of_the_step_without_a_switch(method,
     assert np.abs(fm.phi - fd).max() < 1e-9
 
 
-@pytest.mark.parametrize("method, kw, order", [("rk4", {}, 4), ("dopri5", {"adaptive": False}, 5)])
+@pytest.mark.parametrize("method, kw, order, dt0", [
+    ("rk4", {}, 4, 0.02), ("dopri5", {"adaptive": False}, 5, 0.02),
+    ("dop853", {"adaptive": False}, 8, 0.16)])
 def test_one_step_through_a_located_switch_matches_differences_at_the_method_order(method, kw,
-                                                                                    order):
+                                                                                    order, dt0):
     """A step that meets the wall: located sub-step, nudge, saltation, remainder. The saltation
     matrix is the exact flow's (it uses f, where the discrete map has d(step)/dh), so the
     tangent equals the differences of the discrete map up to the method's local error: the
-    gap shrinks like dt^order."""
+    gap shrinks like dt^order. (DOP853's gap reaches the differences' rounding floor, ~1e-9,
+    below dt = 0.03: its steps are longer, inside its stability region: h omega <= 3.2 < 6.4.)"""
     gaps = []
-    for dt in (0.02, 0.01, 0.005):
+    for dt in (dt0, dt0 / 2, dt0 / 4):
         y0 = np.array([0.5 - 0.4 * dt, 1.0])  # meets the wall 40 % into the step
         fm = flow_map(bouncer, y0, BOUNCER_P, 0.0, dt, method=method, dt=dt)
         assert fm.n_events == 1 and fm.n_saltations == 1
         fd = _central(_one_step(method, dt, **kw), y0, 1e-6)
         gaps.append(np.abs(fm.phi - fd).max())
-        if dt == 0.01:
+        if dt == dt0 / 2:
             plain = flow_map(bouncer, y0, BOUNCER_P, 0.0, dt, method=method, dt=dt,
                              saltation=False)
             assert np.abs(plain.phi - fd).max() > 0.5  # without saltation: wrong at O(1)
@@ -182,8 +186,10 @@ def test_bad_arguments_name_the_parameter():
     with pytest.raises(ValueError, match="events_jac"):
         tangent(harmonic, [1.0, 0.0], [1.0], (0.0, 1.0))  # harmonic has no events_jac
     from pipsym.integrate import METHODS
+    from pipsym.integrate.methods import RosenbrockMethod
 
-    implicit = [name for name, m in METHODS.items() if m.packed().shape[0] != m.stages + 4]
+    implicit = [name for name, m in METHODS.items() if isinstance(m, RosenbrockMethod)]
+    assert implicit
     for name in implicit:  # e.g. rodas4: its step is not an explicit RK stage loop
         with pytest.raises(ValueError, match="explicit"):
             tangent(bouncer, [0.0, 1.0], BOUNCER_P, (0.0, 1.0), method=name)

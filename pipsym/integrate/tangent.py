@@ -26,7 +26,12 @@ estimate h sum_j (b_j - b_hat_j) KP_j (the FSAL stage KP_s = J(t + h, y_new) Phi
 is measured per entry against atol_r |Phi_c| + rtol max(|Phi_rc|, |Phi_new,rc|), each column
 against its own length at the step start (the vectors are unit after each renormalization),
 and the step is accepted on the larger of the state's and this RMS norm (the max of CVODES, so
-the state keeps its own accuracy). Without it the step grows once the state has converged
+the state keeps its own accuracy). DOP853 (the extended packed layout, dop853.py) runs the same
+way: the tangent vectors take its 12 stages (the extra dense-output stages are skipped: a
+tangent run has no dense output, and switches are located on the cubic Hermite interpolant of
+the trial, then stepped to exactly), and their error estimate is its mixed err5/err3
+combination per entry (:func:`~pipsym.integrate.dop853.mixed_error`), as the state's.
+Without the tangent vectors in the error control the step grows once the state has converged
 while the tangent vectors still evolve: on an orbit that settles on a stable equilibrium
 (Lorenz at rho = 10) DOPRI5 gives exponents near 0 instead of the eigenvalues' real parts, and
 in the PIP's stiff stick band (a rate ~ -2000) the discrete contraction of the stiff direction,
@@ -96,6 +101,7 @@ from .api import (
 from .config import FAIL_MAX_STEPS, STATE
 from .driver import JAC_ARGS
 from .raw import _status_message
+from .tableaus import METHODS, RosenbrockMethod
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
 from .validate import check_kernel_function, count, kernel_module, no_jac, pos_float
 
@@ -182,6 +188,11 @@ def _kernel_v2(mod: Any, saltation: bool) -> tuple[Any, Any]:
     return ej, ed
 
 
+def _explicit_methods() -> list[str]:
+    """The registry's explicit Runge-Kutta methods (the ones a tangent run can take)."""
+    return [name for name, m in METHODS.items() if not isinstance(m, RosenbrockMethod)]
+
+
 def _initial_vectors(phi0: Any, n_vectors: Any, n: int) -> np.ndarray:
     """The initial tangent vectors (n, k): ``phi0``, or k columns of the identity."""
     if phi0 is None:
@@ -243,10 +254,10 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     fixed, step, rtol_f, atol_a = _step_control(meth, True, dt, None, rtol, atol, n)
     if dt is not None and meth.embedded:
         fixed, step = True, pos_float("dt", dt)
-    T = meth.packed()
-    if T.shape[0] != meth.stages + 4:
+    if isinstance(meth, RosenbrockMethod):
         raise ValueError(f"method = {method!r}: tangent integration needs an explicit "
-                         "Runge-Kutta method")
+                         f"Runge-Kutta method ({', '.join(_explicit_methods())})")
+    T = meth.packed()
     event_names = tuple(getattr(mod, "EVENT_NAMES", ()))
     evmode, term = _event_mode(events, meth, (), event_names)
     phi = _initial_vectors(phi0, n_vectors, n)

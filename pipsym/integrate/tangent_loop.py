@@ -123,7 +123,8 @@ def tangent_error_norm(cfg, T, h, KPF, Phi, PhiF, PhinF, atol, errF, scol):
     """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
     the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
     measured relative to its own length at the step start (unit after a renormalization), so
-    a growing or decaying vector is controlled like a unit one."""
+    a growing or decaying vector is controlled like a unit one. The estimate is the state's
+    (methods.embedded_error: for DOP853 its mixed err5/err3 combination, entry by entry)."""
     embedded_error(T, h, KPF, errF)
     n, k = Phi.shape
     for c in range(k):
