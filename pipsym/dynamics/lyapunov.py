@@ -66,6 +66,12 @@ class LyapunovResult:
     params : dict
     status : int
     message : str
+    stability : dict
+        The tangent run's verdict (:class:`~pipsym.integrate.tangent.TangentResult`):
+        ``ratio`` (max h |lambda| / stability boundary of a fixed-step run, NaN if adaptive),
+        ``t``, ``eigenvalue``, ``n_unstable``, ``n_checks``, ``dt_max`` (the largest stable
+        step there, when unstable) and ``trace_gap`` (k = n: the trace identity's miss per unit
+        time).
     """
 
     exponents: np.ndarray
@@ -88,6 +94,7 @@ class LyapunovResult:
     status: int = 0
     message: str = ""
     options: dict = field(default_factory=dict)
+    stability: dict = field(default_factory=dict)
 
     @property
     def lambda1(self) -> float:
@@ -107,6 +114,8 @@ class LyapunovResult:
                  **{f"option_{k}": str(v) for k, v in self.options.items()}}
         if self.trace_check is not None:
             attrs["sum_of_exponents"], attrs["trace_identity"] = self.trace_check
+        if self.stability.get("n_checks"):
+            attrs["stability_ratio"] = float(self.stability["ratio"])
         return xr.Dataset(
             {"exponent": ("index", self.exponents), "stderr": ("index", self.stderr),
              "independent": ("index", self.independent),
@@ -131,7 +140,7 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
              dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
              renorm_dt: float = 1.0, saltation: bool = True, t0: float = 0.0,
              error_control: bool = True, events: Any = True,
-             max_steps: int | None = MAX_STEPS) -> LyapunovResult:
+             max_steps: int | None = MAX_STEPS, stability: str = "warn") -> LyapunovResult:
     """The Lyapunov spectrum (first ``n_exponents``) of the orbit from ``y0``.
 
     Parameters
@@ -167,6 +176,10 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         False for a smooth model whose events are only Poincare sections).
     max_steps : int or None
         Step budget of the tangent run (``pipsym.integrate.tangent.MAX_STEPS``; None: none).
+    stability : {"warn", "raise", "ignore"}
+        A fixed-step run that leaves the method's stability region, or a full spectrum that
+        misses the trace identity, warns (default), raises or only reports it in ``stability``
+        (``pipsym.integrate.tangent.tangent``; docs/stability.md).
 
     Returns
     -------
@@ -192,7 +205,7 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         y = pre.y_final
     r = tangent(k.module, y, p, (t0, t1), method=method, n_vectors=n_exponents,
                 renorm_dt=renorm_dt, saltation=saltation, error_control=error_control,
-                events=events, max_steps=max_steps, **kw)
+                events=events, max_steps=max_steps, stability=stability, **kw)
     if r.status < 0 or len(r.tau) == 0:
         raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
     span = float(np.sum(r.tau))
@@ -218,7 +231,11 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         status=r.status, message=r.message,
         options={"dt": dt, "rtol": None if fixed else rtol, "renorm_dt": renorm_dt,
                  "saltation": saltation, "error_control": error_control and not fixed,
-                 "events": events, "n_qr": r.info["n_qr"]})
+                 "events": events, "n_qr": r.info["n_qr"]},
+        stability={"ratio": r.stability_ratio, "t": r.stability_t,
+                   "eigenvalue": r.stability_eigenvalue, "n_unstable": r.n_unstable,
+                   "n_checks": r.n_stability_checks, "trace_gap": r.trace_gap,
+                   "dt_max": dt / r.stability_ratio if r.n_unstable else None})
 
 
 
@@ -228,7 +245,8 @@ def _cmd_lyapunov(args: Any) -> int:
     r = lyapunov(args.kernel, params, t_end=args.t_end, t_transient=args.t_transient,
                  n_exponents=args.n_exponents, method=args.method, dt=args.dt, rtol=args.rtol,
                  atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation,
-                 error_control=not args.no_error_control, max_steps=args.max_steps)
+                 error_control=not args.no_error_control, max_steps=args.max_steps,
+                 stability="ignore")  # reported below, from the result
     print(f"Lyapunov exponents of {args.kernel} over t = {r.t_transient:g} .. {r.t_end:g} "
           f"({r.method}, {r.n_steps} steps, {r.n_events} switches):")
     for j, (lam, se, ok) in enumerate(zip(r.exponents, r.stderr, r.independent, strict=True)):
@@ -237,10 +255,21 @@ def _cmd_lyapunov(args: Any) -> int:
     if r.trace_check is not None:
         print(f"  sum = {r.trace_check[0]:+.8g}; <tr J> + sum log|det S| / T = "
               f"{r.trace_check[1]:+.8g}")
+    _print_stability(r)
     if args.out:
         r.to_xarray().to_netcdf(args.out)
         print(f"wrote {args.out}")
     return 0
+
+
+def _print_stability(r: LyapunovResult) -> None:
+    """The stability guard's line of ``pipsym lyapunov`` (and the warning, if any)."""
+    s = r.stability
+    if s.get("n_checks"):
+        print(f"  stability: max h |lambda| / boundary = {s['ratio']:.3g} over {s['n_checks']} "
+              f"checks (fixed step; <= 1: inside {r.method}'s stability region)")
+    if "tangent run: " in r.message:
+        print("WARNING: " + r.message[r.message.index("tangent run: "):])
 
 
 def register_cli(sub: Any) -> None:

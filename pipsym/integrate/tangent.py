@@ -83,6 +83,7 @@ round-off level, so Lorenz at rho = 10 with its section event runs normally).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -103,9 +104,11 @@ from .driver import JAC_ARGS
 from .raw import _status_message
 from .tableaus import METHODS, RosenbrockMethod
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
+from .tangent_stability import stability_rows
 from .validate import check_kernel_function, count, kernel_module, no_jac, pos_float
 
-__all__ = ["MAX_STEPS", "TangentResult", "flow_map", "tangent"]
+__all__ = ["MAX_STEPS", "STABILITY_EVERY", "TRACE_GAP_MAX", "TangentResult",
+           "TangentStabilityError", "TangentStabilityWarning", "flow_map", "tangent"]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -142,6 +145,23 @@ class TangentResult:
     status : int
         0 reached the end, 1 terminal event, -1 failed.
     message : str
+    stability_ratio : float
+        Fixed-step runs (the stability guard, :mod:`pipsym.integrate.tangent_stability`): the
+        largest h |lambda| / r(arg lambda) over the checks, lambda the eigenvalues of J with
+        Re lambda <= 0 and r the method's stability boundary along their ray (an upper bound
+        where the Gershgorin bound sufficed). <= 1: stable at every check; > 1: the discrete
+        tangent map amplifies a mode the flow damps, and the exponents are not the flow's.
+        NaN for adaptive runs (error-controlled) and with the guard off.
+    stability_t : float
+        Where: the time of the worst exact check (NaN if none was needed).
+    stability_eigenvalue : complex
+        The eigenvalue of J there (upper half plane).
+    n_stability_checks, n_unstable : int
+        Checks made; checks with a ratio > 1.
+    trace_gap : float
+        k = n: (sum of log R_jj + log|det Phi| - log|det phi0| - int tr J - sum log|det S|)
+        / (t - t0), the discrete tangent map's miss of the trace identity per unit time
+        (module docstring); NaN for k < n.
     """
 
     y: np.ndarray
@@ -164,6 +184,12 @@ class TangentResult:
     status: int
     message: str
     info: dict = field(default_factory=dict)
+    stability_ratio: float = math.nan
+    stability_t: float = math.nan
+    stability_eigenvalue: complex = complex(math.nan, math.nan)
+    n_stability_checks: int = 0
+    n_unstable: int = 0
+    trace_gap: float = math.nan
 
     @property
     def exponents(self) -> np.ndarray:
@@ -210,13 +236,30 @@ def _initial_vectors(phi0: Any, n_vectors: Any, n: int) -> np.ndarray:
 #: with a message naming it instead of crawling (e.g. an attractor on a switching surface).
 MAX_STEPS = 10_000_000
 
+#: Fixed-step runs: the stability guard checks J every this many accepted steps (and after every
+#: located switch): the PIP's unstable episodes in region II last 5-30 RK4 steps of 2.5e-4.
+STABILITY_EVERY = 4
+#: k = n: the trace identity may miss by this fraction of max(|int tr J + sum log|det S||, T)
+#: before the run says that its discrete tangent map is not the flow's (module docstring).
+TRACE_GAP_MAX = 1e-2
+
+
+class TangentStabilityWarning(RuntimeWarning):
+    """A fixed-step tangent run left its method's stability region, or a run's tangent map
+    missed the trace identity: its exponents are the discrete map's, not the flow's."""
+
+
+class TangentStabilityError(ValueError):
+    """:class:`TangentStabilityWarning` as an error (``stability="raise"``)."""
+
 
 def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
             method: str = "dopri5", dt: float | None = None, rtol: float = 1e-8,
             atol: float = 1e-10, phi0: Any = None, n_vectors: int | None = None,
             renorm_dt: float | None = None, saltation: bool = True, events: Any = True,
             error_control: bool = True, max_renorm: int | None = None,
-            max_steps: int | None = MAX_STEPS, runaway: float = 1e12) -> TangentResult:
+            max_steps: int | None = MAX_STEPS, runaway: float = 1e12,
+            stability: str = "warn", stability_every: int = STABILITY_EVERY) -> TangentResult:
     """Integrate the state and k tangent vectors from ``t_span[0]`` to ``t_span[1]``.
 
     Parameters
@@ -242,6 +285,14 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     max_steps : int or None
         Step budget (default :data:`MAX_STEPS`; None: unlimited). A run that reaches it stops
         with ``status`` -1 and a message naming it.
+    stability : {"warn", "raise", "ignore"}
+        What a fixed-step run does when its stability guard fires or, for k = n, the trace
+        identity misses by more than :data:`TRACE_GAP_MAX` (module docstring, "Fixed steps"):
+        a :class:`TangentStabilityWarning` (default), a :class:`TangentStabilityError`, or
+        only the result's fields (``stability_ratio``, ``trace_gap``) and message.
+    stability_every : int
+        The guard checks J every this many accepted fixed steps and after every located
+        switch (0: off; adaptive runs are never checked).
 
     Returns
     -------
@@ -282,10 +333,18 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     tc[0]["renorm_dt"] = rdt
     tc[0]["saltation"] = 1 if saltation else 0
     tc[0]["error_control"] = 1 if error_control else 0
+    if stability not in ("warn", "raise", "ignore"):
+        raise ValueError(f"stability = {stability!r}: allowed 'warn', 'raise', 'ignore'")
+    SB = stability_rows(meth)
+    tc[0]["stability_every"] = count("stability_every", stability_every)
+    tc[0]["stability_radius"] = float(SB[1].min())
     ts = np.zeros(1, dtype=TSTATE)
+    for name in ("stability_t", "stability_re", "stability_im", "t_first_unstable"):
+        ts[0][name] = math.nan
+    log_det0 = math.nan
     if k == n:  # the orthogonality defect's reference: log|det Phi| = log|det phi0| + ...
-        with np.errstate(divide="ignore"):
-            ts[0]["log_det_ref"] = -math.log(abs(np.linalg.det(phi))) if np.any(phi) else 0.0
+        log_det0 = float(np.linalg.slogdet(phi)[1])
+        ts[0]["log_det_ref"] = -log_det0 if math.isfinite(log_det0) else 0.0
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
     lsum = np.zeros(k)
@@ -293,12 +352,68 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     taus = np.zeros(cap)
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
     tangent_driver()(mod.rhs, jac, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc, ts,
-                     st, yo, phi, lsum, logr, taus, gext)
-    return _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
+                     st, yo, phi, lsum, logr, taus, gext, SB)
+    r = _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
         cfg_a[0]["max_steps"]), float(cfg_a[0]["runaway"]),
         {"method": method, "dt": step if fixed else None, "rtol": rtol_f,
          "renorm_dt": renorm_dt, "saltation": saltation,
          "error_control": bool(error_control and not fixed)})
+    _stability_report(r, ts[0], log_det0, SB, step if fixed else None, stability)
+    return r
+
+
+def _stability_report(r: TangentResult, ts: Any, log_det0: float, SB: np.ndarray,
+                      dt: float | None, action: str) -> None:
+    """The guard's and the trace identity's verdict into ``r`` (fields, message), then warn or
+    raise as ``action`` says (module docstring, "Fixed steps")."""
+    span = r.t - r.t0
+    if r.phi.shape[0] == r.phi.shape[1] and span > 0:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ld = float(np.sum(r.log_sum) + np.linalg.slogdet(r.phi)[1] - log_det0)
+        identity = r.trace_integral + r.log_det_saltation
+        r.trace_gap = (ld - identity) / span
+    notes = []
+    meth = r.info["method"]
+    if dt is not None and ts["n_stability_checks"] > 0:
+        r.stability_ratio = float(ts["stability_ratio"])
+        r.n_stability_checks = int(ts["n_stability_checks"])
+        r.n_unstable = int(ts["n_unstable"])
+        r.stability_t = float(ts["stability_t"])
+        r.stability_eigenvalue = complex(ts["stability_re"], ts["stability_im"])
+        if r.n_unstable:
+            lam = r.stability_eigenvalue
+            z = dt * lam
+            amp = abs(np.polynomial.Polynomial(SB[0])(z))
+            r_lam = dt * abs(lam) / r.stability_ratio
+            notes.append(
+                f"{meth} with dt = {dt:.4g} leaves the method's stability region in "
+                f"{r.n_unstable} of {r.n_stability_checks} checks (first at t = "
+                f"{float(ts['t_first_unstable']):.6g}): at t = {r.stability_t:.6g} the Jacobian "
+                f"eigenvalue lambda = {lam.real:.4g}{lam.imag:+.4g}j has h |lambda| = "
+                f"{dt * abs(lam):.4g}, {r.stability_ratio:.3g} times the stability boundary "
+                f"{r_lam:.4g} along its ray, and each step multiplies its mode by |R(h "
+                f"lambda)| = {amp:.3g} where the flow does by e^(h Re lambda) = "
+                f"{math.exp(z.real):.3g}: the exponents are the discrete map's, not the "
+                f"flow's; the largest stable dt there is about {dt / r.stability_ratio:.3g} "
+                "(or use an adaptive method, e.g. method='dopri5')")
+    if math.isfinite(r.trace_gap):
+        scale = max(abs(r.trace_integral + r.log_det_saltation), span)
+        if abs(r.trace_gap) * span > TRACE_GAP_MAX * scale:
+            notes.append(
+                f"the sum of the exponents misses the trace identity (<tr J> + sum log|det S| "
+                f"/ T = {(r.trace_integral + r.log_det_saltation) / span:.6g}) by "
+                f"{r.trace_gap:+.3g} per unit time, more than {TRACE_GAP_MAX:g} of it: the "
+                "discrete tangent map is not the flow's (" + (
+                    f"dt = {dt:.4g} does not resolve the fastest mode" if dt is not None else
+                    f"rtol = {r.info['rtol']:g} is too loose, or error_control=False") + ")")
+    if not notes:
+        return
+    text = "tangent run: " + "; ".join(notes)
+    r.message += "; " + text if r.message else text
+    if action == "raise":
+        raise TangentStabilityError(text)
+    if action == "warn":
+        warnings.warn(text, TangentStabilityWarning, stacklevel=3)
 
 
 def _result(mod: Any, s0: Any, t0s: Any, yo: np.ndarray, phi: np.ndarray, lsum: np.ndarray,
@@ -317,7 +432,7 @@ def _result(mod: Any, s0: Any, t0s: Any, yo: np.ndarray, phi: np.ndarray, lsum: 
     if t0s["n_grazing"]:
         msg += f"; {int(t0s['n_grazing'])} grazing switches (saltation undefined, not applied)"
     info = {**info, "n_tangent_rejected": int(t0s["n_tangent_rejected"]),
-            "n_qr": int(t0s["n_qr"]),
+            "n_qr": int(t0s["n_qr"]), "n_eigen_checks": int(t0s["n_eigen_checks"]),
             "n_rejected": int(s0["n_rejected"])}
     return TangentResult(
         y=yo[0].copy(), phi=phi, t=float(s0["t"]), t0=t0, log_sum=lsum, log_r=logr[:nr],

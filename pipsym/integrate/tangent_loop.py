@@ -44,13 +44,18 @@ from .driver import (
 )
 from .events import G0, G_ROWS, GN
 from .methods import combine, embedded_error, stage_states
+from .tangent_stability import ensure_eigen, stability_check
 
 __all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "tangent_driver",
            "tangent_error_norm", "tangent_trial"]
 
 #: The tangent run's own configuration and counters (one record each).
 TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64),
-                    ("error_control", np.int64)], align=True)
+                    ("error_control", np.int64),
+                    # the stability guard of fixed-step runs (tangent_stability.py): every
+                    # this many accepted steps (0: off), min r(theta) of the method's region
+                    ("stability_every", np.int64), ("stability_radius", np.float64)],
+                   align=True)
 TSTATE = np.dtype([
     ("n_renorm", np.int64), ("n_renorm_dropped", np.int64), ("n_saltations", np.int64),
     ("n_grazing", np.int64), ("n_jac", np.int64), ("n_tangent_rejected", np.int64),
@@ -58,6 +63,11 @@ TSTATE = np.dtype([
     ("t_last_renorm", np.float64), ("t_next_renorm", np.float64),
     ("n_qr", np.int64),  # QR factorizations, scheduled and extra (DEFECT_MAX)
     ("log_det_ref", np.float64),  # int tr J + sum log|det S| - log|det Phi| at the last QR
+    # the stability guard (tangent_stability.stability_check)
+    ("n_stability_checks", np.int64), ("n_eigen_checks", np.int64), ("n_unstable", np.int64),
+    ("steps_since_check", np.int64), ("stability_ratio", np.float64),
+    ("stability_t", np.float64), ("stability_re", np.float64), ("stability_im", np.float64),
+    ("t_first_unstable", np.float64),
 ], align=True)
 
 #: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
@@ -279,6 +289,16 @@ def _switch(rhs, events, events_jac, events_dt, p, t, y, K, G, cfg, st, tc, ts, 
     return _ACCEPT, t
 
 
+@jit
+def _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, after_switch):
+    """The stability guard of a fixed-step run (tangent_stability.py) at the new point: every
+    ``tc.stability_every`` accepted steps, and right after a located switch."""
+    ts.steps_since_check += 1
+    if after_switch or ts.steps_since_check >= tc.stability_every:
+        stability_check(jac, t, y, p, cfg.dt, SB, tc.stability_radius, JWs, Es, ts)
+        ts.steps_since_check = 0
+
+
 @jit_hot
 def _accept_tangent(nk, PhiF, PhinF, KPF, s):
     """Phi <- Phin; KP[0] <- KP[s] (the step end's product is the next step's first)."""
@@ -289,7 +309,7 @@ def _accept_tangent(nk, PhiF, PhinF, KPF, s):
 
 def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E, st,
                      yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
-                     PhinF, KP, KPF, Jw, gj, gd, wr, lpend, errF, scol):
+                     PhinF, KP, KPF, Jw, gj, gd, wr, lpend, errF, scol, SB, JWs, Es):
     """The driver's step loop (driver._loop_py without observers) with the tangent updates.
 
     ``Jw[cur]`` holds J at the current point when ``j_ok`` (trace ``tr_j``), and KP[0] = J Phi
@@ -305,6 +325,7 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
     ts.t_next_renorm = t + tc.renorm_dt if tc.renorm_dt > 0.0 else np.inf
     control = cfg.adaptive != 0 and tc.error_control != 0
     square = tc.renorm_dt > 0.0 and Phi.shape[0] == Phi.shape[1]  # extra QRs (DEFECT_MAX)
+    guard = cfg.adaptive == 0 and tc.stability_every > 0
     cur = 0
     j_ok = False
     kp_ok = False
@@ -324,6 +345,8 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
                 continue
             j_ok = False
             kp_ok = False
+            if guard:
+                _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, True)
         else:
             facold, last_rejected = st.facold, st.last_rejected
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
@@ -361,6 +384,8 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
                 y[i] = ynew[i]
             if _commit_step(cfg, st, t_a, t, y, K, G, E, term):
                 break
+            if guard:
+                _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, False)
         if cfg.evmode != EV_OFF:
             _track_extrema(G, gext)
         if t >= ts.t_next_renorm:
@@ -382,7 +407,7 @@ def _tangent_loop_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg, ato
 
 
 def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a, atol, term,
-                       tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext):
+                       tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext, SB):
     """Allocate the workspace and run the tangent loop (compiled without reference counting).
     The tangent block is worked on as (n, k) matrices and as flat (n k) views of them."""
     n = y0.shape[0]
@@ -405,10 +430,13 @@ def _tangent_driver_py(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a,
     wr = np.zeros(k)
     errF = np.zeros(n * k)
     scol = np.zeros(k)
+    Es = np.zeros((4, n + 1))  # the guard's eigenvalues and its balancing scale (ones)
+    for i in range(n + 1):
+        Es[3, i] = 1.0
     _tangent_loop(rhs, jac, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term, E,
                   st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc,
                   G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, Jw, gj, gd,
-                  wr, np.zeros(k), errF, scol)
+                  wr, np.zeros(k), errF, scol, SB, np.zeros((2 * n, n)), Es)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
@@ -422,6 +450,7 @@ _TANGENT_SIG = types.void(
     types.Array(numba.from_dtype(TCONFIG), 1, "C"), types.Array(numba.from_dtype(TSTATE), 1, "C"),
     types.Array(numba.from_dtype(STATE), 1, "C"), _A2,  # state record, yo
     _A2, _A1, _A2, _A1, _A2,  # Phi, log sums, log R per interval, interval lengths, event extrema
+    _A2,  # the stability guard's polynomial and boundary table (tangent_stability.py)
 )
 _COMPILED: dict[str, Any] = {}
 
@@ -430,6 +459,7 @@ def tangent_driver() -> Any:
     """The compiled tangent driver (compiled, or loaded from numba's cache, on first use)."""
     d = _COMPILED.get("tangent")
     if d is None:
+        ensure_eigen()
         g = _variant_globals(True)
         g.update({k: v for k, v in globals().items() if k not in g})
         g["_tangent_loop"] = jit(copy_function(_tangent_loop_py, g, "_tangent_loop"))
