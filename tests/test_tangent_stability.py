@@ -47,7 +47,7 @@ def test_stability_polynomials_and_boundaries_from_the_tableaus():
 
 def _run(kernel, p, dt, span=0.2, **kw):
     return tangent(kernel, [1.0, 0.0][:len(kernel.STATE_NAMES)], p, (0.0, span), method="rk4",
-                   dt=dt, events=False, saltation=False, **kw)
+                   dt=dt, events=False, saltation=False, renorm_dt=0.05, **kw)
 
 
 @pytest.mark.parametrize("kernel, p, boundary, eigenvalue", [

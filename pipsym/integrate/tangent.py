@@ -38,7 +38,7 @@ in the PIP's stiff stick band (a rate ~ -2000) the discrete contraction of the s
 R(h lambda) at a stability-limited step, is not e^{h lambda}, so the full spectrum misses the
 trace identity by ~2e-3. Fixed-step RK4 has no error estimate: its step must resolve the
 tangent dynamics itself (for the PIP in the stick band dt <= 2.5e-4; the paper's 2e-3 is far
-off, see docs/stability.md).
+off, see docs/stability.md), which the stability guard checks ("Fixed steps" below).
 
 *Switches: the saltation matrix.* A located switch leaves the state on the old side within
 ~1e-13 (in time) of the surface g(t, y) = 0; the nudge (an Euler step of length d ~ 1e-13)
@@ -73,6 +73,29 @@ exp((lambda_1 - lambda_k) tau) small.
 sum log|det S| / T. The integral of tr J is accumulated with the step's own quadrature
 h sum_i b_i tr J(Y_i) (plus d tr J over each nudge), which is what log det of the discrete
 tangent map approximates to the method's order.
+
+*Fixed steps: the stability guard and the trace identity.* A fixed step has no error estimate:
+it must keep h lambda inside the method's stability region for every eigenvalue of J along the
+orbit, or the discrete tangent map amplifies modes the flow damps (the PIP's stick mode during
+impacts in region II reaches lambda ~ -7e4: over 200 time units RK4 at dt = 2.5e-4 gives
+lambda_1 = 2.6 where DOPRI5 gives 0.39, docs/stability.md). The guard
+(:mod:`~pipsym.integrate.tangent_stability`: the region from the tableau's stability polynomial,
+a balanced Gershgorin bound every ``stability_every`` steps and after each located switch, the
+eigenvalues only where the bound exceeds the region) records the worst h |lambda| / r(arg
+lambda) (``stability_ratio``), where, and for which eigenvalue. For k = n with renormalization
+the trace identity is a second, global check: ``trace_gap``, the miss per unit time of sum log
+R_jj against int tr J + sum log|det S|, is the discrete map's error of the volume contraction;
+beyond :data:`TRACE_GAP_MAX` of it (1 %: measured, RK4 at dt = 2.5e-4 misses by 0.3 % in Fig.
+10's stick band, where its first six exponents are within 1e-4 of DOPRI5's, by 34 % in region
+II; DOPRI5 by 1e-8 - 1e-9) the run says its tangent map is not the flow's. Either finding is a
+:class:`TangentStabilityWarning` (``stability="warn"``, the default), a
+:class:`TangentStabilityError` (``"raise"``), or only the fields and the message (``"ignore"``).
+A warning, not an error, by default: the guard judges the linearization at sampled points, and
+an excursion of a few steps outside the region can cost an exponent less than its statistical
+error (the trace gap says how much it cost the sum), while the state and the rest of the result
+stay useful; the message names dt, the eigenvalue, the time, the amplification |R(h lambda)| per
+step and the largest stable dt there, and ``pipsym lyapunov`` prints it. Code that must not use
+such exponents passes ``stability="raise"``.
 
 *Step budget.* A tangent run stops after :data:`MAX_STEPS` steps (``max_steps``) with status -1
 and a message naming the budget, rather than crawling: e.g. an attractor on a switching
@@ -159,9 +182,9 @@ class TangentResult:
     n_stability_checks, n_unstable : int
         Checks made; checks with a ratio > 1.
     trace_gap : float
-        k = n: (sum of log R_jj + log|det Phi| - log|det phi0| - int tr J - sum log|det S|)
-        / (t - t0), the discrete tangent map's miss of the trace identity per unit time
-        (module docstring); NaN for k < n.
+        k = n with ``renorm_dt``: (sum of log R_jj - log|det phi0| - int tr J - sum log|det
+        S|) / (t - t0), the discrete tangent map's miss of the trace identity per unit time
+        (module docstring); NaN for k < n or without renormalization.
     """
 
     y: np.ndarray
@@ -367,9 +390,11 @@ def _stability_report(r: TangentResult, ts: Any, log_det0: float, SB: np.ndarray
     """The guard's and the trace identity's verdict into ``r`` (fields, message), then warn or
     raise as ``action`` says (module docstring, "Fixed steps")."""
     span = r.t - r.t0
-    if r.phi.shape[0] == r.phi.shape[1] and span > 0:
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ld = float(np.sum(r.log_sum) + np.linalg.slogdet(r.phi)[1] - log_det0)
+    if r.phi.shape[0] == r.phi.shape[1] and len(r.tau) and span > 0:
+        # renormalized runs only: log|det| of an unrenormalized transition matrix is lost to
+        # rounding where its condition number nears 1 / eps (phi is orthonormal after the
+        # last QR: its slogdet is 0 but for phi0's sign)
+        ld = float(np.sum(r.log_sum) + np.linalg.slogdet(r.phi)[1] - log_det0)
         identity = r.trace_integral + r.log_det_saltation
         r.trace_gap = (ld - identity) / span
     notes = []
