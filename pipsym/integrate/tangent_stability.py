@@ -27,7 +27,8 @@ sweeps: similar to J, so the same eigenvalues; without it the contact stiffness 
 exceeds it are the eigenvalues computed (LAPACK dgeev through numba's own binding, on the
 workspace: no allocation in the loop). The scaling D is kept for the next check, whose first
 bound uses it: along an orbit in contact one pass of n^2 products then suffices (measured on
-the PIP: the guard at its default interval costs 2-7 % of an RK4 tangent run,
+the PIP: the guard at its default interval costs 1-5 % of an RK4 tangent run with 12 vectors,
+6-10 % with one, one jac per check against a step's fused jvp products,
 benchmarks/results/tangent_guard.md). The per-check value is the exact ratio where computed and
 the bound where it suffices, so a recorded ``stability_ratio`` <= 1 means "stable at every
 check", and one > 1 is exact: h |lambda| / r(arg lambda) at the worst check, whose eigenvalue
