@@ -7,8 +7,8 @@ Cases: the PIP at Fig. 8's Ur = 6, mu0 = 0.2, settled by DOPRI5 over 150 time un
 with dt = 2.5e-4 over 10 units, with one tangent vector and with all 12: region I (1.04
 Omega_ld, the guard's eigenvalue check never needed) and region II (2.5 Omega_ld, where impacts
 during stick phases leave RK4's stability region and the check computes eigenvalues). Every
-check costs one Jacobian (the loop's own are s per step) and the balanced Gershgorin bound, so
-the overhead is roughly 1 / (4 s) of the Jacobian share per step at the default.
+check costs one ``jac`` and the Gershgorin bound (balanced where needed), against a step's s
+fused ``jvp`` products (J is never formed in the loop itself): relatively more with k = 1.
 
     python benchmarks/bench_tangent_guard.py        # -> results/tangent_guard.{json,md}
 """
