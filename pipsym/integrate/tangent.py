@@ -85,8 +85,8 @@ eigenvalues only where the bound exceeds the region) records the worst h |lambda
 lambda) (``stability_ratio``), where, and for which eigenvalue. For k = n with renormalization
 the trace identity is a second, global check: ``trace_gap``, the miss per unit time of sum log
 R_jj against int tr J + sum log|det S|, is the discrete map's error of the volume contraction;
-beyond :data:`TRACE_GAP_MAX` of it (1 %: measured, RK4 at dt = 2.5e-4 misses by 0.3 % in Fig.
-10's stick band, where its first six exponents are within 1e-4 of DOPRI5's, by 34 % in region
+beyond :data:`TRACE_GAP_MAX` of it (1 %: measured, RK4 at dt = 2.5e-4 misses by 0.4 % in Fig.
+10's stick band, where its first six exponents are within 1e-4 of DOPRI5's, by 38 % in region
 II; DOPRI5 by 1e-8 - 1e-9) the run says its tangent map is not the flow's. Either finding is a
 :class:`TangentStabilityWarning` (``stability="warn"``, the default), a
 :class:`TangentStabilityError` (``"raise"``), or only the fields and the message (``"ignore"``).
