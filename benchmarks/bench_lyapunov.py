@@ -69,7 +69,7 @@ CASES = {
                   "transient": 100.0, "T": 1000.0, "renorm": 1.0, "literature": None,
                   "tol": [2e-3] * 6, "lyapynov_dt": (0.01, 0.005)},
 }
-RTOLS = (1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
+RTOLS = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12)
 """The tolerance ladder of the adaptive tools (atol = rtol / 100). Each runs the whole ladder
 (its work-precision curve); "equal accuracy" is the loosest rung within the case's tolerance,
 and on riser_viv (a deterministic reference) also the time to reach a given error, log-log
@@ -94,7 +94,7 @@ def best(values: dict, tool: str) -> tuple[float, str]:
     pairs = [(v, k) for k, v in values.items() if CONFIGS.get(k, ("",))[0] == tool
              and "state error only" not in k and not math.isnan(v)]
     return min(pairs) if pairs else (math.nan, "-")
-RTOL, ATOL = RTOLS[0], RTOLS[0] * 1e-2
+RTOL, ATOL = 1e-8, 1e-10  # the cost split (where_the_time_goes)
 
 
 # ------------------------------------------------------------------------------------------
@@ -420,7 +420,7 @@ the same rtol on riser_viv, so a comparison at equal rtol understates it; the fa
 equal error: on riser_viv, the work-precision curves interpolated at the same max error; on
 Lorenz (chaotic: every run's error against the literature is the statistical error of a
 finite-time average, ~0.005 at T = 1000, at every tolerance) the loosest rung within that
-error, which is rtol 1e-4 for both.
+error.
 
 Where pipsym's time goes (DOPRI5). A tangent step is the state's step (~0.3 us on riser_viv)
 plus, for the k tangent vectors, 6 calls of the kernel's fused product `jvp` (J Z from the
@@ -429,7 +429,7 @@ writes the n x n matrix), the stage sums over the n k entries, the stage states 
 the state's stage derivatives, the tangent error norm (n k divisions), the orthogonality
 defect (k = n: extra QRs when the columns turn towards each other) and the QR itself. Each is
 50-300 ns on riser_viv; none dominates (the profile rows: a tangent step with k = n costs
-3-4 state steps). The 10x target at equal error would need the whole tangent run to cost
+2-3 state steps). The 10x target at equal error would need the whole tangent run to cost
 less than about twice the state's integration alone at the same steps: the k = n tangent
 block is n k = 36 more components integrated with the method's own stages against the
 state's 6."""
