@@ -362,23 +362,11 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
                     runaway=runaway, event_tol=0.0, min_event_gap=1e-10, max_rapid_events=20,
                     max_steps=max_steps)
     cfg_a[0]["dt"] = step
-    tc = np.zeros(1, dtype=TCONFIG)
-    tc[0]["renorm_dt"] = rdt
-    tc[0]["saltation"] = 1 if saltation else 0
-    tc[0]["error_control"] = 1 if error_control else 0
-    tc[0]["fused_jvp"] = fused
     if stability not in ("warn", "raise", "ignore"):
         raise ValueError(f"stability = {stability!r}: allowed 'warn', 'raise', 'ignore'")
-    SB = stability_rows(meth)
-    tc[0]["stability_every"] = count("stability_every", stability_every)
-    tc[0]["stability_radius"] = float(SB[1].min())
-    ts = np.zeros(1, dtype=TSTATE)
-    for name in ("stability_t", "stability_re", "stability_im", "t_first_unstable"):
-        ts[0][name] = math.nan
-    log_det0 = math.nan
-    if k == n:  # the orthogonality defect's reference: log|det Phi| = log|det phi0| + ...
-        log_det0 = float(np.linalg.slogdet(phi)[1])
-        ts[0]["log_det_ref"] = -log_det0 if math.isfinite(log_det0) else 0.0
+    tc, ts, SB, log_det0 = _tangent_records(
+        meth, phi, rdt, saltation=saltation, error_control=error_control, fused=fused,
+        stability_every=count("stability_every", stability_every))
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
     lsum = np.zeros(k)
@@ -394,6 +382,30 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
          "error_control": bool(error_control and not fixed)})
     _stability_report(r, ts[0], log_det0, SB, step if fixed else None, stability)
     return r
+
+
+def _tangent_records(meth: Any, phi: np.ndarray, renorm_dt: float, *, saltation: bool,
+                     error_control: bool, fused: int, stability_every: int
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """The tangent run's configuration and counter records (``TCONFIG``, ``TSTATE``), the
+    guard's stability table of ``meth`` and log|det phi0| (NaN unless k = n: the reference of
+    the orthogonality defect, log|det Phi| = log|det phi0| + int tr J + sum log|det S|)."""
+    tc = np.zeros(1, dtype=TCONFIG)
+    tc[0]["renorm_dt"] = renorm_dt
+    tc[0]["saltation"] = 1 if saltation else 0
+    tc[0]["error_control"] = 1 if error_control else 0
+    tc[0]["fused_jvp"] = fused
+    SB = stability_rows(meth)
+    tc[0]["stability_every"] = stability_every
+    tc[0]["stability_radius"] = float(SB[1].min())
+    ts = np.zeros(1, dtype=TSTATE)
+    for name in ("stability_t", "stability_re", "stability_im", "t_first_unstable"):
+        ts[0][name] = math.nan
+    log_det0 = math.nan
+    if phi.shape[0] == phi.shape[1]:
+        log_det0 = float(np.linalg.slogdet(phi)[1])
+        ts[0]["log_det_ref"] = -log_det0 if math.isfinite(log_det0) else 0.0
+    return tc, ts, SB, log_det0
 
 
 def _stability_report(r: TangentResult, ts: Any, log_det0: float, SB: np.ndarray,
