@@ -182,6 +182,7 @@ extra:
       - pipsym.derive.lagrange
       - pipsym.derive.scaling
       - pipsym.derive.model
+      - pipsym.derive.printer
       - pipsym.derive.emit
       - pipsym.derive.emit_lanes
       - pipsym.derive.build

@@ -70,9 +70,9 @@ def gcc_available() -> bool:
 
 
 def _c_printer():
-    """A SymPy C99 printer whose output matches :class:`pipsym.derive.emit.KernelPrinter`."""
+    """A SymPy C99 printer whose output matches :class:`pipsym.derive.printer.KernelPrinter`."""
     import sympy as sp
-    from pipsym.derive.emit import INTEGER_POWERS, KernelPrinter, integer_power
+    from pipsym.derive.printer import INTEGER_POWERS, KernelPrinter, integer_power
     from sympy.printing.c import C99CodePrinter
 
     class AnchorPrinter(C99CodePrinter):

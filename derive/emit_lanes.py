@@ -40,7 +40,6 @@ from pathlib import Path
 import sympy as sp
 
 from .emit import (
-    KernelPrinter,
     _function_body,
     body_hash,
     generator_hash,
@@ -48,6 +47,7 @@ from .emit import (
     read_stamp,
 )
 from .model import FirstOrderSystem, ModelDefinition, first_order
+from .printer import KernelPrinter
 
 __all__ = ["LANE_COUNTS", "LanePrinter", "lanes_generator_hash", "lanes_path", "lanes_source",
            "lanes_stale", "render_sources"]

@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             50b658b74415daaf8bc16d76fdde6b556a3265c3df64bb176f24db71229927a3
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

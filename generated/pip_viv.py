@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             34cffc86348939418500630bcef90a90ec84d1f922408aaa3e34679c3d8e5e40
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

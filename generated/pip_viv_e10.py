@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='acceleration', added_mass='literal', clip_normal_force=False.
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             4ffadb4695be6810f4366b6058fc8499536304f5f76ec7af2aa8a6a6cdf07445
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e10'
 OPTIONS = {'added_mass': 'literal', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=True.
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             c0b7aede6600e988f9c5c879f346be9de495627d3753000c18b61d3eb9dab70c
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e14'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': True, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='literal', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             ac834e6f985cf0a7f81da72c1f512e429381dcfd4aae770fe35ac01b8ba59727
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e6'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'literal', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

@@ -10,8 +10,8 @@ wake oscillator q. Dimensionless time tau = omega_s t.
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             c9dcb5899856936e9e164f5a4ef8dbc4041a3c0460ec08427675c46b917bc398
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -63,7 +63,7 @@ import numba
 VARIANT = 'pip_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'q', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

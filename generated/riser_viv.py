@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             cfb8e62485521b4848411f0225d9c740334a96b1f443c6f693178445704ba27b
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

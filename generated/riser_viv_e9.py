@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             0a74e93380ed99806f243f0152eab31c31de93051b4f8c7482b49e36521be01c
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')

@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             fa8192f4c14da66d49fae1b54f659d538f312cede08dab86724dc4267b6c1503
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()

@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)

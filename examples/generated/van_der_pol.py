@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()

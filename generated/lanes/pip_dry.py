@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      50b658b74415daaf8bc16d76fdde6b556a3265c3df64bb176f24db71229927a3
-Body hash:             9873de8b5dde8e82d257711a413c97937315d7668f314725f49ddfcfec9f4137
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422
+Body hash:             6647ddffd9e379223220b35e4c2c9fc17db1b4d38b620c28cf1b3e17d0e9204d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '50b658b74415daaf8bc16d76fdde6b556a3265c3df64bb176f24db71229927a3'
+KERNEL_BODY_HASH = 'b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      34cffc86348939418500630bcef90a90ec84d1f922408aaa3e34679c3d8e5e40
-Body hash:             92723e26507c3d1fbc763fd6bdd4d786ba06f6e33b12cad2363b49253c6f975e
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f
+Body hash:             77a9c03a322fb912d41e039dc242164f3c36928a7404097909ef2e9b43612af0
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '34cffc86348939418500630bcef90a90ec84d1f922408aaa3e34679c3d8e5e40'
+KERNEL_BODY_HASH = 'e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      4ffadb4695be6810f4366b6058fc8499536304f5f76ec7af2aa8a6a6cdf07445
-Body hash:             881e44274ce12fc5a08f422040fab97a4201f149e560cf78b8a7510f099daa1c
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a
+Body hash:             20cecde2e892a772cdc1865a700c5dadb766219b4bc2685fff62327fee3bcb97
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '4ffadb4695be6810f4366b6058fc8499536304f5f76ec7af2aa8a6a6cdf07445'
+KERNEL_BODY_HASH = 'dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      c0b7aede6600e988f9c5c879f346be9de495627d3753000c18b61d3eb9dab70c
-Body hash:             0f41b6d2871b3a3ed1e41a6b103641d2cab682b63763026dc882b0667d176a07
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6
+Body hash:             ffd2f65aebf34d01ba26d4308e7cd3ffb1f3b263bc0d843ee313d5506c916e2a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'c0b7aede6600e988f9c5c879f346be9de495627d3753000c18b61d3eb9dab70c'
+KERNEL_BODY_HASH = 'a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      ac834e6f985cf0a7f81da72c1f512e429381dcfd4aae770fe35ac01b8ba59727
-Body hash:             b161a3d25c2e6516b19c23558d88ba6a4aa9d7e42240d08970bd9f3458811f50
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467
+Body hash:             5db0d7a8d99f8ed35ed090402e94ab90a45f565a1896f8ee7dc07db7fe58a90c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = 'ac834e6f985cf0a7f81da72c1f512e429381dcfd4aae770fe35ac01b8ba59727'
+KERNEL_BODY_HASH = 'cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      c9dcb5899856936e9e164f5a4ef8dbc4041a3c0460ec08427675c46b917bc398
-Body hash:             1e319dcda9117c77c02486892c1d4f9bb223e9a777017da692e5ab238bbfc053
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261
+Body hash:             b2ab0844d5c18aec1260a53d9c066251dc284399d1c18e6c7ec803869764c58c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = 'c9dcb5899856936e9e164f5a4ef8dbc4041a3c0460ec08427675c46b917bc398'
+KERNEL_BODY_HASH = '93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      cfb8e62485521b4848411f0225d9c740334a96b1f443c6f693178445704ba27b
-Body hash:             2141bd5245516ab0141e5bc772d48bd0067ab03ae30f00d0e7775caa2dd4f164
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
+Body hash:             486a2e4164940fb9a66a20e299310d46ae1d1e3ee4bddafc02ed7dc2fd36827c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = 'cfb8e62485521b4848411f0225d9c740334a96b1f443c6f693178445704ba27b'
+KERNEL_BODY_HASH = '5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      0a74e93380ed99806f243f0152eab31c31de93051b4f8c7482b49e36521be01c
-Body hash:             a3b705dbce05cbfb821d3b8dea7396b0d96e668fa40733d80460dd097a9a445b
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f
+Body hash:             9c9056d4c4089f85c19cadb2f530c7aed837be407131432eed02482d91fa838a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '0a74e93380ed99806f243f0152eab31c31de93051b4f8c7482b49e36521be01c'
+KERNEL_BODY_HASH = '708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

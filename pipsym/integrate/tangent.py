@@ -123,12 +123,11 @@ from .api import (
     _step_control,
 )
 from .config import FAIL_MAX_STEPS, STATE
-from .driver import JAC_ARGS, JVP_ARGS
 from .raw import _status_message
 from .tableaus import METHODS, RosenbrockMethod
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
 from .tangent_stability import stability_rows
-from .validate import check_kernel_function, count, kernel_module, no_jac, no_jvp, pos_float
+from .validate import count, event_gradients, kernel_jvp, kernel_module, pos_float
 
 __all__ = ["MAX_STEPS", "STABILITY_EVERY", "TRACE_GAP_MAX", "TangentResult",
            "TangentStabilityError", "TangentStabilityWarning", "flow_map", "tangent"]
@@ -220,35 +219,9 @@ class TangentResult:
         return self.log_sum / (self.t - self.t0)
 
 
-def _kernel_v2(mod: Any, saltation: bool) -> tuple[Any, Any]:
-    """The kernel's events_jac and events_dt (required for saltation when it has events)."""
-    ej = getattr(mod, "events_jac", None)
-    ed = getattr(mod, "events_dt", None)
-    m = len(getattr(mod, "EVENT_NAMES", ()))
-    if ej is None or ed is None:
-        if saltation and m > 0:
-            raise ValueError(
-                f"kernel {getattr(mod, 'VARIANT', mod.__name__)!r} has no events_jac/events_dt "
-                "(kernel contract v2): the saltation matrices need them; re-emit the kernel "
-                "or pass saltation=False")
-        return no_jac, mod.events
-    check_kernel_function(ej, "events_jac", JAC_ARGS)
-    check_kernel_function(ed, "events_dt")
-    return ej, ed
-
-
 def _explicit_methods() -> list[str]:
     """The registry's explicit Runge-Kutta methods (the ones a tangent run can take)."""
     return [name for name, m in METHODS.items() if not isinstance(m, RosenbrockMethod)]
-
-
-def _kernel_jvp(mod: Any) -> tuple[Any, int]:
-    """The kernel's fused tangent product ``jvp`` and 1, or a placeholder and 0 (a module
-    without ``HAS_JVP``: the loop multiplies ``jac``'s matrix instead)."""
-    if not getattr(mod, "HAS_JVP", False):
-        return no_jvp, 0
-    check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
-    return mod.jvp, 1
 
 
 def _initial_vectors(phi0: Any, n_vectors: Any, n: int) -> np.ndarray:
@@ -352,8 +325,8 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
         raise ValueError(f"renorm_dt = {renorm_dt} over t = {t0} .. {t1} gives {cap} intervals; "
                          "pass a larger renorm_dt or max_renorm=")
     jac = _kernel_functions(mod, meth, False)[0]
-    jvp, fused = _kernel_jvp(mod)
-    ej, ed = _kernel_v2(mod, saltation)
+    jvp, fused = kernel_jvp(mod)
+    ej, ed = event_gradients(mod, saltation)
     if not fixed:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, math.inf, rtol_f, atol_a, meth.order)
     cfg_a = _config(meth, t0=t0, t_end=t1, rtol=rtol_f, t_obs=t1 + 1.0, fixed=fixed,

@@ -106,3 +106,30 @@ def pos_float(name: str, value: Any, *, allow_zero: bool = False, allow_inf: boo
 def count(name: str, value: Any) -> int:
     """A non-negative integer (not a bool), as int."""
     return check_int(name, value, 0)
+
+
+def event_gradients(mod: Any, saltation: bool) -> tuple[Any, Any]:
+    """The kernel's events_jac and events_dt (a tangent run's saltation matrices need them
+    when the kernel has events; placeholders otherwise)."""
+    ej = getattr(mod, "events_jac", None)
+    ed = getattr(mod, "events_dt", None)
+    m = len(getattr(mod, "EVENT_NAMES", ()))
+    if ej is None or ed is None:
+        if saltation and m > 0:
+            raise ValueError(
+                f"kernel {getattr(mod, 'VARIANT', mod.__name__)!r} has no events_jac/events_dt "
+                "(kernel contract v2): the saltation matrices need them; re-emit the kernel "
+                "or pass saltation=False")
+        return no_jac, mod.events
+    check_kernel_function(ej, "events_jac", JAC_ARGS)
+    check_kernel_function(ed, "events_dt")
+    return ej, ed
+
+
+def kernel_jvp(mod: Any) -> tuple[Any, int]:
+    """The kernel's fused tangent product ``jvp`` and 1, or a placeholder and 0 (a module
+    without ``HAS_JVP``: the loop multiplies ``jac``'s matrix instead)."""
+    if not getattr(mod, "HAS_JVP", False):
+        return no_jvp, 0
+    check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
+    return mod.jvp, 1

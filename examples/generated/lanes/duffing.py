@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      fa8192f4c14da66d49fae1b54f659d538f312cede08dab86724dc4267b6c1503
-Body hash:             2dcc91b3fa95e30cdaf66cdefa2394e7633590e7e0851c40f941af4efc632f7a
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
+Body hash:             8e0a41e2c786c984a4526de9b799b0f79e8a31b92c4c5c282cf10012b76ebf04
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'fa8192f4c14da66d49fae1b54f659d538f312cede08dab86724dc4267b6c1503'
+KERNEL_BODY_HASH = 'd510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2
-Body hash:             99db688d37b185d12969b9176effa73c017e388d13967af764bb1477015f4373
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
+Body hash:             7ce145ff4f302cd47dc00368a54ad447a2362b8f71d1096aaae3649d107a88ec
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '3892856279aaa1099fbf436356eda2c5ee7ece82759f8e5f9a82e74e07c523d2'
+KERNEL_BODY_HASH = 'faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

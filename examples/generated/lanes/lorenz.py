@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976
-Body hash:             b69eec7c37129033d9a808f952f4ab3bb82919307226245a3c890982a0eb2fc4
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
+Body hash:             5fb4991f0c6f260fd4c52679ab03eceebd29b52f7ff40e8dab75a3be6c629bf4
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = '05c7fa91e37251a22f9d87b5e1eefb8203ab6e1272b54e5e6a1f891ce3f48976'
+KERNEL_BODY_HASH = '75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

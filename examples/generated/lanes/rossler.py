@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93
-Body hash:             58d0c8736eac1c5c35718ed894cf32a84d08873d18d392d076f93ca515906c7a
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
+Body hash:             4834a06c0d591a73fae3eee21953679f61b52627e2dc8d8e0ec1a1fc99a66fa3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '2bf7cae48c11e51dca8588bb2f5eeea883c0eb1e1f69b05c08d6a562122b4f93'
+KERNEL_BODY_HASH = '483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

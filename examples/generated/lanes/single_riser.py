@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284
-Body hash:             e077f60ee568c51962a3069750060ea5e9b99fce6fd4aed1ee57ef211e92fc24
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
+Body hash:             38d42fa4e09f42635c16aa79f444fc709d37ad7a47b32631fbf74a1d718e88e3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = 'b5ad8586f882a6871c1a7254f148329ef0f932efcd606ead47becf05dd769284'
+KERNEL_BODY_HASH = '3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4
-Body hash:             41cf33b2303f9b8886a31cb5c1f82dcf024ea26f841d8b4585f8e37582481a0c
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb
+Body hash:             5d4558ace652c5d470a2d2859fc915240857b351cfafef386e0e71c14502df24
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '1c7e7142a17897f9cd7946ac4647a600bf91bf4195ac05658b233fab28715ac4'
+KERNEL_BODY_HASH = 'aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Body hash:             c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Body hash:             578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f'
+GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b
-Body hash:             2f6a0c9f593683c5fd2978f40bf7113654fdf71391d938db66fc490b1d40c968
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
+Body hash:             eb818daa911bbf2c8d8e53c9a10d46679d4930a34625c0940016c6caa96ba15a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = '5cf584527001e7cceeaa712e80e8c3ed81fb59792ef2bf38640967aaddbe060b'
+KERNEL_BODY_HASH = 'aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

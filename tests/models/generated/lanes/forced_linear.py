@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        35f7af41ae04e89957f04a38444c0f02a0267914fcf596228b4d02a619e7144f
-Lanes generator hash:  2ed940ef1f113e242ac1fc3a149be8f97872c903d1f3efdd2389d98dbfba76da
-Kernel body hash:      c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01
-Body hash:             c18e0f34ff89c1c66e0148cade935b9b49e628c737334f7d77fddcf53ad6d27f
+Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
+Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
+Kernel body hash:      578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
+Body hash:             ca60663e0041a8ed8f7a570ca5e619359cf7e0668d14f5944a7f847d0eed61da
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = 'c64b6ed8d7b9b2c727670c59ca080debd612c804e700857c7bd6643c35ec2f01'
+KERNEL_BODY_HASH = '578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
