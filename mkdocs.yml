@@ -130,6 +130,7 @@ extra:
       - pipsym.sweep.plan
       - pipsym.sweep.point
       - pipsym.sweep.store
+      - pipsym.sweep.chunks
       - pipsym.sweep.executors
       - pipsym.sweep.lockstep
       - pipsym.sweep.run

@@ -22,7 +22,7 @@ import zarr
 
 from pipsym import sweep as S
 from pipsym.cli import main
-from pipsym.sweep.lock import StoreLock, StoreLockedError
+from pipsym.sweep.lock import StoreError, StoreLock, StoreLockedError
 from pipsym.sweep.progress import LineProgress
 from pipsym.sweep.run import SchedulerLostError
 from pipsym.validation import ParameterError
@@ -124,6 +124,20 @@ def test_damaged_chunks_are_detected_on_resume_and_recomputed(reference, tmp_pat
     text = str(rec[0].message)
     assert "direction=up, seed=0, Omega=0.8" in text and "direction=down, seed=0, Omega=1.0" in text
     same(ds.load(), reference)
+
+
+def test_a_store_whose_chunks_cannot_be_written_as_files_is_refused(reference, tmp_path):
+    """The writer writes chunks as files (sweep/chunks.py): an array that a Zarr tool has
+    rewritten compressed would be corrupted by it, so it is refused, naming the variable."""
+    store = tmp_path / "z.zarr"
+    S.run_sweep(duffing_sweep(), store, n_workers=1, progress=False)
+    meta = store / "y_final" / ".zarray"
+    m = json.loads(meta.read_text())
+    m["compressor"] = {"id": "zlib", "level": 1}
+    meta.write_text(json.dumps(m))
+    zarr.consolidate_metadata(str(store), zarr_format=2)
+    with pytest.raises(StoreError, match="y_final: compressor"):
+        S.run_sweep(duffing_sweep(), store, n_workers=1, progress=False)
 
 
 def test_readers_never_see_half_written_points(reference, tmp_path):

@@ -257,6 +257,9 @@ def test_zarr_store_equals_memory_and_resumes(reference, tmp_path):
     assert raw["cf_amplitude" if "cf_amplitude" in raw else "y_stats"].dims[:3] == (
         "direction", "seed", "drive")
     assert list(raw["direction"].values) == ["up", "down"]
+    # the chunks written as files (sweep/chunks.py) read back through Zarr and xarray the same
+    assert_same(S.open_sweep(store).load(), reference)
+    assert raw["y_stats"].encoding["compressors"] == ()
     # a second run finds everything done and returns at once
     t = time.perf_counter()
     again = S.run_sweep(small_sweep(), store, progress=False)

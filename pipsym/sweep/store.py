@@ -1,10 +1,11 @@
 """Where sweep results go: in memory, or a Zarr directory store written point by point.
 
-A Zarr directory store (format 2, so any Zarr reader opens it), one chunk per sweep point and
-variable; :func:`open_sweep` (or ``xarray.open_zarr``) reads it. Each finished point is written
-into its region as soon as it arrives, and the ``done`` mask last, every chunk atomically (Zarr
-writes a temporary file and renames it), so a process killed at any moment loses only the
-points in flight. Running the same sweep again skips the done points and continues each line
+A Zarr directory store (format 2, so any Zarr reader opens it), one uncompressed chunk per sweep
+point and variable; :func:`open_sweep` (or ``xarray.open_zarr``) reads it. Each finished point
+is written into its chunks as soon as it arrives, and its ``done`` flag last, every chunk
+atomically (a temporary file, then a rename: :mod:`pipsym.sweep.chunks`, which also says why the
+chunks are written as files and not through Zarr), so a process killed at any moment loses only
+the points in flight. Running the same sweep again skips the done points and continues each line
 from its last done point's stored final state (``y_final``, ``clock``), which gives the same
 numbers as an uninterrupted run (bitwise for fixed-step RK4). A store made by a different sweep
 definition or model is refused unless ``overwrite=True``.
@@ -36,13 +37,15 @@ import numpy as np
 
 from ..dynamics.chaos import chaos_coords, chaos_layout
 from ..plugins import get_family
+from .chunks import ChunkFiles, check_raw_layout
 from .lock import StoreError, StoreLock
 from .plan import SweepPlan
 
 __all__ = ["STORE_FORMAT", "MemoryStore", "ZarrStore", "layout", "only_done", "open_sweep",
            "point_checksum"]
 
-STORE_FORMAT = 3  # bump when the store layout changes (3: message and checksum per point)
+STORE_FORMAT = 4  # bump when the store layout changes (3: message and checksum per point;
+#                   4: uncompressed chunks, read and written as files)
 MESSAGE_CHARS = 200
 """Characters of a point's status message kept in the store."""
 _UNCHECKED = ("done", "checksum")
@@ -184,8 +187,9 @@ class MemoryStore:
 
 
 class ZarrStore(MemoryStore):
-    """A Zarr (format 2) directory store, one chunk per point and variable, with one writer
-    (the lock) and checked points (module docstring)."""
+    """A Zarr (format 2) directory store, one uncompressed chunk per point and variable,
+    written and read back as files (:mod:`pipsym.sweep.chunks`), with one writer (the lock)
+    and checked points (module docstring)."""
 
     def __init__(self, plan: SweepPlan, path: Path, overwrite: bool) -> None:
         import zarr
@@ -197,12 +201,16 @@ class ZarrStore(MemoryStore):
         try:
             if overwrite and self.path.exists():
                 shutil.rmtree(self.path)
-            if self.path.exists():
-                self._check_existing()
-            else:
+            self.fresh = not self.path.exists()
+            if self.fresh:
                 self._create()
+            else:
+                self._check_existing()
             self.group = zarr.open_group(str(self.path), mode="r+", zarr_format=2)
             self.arrays = {name: self.group[name] for name in self.layout}
+            self._check_raw()
+            self.files = ChunkFiles(self.path, {name: (shape, dt) for name, (_, shape, dt, _)
+                                                in self.layout.items()}, len(plan.shape))
         except BaseException:
             self.lock.release()
             raise
@@ -225,58 +233,67 @@ class ZarrStore(MemoryStore):
                     f"store {self.path} was made with a different {what} ({key} "
                     f"{attrs.get(key)!r} != {want[key]!r}); use another path or overwrite=True")
 
+    def _check_raw(self) -> None:
+        bad = [why for name, arr in self.arrays.items()
+               if (why := check_raw_layout(name, arr.metadata)) is not None]
+        if bad:
+            raise StoreError(f"store {self.path}: per-point variables must be uncompressed "
+                             f"Zarr v2 chunks ({'; '.join(bad[:3])}); use another path or "
+                             "overwrite=True")
+
     def _create(self) -> None:
-        import dask.array as da
+        """The empty store: coordinates and ``groups`` written by xarray, the per-point
+        variables as Zarr v2 arrays without chunks (each reads as its fill value until its
+        point is written; integers as 0, i.e. not done), then the consolidated metadata. It is
+        built under a temporary name and renamed: it appears complete or not at all."""
         import xarray as xr
+        import zarr
 
         plan = self.plan
         dims = plan.dims
-        lead_chunks = (1,) * len(plan.shape)
-        data = {}
-        encoding = {}
-        for name, (idims, ishape, dt, fill) in self.layout.items():
-            arr = da.full((*plan.shape, *ishape), fill, dtype=dt, chunks=(*lead_chunks, *ishape))
-            data[name] = ((*dims, *idims), arr)
-            encoding[name] = {"chunks": (*lead_chunks, *ishape)}
-            if dt.startswith("f"):
-                encoding[name]["_FillValue"] = np.nan
-            else:
-                encoding[name]["_FillValue"] = None  # missing chunks read as 0 (not done)
         groups = np.broadcast_to(plan.groups, (*plan.shape, plan.groups.shape[-1])).copy()
-        data["groups"] = ((*dims, "param"), groups)
         coords = {**plan.coords(), **_inner_coords(plan)}
-        ds = xr.Dataset(data, coords=coords, attrs=_attrs(plan))
+        ds = xr.Dataset({"groups": ((*dims, "param"), groups)}, coords=coords,
+                        attrs=_attrs(plan))
         self.path.parent.mkdir(parents=True, exist_ok=True)
         tmp = self.path.with_name(self.path.name + ".creating")
         if tmp.exists():
             shutil.rmtree(tmp)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            ds.to_zarr(str(tmp), mode="w", compute=False, zarr_format=2, consolidated=True,
-                       encoding=encoding)
-        os.replace(tmp, self.path)  # the store appears complete or not at all
+            ds.to_zarr(str(tmp), mode="w", zarr_format=2, consolidated=False)
+            g = zarr.open_group(str(tmp), mode="r+", zarr_format=2)
+            for name, (idims, ishape, dt, _) in self.layout.items():
+                g.create_array(
+                    name, shape=(*plan.shape, *ishape), chunks=(*(1,) * len(dims), *ishape),
+                    dtype=dt, fill_value=np.nan if dt.startswith("f") else None,
+                    compressors=None, filters=None, order="C",
+                    chunk_key_encoding={"name": "v2", "separator": "."},
+                    attributes={"_ARRAY_DIMENSIONS": [*dims, *idims]})
+            zarr.consolidate_metadata(str(tmp), zarr_format=2)
+        os.replace(tmp, self.path)
 
-    def _read_all(self, name: str, idx: list[tuple[int, ...]]) -> tuple[dict, set]:
-        """The values of variable ``name`` at the points ``idx``, and the points whose chunk
-        cannot be read (truncated, corrupted)."""
-        arr, bad, out = self.arrays[name], set(), {}
-        try:
-            whole = np.asarray(arr[...])
-            return {i: whole[i] for i in idx}, bad
-        except Exception:  # noqa: BLE001 - some chunk is damaged: find which, point by point
-            pass
+    def _read_points(self, name: str, idx: list[tuple[int, ...]]) -> tuple[dict, set]:
+        """The values of variable ``name`` at the points ``idx`` (a chunk never written: its
+        fill value), and the points whose chunk cannot be read (truncated, unreadable)."""
+        fill = np.full(self.layout[name][1], self.layout[name][3], dtype=self.layout[name][2])
+        out, bad = {}, set()
         for i in idx:
             try:
-                out[i] = np.asarray(arr[i])
-            except Exception:  # noqa: BLE001 - a damaged chunk: recompute that point
+                v = self.files.read(name, i)
+            except (OSError, ValueError):  # a damaged chunk: recompute that point
                 bad.add(i)
+                continue
+            out[i] = fill if v is None else v
         return out, bad
 
     def done(self) -> np.ndarray:
         """The done mask, every done point read back and checked (module docstring); damaged
         points are marked not done (in the store too) and reported in a warning."""
-        flags, bad = self._read_all("done", [tuple(i) for i in np.ndindex(*self.plan.shape)])
         done = np.zeros(self.plan.shape, dtype=bool)
+        if self.fresh:
+            return done
+        flags, bad = self._read_points("done", [tuple(i) for i in np.ndindex(*self.plan.shape)])
         for i, v in flags.items():
             done[i] = bool(v)
         idx = [tuple(int(k) for k in i) for i in np.argwhere(done)]
@@ -284,7 +301,7 @@ class ZarrStore(MemoryStore):
         for name in self.layout:
             if name == "done":
                 continue
-            got, unreadable = self._read_all(name, idx)
+            got, unreadable = self._read_points(name, idx)
             bad |= unreadable
             for i, v in got.items():
                 values[i][name] = v
@@ -296,7 +313,7 @@ class ZarrStore(MemoryStore):
         if bad:
             for i in sorted(bad):
                 done[i] = False
-                self.arrays["done"][i] = 0
+                self.files.write("done", i, 0)
             where = "; ".join(self.plan.where(i) for i in sorted(bad)[:5])
             warnings.warn(f"store {self.path}: {len(bad)} point(s) damaged (unreadable chunk or "
                           f"checksum mismatch), recomputing them: {where}"
@@ -304,20 +321,30 @@ class ZarrStore(MemoryStore):
         return done
 
     def carry(self, index: tuple[int, ...]) -> dict[str, Any]:
-        return {"y_final": np.asarray(self.arrays["y_final"][index], dtype=float),
-                "clock": np.asarray(self.arrays["clock"][index], dtype=float),
-                "status": int(self.arrays["status"][index])}
+        return {"y_final": self.files.read("y_final", index).astype(float),
+                "clock": self.files.read("clock", index).astype(float),
+                "status": int(self.files.read("status", index))}
 
     def write(self, index: tuple[int, ...], res: Mapping[str, Any]) -> None:
         for name, v in self.values(res).items():
-            self.arrays[name][index] = v
-        self.arrays["done"][index] = 1  # last: the point counts only when all of it is on disk
+            self.files.write(name, index, v)
+        self.files.write("done", index, 1)  # last: the point counts only when all is on disk
 
     def close(self) -> None:
         self.lock.release()
 
     def dataset(self):
-        return open_sweep(self.path)
+        """The store's contents as an in-memory ``xarray.Dataset``, read as files (equal to
+        :func:`open_sweep` of the store, loaded)."""
+        every = [tuple(i) for i in np.ndindex(*self.plan.shape)]
+        self.data = {}
+        for name, (_, shape, dt, fill) in self.layout.items():
+            arr = np.full((*self.plan.shape, *shape), fill, dtype=dt)
+            got, _ = self._read_points(name, every)
+            for i, v in got.items():
+                arr[i] = v
+            self.data[name] = arr
+        return MemoryStore.dataset(self)
 
 
 def only_done(ds: Any) -> Any:
