@@ -94,6 +94,7 @@ def test_chaos_reductions_in_a_sweep():
     assert abs(lam[0, 0] - 0.9056) < 0.15 and abs(lam[1, 0]) < 0.05 and lam[1, 1] < -0.5
     K = ds["zero_one_K"].values
     assert K[0] > 0.9 and abs(K[1]) < 0.2
+    assert np.all(np.isnan(ds["lyapunov_stability"].values))  # DOPRI5: no fixed-step guard
 
 
 def test_bad_chaos_configuration_is_named():
@@ -130,6 +131,9 @@ def test_chaos_window_fraction_and_cost_are_the_direct_estimate():
     direct = lyapunov(lorenz, {"rho": 28.0}, y_obs, t0=40.0, t_end=50.0, n_exponents=1,
                       method="rk4", dt=0.005, renorm_dt=0.5)
     assert lam == pytest.approx(direct.lambda1, rel=1e-6)
+    # the fixed-step run's stability guard is stored per point: inside RK4's region here
+    ratio = float(ds["lyapunov_stability"])
+    assert 0.0 < ratio < 1.0 and ratio == pytest.approx(direct.stability["ratio"], rel=1e-6)
     assert 0.0 < float(ds["chaos_seconds"]) < float(ds["elapsed"])
     with pytest.raises(ParameterError, match="lyapunov_window"):
         RunConfig(chaos={"lyapunov": 1, "lyapunov_window": 1.5})

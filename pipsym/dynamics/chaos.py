@@ -10,6 +10,13 @@ stores, besides the usual reductions,
     installed, lambda_1 alone by the two-trajectory method
     (:func:`pipsym.dynamics.two_trajectory.two_trajectory`); ``estimator`` in the store's
     attributes says which.
+``lyapunov_stability``
+    The stability guard of a fixed-step tangent run (``method="rk4"``; docs/stability.md):
+    the largest h |lambda| of the Jacobian along the run over the method's stability boundary
+    in that direction. Above 1 the tangent map leaves the method's stability region and the
+    exponents are the method's, not the flow's (on the PIP's stick band at the sweep's RK4
+    step, for example); NaN for an adaptive method or the two-trajectory estimator. The
+    sweep stores it instead of warning at every point.
 ``chaos_seconds``
     Wall time of the point's chaos reductions (s), measured in the worker next to the point's
     ``elapsed`` (which includes it): ``elapsed - chaos_seconds`` is what the plain sweep spends
@@ -155,6 +162,7 @@ def chaos_layout(chaos: Mapping[str, Any] | None
     if k:
         lay["lyapunov"] = (("exponent",), (k,), "f8", np.nan)
         lay["lyapunov_stderr"] = (("exponent",), (k,), "f8", np.nan)
+        lay["lyapunov_stability"] = ((), (), "f8", np.nan)
     if chaos.get("zero_one") is not None:
         lay["zero_one_K"] = ((), (), "f8", np.nan)
     return lay
@@ -180,7 +188,8 @@ def _window_start(task: Mapping[str, Any], raw: Any) -> np.ndarray | None:
 
 
 def _exponents(kernel: Any, task: Mapping[str, Any], y0: np.ndarray, k: int,
-               cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+               cfg: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray, float]:
+    """The first k exponents, their standard errors and the stability guard's ratio."""
     t0 = float(task["t_obs"])
     t1 = t0 + float(cfg.get("lyapunov_window", LYAPUNOV_WINDOW)) * (float(task["t_end"]) - t0)
     renorm = cfg.get("renorm_dt") or 0.25 * float(cfg.get("unit", 4.0))
@@ -191,15 +200,16 @@ def _exponents(kernel: Any, task: Mapping[str, Any], y0: np.ndarray, k: int,
         if cfg.get("error_control") is not None:
             kw["error_control"] = bool(cfg["error_control"])
         res = lyap(kernel, np.asarray(task["p"]), y0, t0=t0, t_transient=t0, t_end=t1,
-                   n_exponents=k, **kw)
+                   n_exponents=k, stability="ignore", **kw)  # stored, not warned
+        ratio = res.stability.get("ratio", np.nan) if res.stability.get("n_checks") else np.nan
         return (np.asarray(res.exponents, dtype=float)[:k],
-                np.asarray(res.stderr, dtype=float)[:k])
+                np.asarray(res.stderr, dtype=float)[:k], float(ratio))
     res = two_trajectory(kernel, task["p"], y0, t0=t0, t_transient=t0, t_end=t1,
                          d0=cfg.get("d0", 1e-6), **kw)
     lam = np.full(k, np.nan)
     err = np.full(k, np.nan)
     lam[0], err[0] = res.lambda1, res.stderr
-    return lam, err
+    return lam, err, np.nan
 
 
 def chaos_reductions(kernel: Any, task: Mapping[str, Any], raw: Any) -> dict[str, Any]:
@@ -224,7 +234,8 @@ def chaos_reductions(kernel: Any, task: Mapping[str, Any], raw: Any) -> dict[str
     y0 = _window_start(task, raw) if k else None
     if k and y0 is not None:
         try:
-            out["lyapunov"], out["lyapunov_stderr"] = _exponents(kernel, task, y0, k, cfg)
+            (out["lyapunov"], out["lyapunov_stderr"],
+             out["lyapunov_stability"]) = _exponents(kernel, task, y0, k, cfg)
         except Exception:  # noqa: BLE001 - a failed estimate is a NaN point, the sweep goes on
             pass
     out["chaos_seconds"] = np.float64(time.perf_counter() - start)
