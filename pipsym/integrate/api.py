@@ -20,7 +20,7 @@ from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
 from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
 from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
-from .tableaus import METHODS, Method, RosenbrockMethod, step_budget
+from .tableaus import METHODS, Method, RosenbrockMethod, packed_tableau, step_budget
 from .validate import (
     check_kernel_function,
     count,
@@ -140,26 +140,27 @@ def _layout(mod: Any) -> _Layout:
                    angle_index)
 
 
-def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, bool]:
-    """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns ``(jac,
-    rhs_outputs, fused)``: placeholders for what the kernel lacks, and whether the driver
-    takes the outputs at step ends from the fused ``rhs_outputs`` (outputs observed, an
-    explicit method, a kernel with HAS_RHS_OUTPUTS)."""
-    check_kernel_function(mod.rhs, "rhs")
-    check_kernel_function(mod.events, "events")
-    check_kernel_function(mod.outputs, "outputs")
+def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[tuple, bool]:
+    """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns them as
+    the driver takes them (:class:`~pipsym.integrate.validate.KernelFunction`), in the
+    driver's order ``(rhs, rhs_outputs, jac, events, outputs)``, with placeholders for what the
+    kernel lacks, and whether the driver takes the outputs at step ends from the fused
+    ``rhs_outputs`` (outputs observed, an explicit method, a kernel with HAS_RHS_OUTPUTS)."""
+    rhs = check_kernel_function(mod.rhs, "rhs")
+    events = check_kernel_function(mod.events, "events")
+    outs = check_kernel_function(mod.outputs, "outputs")
     jac = getattr(mod, "jac", None)
     if jac is None:
         if isinstance(meth, RosenbrockMethod):
             raise ValueError(f"method = {meth.name!r} uses the kernel's Jacobian, and the kernel "
                              f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
         jac = no_jac
-    check_kernel_function(jac, "jac", JAC_ARGS)
+    jac = check_kernel_function(jac, "jac", JAC_ARGS)
     fused = (outputs and not isinstance(meth, RosenbrockMethod)
              and bool(getattr(mod, "HAS_RHS_OUTPUTS", False)))
-    rhs_out = mod.rhs_outputs if fused else no_rhs_outputs
-    check_kernel_function(rhs_out, "rhs_outputs", RHS_OUT_ARGS)
-    return jac, rhs_out, fused
+    rhs_out = check_kernel_function(mod.rhs_outputs if fused else no_rhs_outputs,
+                                    "rhs_outputs", RHS_OUT_ARGS)
+    return (rhs, rhs_out, jac, events, outs), fused
 
 
 def _method(method: Any) -> Method:
@@ -446,7 +447,7 @@ def integrate(
         poincare=_poincare(poincare, lay.state_names), h_max=h_max, h_min=h_min,
         runaway=runaway, event_tol=event_tol, min_event_gap=min_event_gap,
         max_rapid_events=max_rapid_events, max_steps=max_steps)
-    jac, rhs_out, cfg_a[0]["fused"] = _kernel_functions(mod, meth, outputs)
+    funcs, cfg_a[0]["fused"] = _kernel_functions(mod, meth, outputs)
     if not fixed and step == 0.0:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg_a[0]["h_max"]), rtol_f, atol_a,
                              meth.order)
@@ -459,8 +460,8 @@ def integrate(
     E = np.empty((me, 3 + n))
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
-    driver(evmode == EV_LOCATE)(mod.rhs, rhs_out, jac, mod.events, mod.outputs, y0a, pa,
-                                meth.packed(), cfg_a, atol_a, term, ob, E, st, yo)
+    driver(evmode == EV_LOCATE)(*funcs, y0a, pa, packed_tableau(meth), cfg_a, atol_a, term, ob,
+                                E, st, yo)
 
     res = collect(
         st[0], ob, E, yo, state_names=lay.state_names, n_out=lay.n_out, outputs=outputs,

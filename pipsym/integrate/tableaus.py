@@ -32,6 +32,7 @@ matrix A (row i: a_ij, j < i), row s the weights b, row s + 1 the error weights 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction as F
@@ -222,6 +223,13 @@ DOPRI5 = Method(
 # Hairer's DOP853 (dop853.py): order 8, estimators of orders 5 and 3, 7th-order dense output
 # with 3 extra stages.
 DOP853 = Method(**method_fields())
+
+
+@functools.cache
+def packed_tableau(method: Method) -> np.ndarray:
+    """``method.packed()``, built once per method (the conversion of the exact coefficients
+    to floats costs more than a short run): the compiled drivers only read it."""
+    return method.packed()
 
 
 @dataclass(frozen=True)

@@ -124,7 +124,7 @@ from .api import (
 )
 from .config import FAIL_MAX_STEPS, STATE
 from .raw import _status_message
-from .tableaus import METHODS, RosenbrockMethod
+from .tableaus import METHODS, RosenbrockMethod, packed_tableau
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
 from .tangent_stability import stability_rows
 from .validate import count, event_gradients, kernel_jvp, kernel_module, pos_float
@@ -313,7 +313,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     if isinstance(meth, RosenbrockMethod):
         raise ValueError(f"method = {method!r}: tangent integration needs an explicit "
                          f"Runge-Kutta method ({', '.join(_explicit_methods())})")
-    T = meth.packed()
+    T = packed_tableau(meth)
     event_names = tuple(getattr(mod, "EVENT_NAMES", ()))
     evmode, term = _event_mode(events, meth, (), event_names)
     phi = _initial_vectors(phi0, n_vectors, n)
@@ -324,7 +324,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     if 8 * cap * (k + 1) > 2**30:
         raise ValueError(f"renorm_dt = {renorm_dt} over t = {t0} .. {t1} gives {cap} intervals; "
                          "pass a larger renorm_dt or max_renorm=")
-    jac = _kernel_functions(mod, meth, False)[0]
+    (rhs, _, jac, events, _), _ = _kernel_functions(mod, meth, False)
     jvp, fused = kernel_jvp(mod)
     ej, ed = event_gradients(mod, saltation)
     if not fixed:
@@ -346,7 +346,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     logr = np.zeros((cap, k))
     taus = np.zeros(cap)
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
-    tangent_driver()(mod.rhs, jac, jvp, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc,
+    tangent_driver()(rhs, jac, jvp, events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc,
                      ts, st, yo, phi, lsum, logr, taus, gext, SB)
     r = _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
         cfg_a[0]["max_steps"]), float(cfg_a[0]["runaway"]),

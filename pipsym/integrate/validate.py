@@ -16,12 +16,17 @@ import numba
 import numpy as np
 from numba import types
 
+# numba's wrapper-address protocol (numba.experimental.function_type's documented extension
+# point for first-class functions) and its address lookup for a dispatcher
+from numba.experimental.function_type import WrapperAddressProtocol, _get_wrapper_address
+from numba.extending import typeof_impl
+
 # absolute import: tests/test_compile_cache.py runs a copy of this package under another name
 from pipsym.validation import ParameterError, check_int, check_real
 
 from .driver import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_OUT_ARGS
 
-_CHECKED_FUNCS: dict[int, Any] = {}
+_CHECKED_FUNCS: dict[int, KernelFunction] = {}
 
 
 @numba.njit(cache=True)
@@ -52,11 +57,48 @@ def kernel_module(kernel: Any) -> Any:
     return mod
 
 
-def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> None:
-    """Compile (or load) the kernel function for the contract signature ``args`` and check it."""
+class KernelFunction(WrapperAddressProtocol):
+    """A checked kernel function as the compiled drivers receive it: numba's wrapper-address
+    protocol, with the address of the compiled function resolved once.
+
+    The drivers take the kernel's functions as first-class functions (``types.FunctionType``).
+    Passed as a numba dispatcher, each one is looked up again at every call (its compile
+    result for the signature, then its wrapper's address): about 15 us a function, 10
+    functions a call, most of the 0.36 ms a short ``integrate`` call cost. An object with
+    ``__wrapper_address__`` is typed from :meth:`signature` and unboxed by reading the
+    address, so the lookup is done once per kernel function here. It keeps the dispatcher
+    (and so the compiled code) alive.
+    """
+
+    __slots__ = ("address", "dispatcher", "fntype", "sig")
+
+    def __init__(self, dispatcher: Any, sig: Any) -> None:
+        self.dispatcher = dispatcher
+        self.sig = sig
+        self.address = _get_wrapper_address(dispatcher, sig)
+        self.fntype = types.FunctionType(sig)
+
+    def __wrapper_address__(self) -> int:
+        return self.address
+
+    def signature(self) -> Any:
+        return self.sig
+
+
+@typeof_impl.register(KernelFunction)
+def _typeof_kernel_function(val: KernelFunction, c: Any) -> Any:
+    """Its first-class function type, built once (numba's generic rule for the protocol
+    builds a new ``FunctionType`` from the signature at every call)."""
+    return val.fntype
+
+
+def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> KernelFunction:
+    """Compile (or load) the kernel function for the contract signature ``args``, check it,
+    and return it as the drivers take it (:class:`KernelFunction`; cached per function)."""
     key = id(func)
-    if _CHECKED_FUNCS.get(key) is func:
-        return
+    done = _CHECKED_FUNCS.get(key)
+    if done is not None and done.dispatcher is func:
+        return done
     if not hasattr(func, "compile") or not hasattr(func, "overloads"):
         raise TypeError(
             f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
@@ -78,7 +120,8 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
             f"{'tr J (a float)' if returns == types.float64 else 'None'}, "
             f"it returns {cres.signature.return_type}"
         )
-    _CHECKED_FUNCS[key] = func
+    done = _CHECKED_FUNCS[key] = KernelFunction(func, cres.signature)
+    return done
 
 
 def index_of(spec: Any, names: Sequence[str], what: str) -> int:
@@ -120,16 +163,14 @@ def event_gradients(mod: Any, saltation: bool) -> tuple[Any, Any]:
                 f"kernel {getattr(mod, 'VARIANT', mod.__name__)!r} has no events_jac/events_dt "
                 "(kernel contract v2): the saltation matrices need them; re-emit the kernel "
                 "or pass saltation=False")
-        return no_jac, mod.events
-    check_kernel_function(ej, "events_jac", JAC_ARGS)
-    check_kernel_function(ed, "events_dt")
-    return ej, ed
+        return (check_kernel_function(no_jac, "events_jac", JAC_ARGS),
+                check_kernel_function(mod.events, "events"))
+    return check_kernel_function(ej, "events_jac", JAC_ARGS), check_kernel_function(ed, "events_dt")
 
 
 def kernel_jvp(mod: Any) -> tuple[Any, int]:
     """The kernel's fused tangent product ``jvp`` and 1, or a placeholder and 0 (a module
     without ``HAS_JVP``: the loop multiplies ``jac``'s matrix instead)."""
     if not getattr(mod, "HAS_JVP", False):
-        return no_jvp, 0
-    check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
-    return mod.jvp, 1
+        return check_kernel_function(no_jvp, "jvp", JVP_ARGS), 0
+    return check_kernel_function(mod.jvp, "jvp", JVP_ARGS), 1
