@@ -32,7 +32,6 @@ matrix A (row i: a_ij, j < i), row s the weights b, row s + 1 the error weights 
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass, field
 from fractions import Fraction as F
@@ -225,11 +224,17 @@ DOPRI5 = Method(
 DOP853 = Method(**method_fields())
 
 
-@functools.cache
+_PACKED: dict[int, tuple[Method, np.ndarray]] = {}
+
+
 def packed_tableau(method: Method) -> np.ndarray:
     """``method.packed()``, built once per method (the conversion of the exact coefficients
-    to floats costs more than a short run): the compiled drivers only read it."""
-    return method.packed()
+    to floats costs more than a short run): the compiled drivers only read it. Keyed by the
+    method object (hashing its exact coefficients would cost as much as packing them)."""
+    hit = _PACKED.get(id(method))
+    if hit is None or hit[0] is not method:
+        hit = _PACKED[id(method)] = (method, method.packed())
+    return hit[1]
 
 
 @dataclass(frozen=True)
