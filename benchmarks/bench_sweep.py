@@ -123,6 +123,52 @@ def bench_parallel(n_drive: int, rounds: int) -> dict:
             "identical_results": bool(same)}
 
 
+def bench_store(tmp: Path, n_points: int = 100, rounds: int = 3) -> dict:
+    """Writing and reading a point of the Fig. 8 sweep's store, side by side in one run: as
+    the store does it (chunk files, ``pipsym.sweep.chunks``) and through zarr-python's
+    ``array[index] = value`` (the store's previous writer; the same uncompressed chunks).
+    Median over ``rounds`` of ``n_points`` points each, ms per point."""
+    import zarr
+
+    from pipsym.sweep.store import ZarrStore
+
+    s = fig8_sweep(201, name="bench-store")
+    plan = S.SweepPlan(s)
+    _, spec = plan.spec(plan.lines[0], 0)
+    task = S.start_task(None, {**spec, "window": 1.0})
+    res = S.run_point(task)  # one short point's result: the values written per point
+    st = ZarrStore(plan, tmp / "store.zarr", overwrite=True)
+    try:
+        vals = {**st.values(res), "done": np.asarray(1, dtype="u1")}
+        arrays = {name: zarr.open_group(str(st.path), mode="r+", zarr_format=2)[name]
+                  for name in vals}
+        index = [tuple(i) for i in np.ndindex(*plan.shape)][:n_points]
+        ms: dict[str, list[float]] = {"chunk files": [], "zarr": [], "read, chunk files": [],
+                                      "read, zarr": []}
+        for _ in range(rounds):
+            t = time.perf_counter()
+            for i in index:
+                st.write(i, res)
+            ms["chunk files"].append((time.perf_counter() - t) / n_points * 1e3)
+            t = time.perf_counter()
+            for i in index:
+                for name, v in vals.items():
+                    arrays[name][i] = v
+            ms["zarr"].append((time.perf_counter() - t) / n_points * 1e3)
+            t = time.perf_counter()
+            for name in vals:
+                st._read_points(name, index)
+            ms["read, chunk files"].append((time.perf_counter() - t) / n_points * 1e3)
+            t = time.perf_counter()
+            for name in vals:
+                np.asarray(arrays[name][...])
+            ms["read, zarr"].append((time.perf_counter() - t) / len(index) * 1e3)
+    finally:
+        st.close()
+    return {"n_points": n_points, "variables": len(vals), "rounds": rounds,
+            "ms_per_point": {k: float(np.median(v)) for k, v in ms.items()}}
+
+
 def bench_memory() -> dict:
     g = pip.paper_groups("pip_viv", Ur=6.0, mu0=0.2, drive=3.64)
     out = {}
@@ -147,7 +193,14 @@ def bench_memory() -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="smaller sweeps (smoke test)")
+    ap.add_argument("--store", action="store_true",
+                    help="only the store's write/read cost per point (about 20 s)")
     args = ap.parse_args(argv)
+    if args.store:
+        with tempfile.TemporaryDirectory() as d:
+            out = bench_store(Path(d))
+        print(json.dumps(out, indent=2))
+        return 0
     n_full, n_par = (21, 8) if args.quick else (201, 201)
     load0 = _load()
     with tempfile.TemporaryDirectory() as d:

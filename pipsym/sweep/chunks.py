@@ -66,23 +66,29 @@ class ChunkFiles:
     def __init__(self, root: Path, variables: dict[str, tuple[tuple[int, ...], str]],
                  n_lead: int) -> None:
         self.root = Path(root)
+        self._root = str(self.root)
+        self._pid = os.getpid()
         self.n_lead = n_lead
         self.spec = {name: (tuple(shape), np.dtype(dt)) for name, (shape, dt) in
                      variables.items()}
 
-    def path(self, name: str, index: tuple[int, ...]) -> Path:
+    def path(self, name: str, index: tuple[int, ...]) -> str:
         """The chunk file of variable ``name`` at the point ``index``."""
         inner = len(self.spec[name][0])
-        return self.root / name / ".".join(str(int(i)) for i in (*index, *(0,) * inner))
+        key = ".".join([str(int(i)) for i in index] + ["0"] * inner)
+        return os.path.join(self._root, name, key)
 
     def write(self, name: str, index: tuple[int, ...], value: Any) -> None:
         """Write a point's value of ``name`` atomically (a temporary file, then a rename)."""
         shape, dtype = self.spec[name]
-        data = np.ascontiguousarray(np.asarray(value, dtype=dtype).reshape(shape))
+        data = np.asarray(value, dtype=dtype)
+        if data.shape != shape:
+            data = data.reshape(shape)
         final = self.path(name, index)
-        tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+        head, tail = os.path.split(final)
+        tmp = os.path.join(head, f".{tail}.{self._pid}.tmp")
         with open(tmp, "wb") as f:
-            f.write(data.tobytes())
+            f.write(data.tobytes())  # C order, whatever the array's layout
         os.replace(tmp, final)
 
     def read(self, name: str, index: tuple[int, ...]) -> np.ndarray | None:
@@ -94,12 +100,13 @@ class ChunkFiles:
             The file does not hold exactly one value of the variable's shape and dtype.
         """
         shape, dtype = self.spec[name]
+        path = self.path(name, index)
         try:
-            raw = self.path(name, index).read_bytes()
+            with open(path, "rb") as f:
+                raw = f.read()
         except FileNotFoundError:
             return None
         want = dtype.itemsize * int(np.prod(shape, dtype=np.int64))
         if len(raw) != want:
-            raise DamagedChunk(f"{self.path(name, index)}: {len(raw)} bytes, a value of "
-                               f"{name} has {want}")
+            raise DamagedChunk(f"{path}: {len(raw)} bytes, a value of {name} has {want}")
         return np.frombuffer(raw, dtype=dtype).reshape(shape).copy()
