@@ -115,13 +115,14 @@ def compare(base: Path, rounds: int, probe_args: list[str]) -> dict:
     sides = {"base": base, "work": None}
     for tree in sides.values():  # warm numba caches (compile once per tree), not recorded
         run_probe(tree, "--mode", "first")
-    data = {s: {"steps": [], "sweep": [], "first": []} for s in sides}
+    data = {s: {"steps": [], "sweep": [], "calls": [], "first": []} for s in sides}
     for r in range(rounds):
         order = list(sides.items()) if r % 2 == 0 else list(sides.items())[::-1]
         for side, tree in order:
             out, _ = run_probe(tree, *probe_args)
             data[side]["steps"].append(out["steps_ns"])
             data[side]["sweep"].append(out["sweep"])
+            data[side]["calls"].append(out["calls_us"])
             _, first = run_probe(tree, "--mode", "first")
             data[side]["first"].append(first)
             print(f"  round {r + 1}/{rounds} {side}: simulate "
@@ -138,6 +139,9 @@ METRICS = [  # (group, key, label, lower is better)
     ("steps", "simulate", "simulate() with defaults, ns/step", True),
     ("sweep", "points_per_cpu_s", "reduced Fig. 8 sweep, points per CPU second", False),
     ("sweep", "ns_per_step_cpu", "reduced Fig. 8 sweep, CPU ns/step", True),
+    ("calls", "integrate_dopri5", "a short integrate() call, DOPRI5+events, us", True),
+    ("calls", "integrate_rk4", 'a short integrate(method="rk4") call, us', True),
+    ("calls", "lyapunov", "a short pipsym.lyapunov call (Lorenz, 3 exponents), us", True),
     ("first", "cpu_s", "time to first result (fresh process, warm cache), CPU s", True),
     ("first", "wall_s", "time to first result, wall s (load-dependent)", True),
 ]

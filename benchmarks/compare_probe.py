@@ -8,6 +8,8 @@
   kernel loop (a control: the kernel is the same in both revisions), ``integrate(method="rk4")``
   with outputs off and with defaults, and ``simulate()`` with defaults; then the throughput of
   a reduced Fig. 8 sweep run in this process (points per CPU second and per wall second);
+  then the wall time of a call too short to matter (``integrate`` DOPRI5 and RK4 over 1e-3 of
+  the Fig. 9 case, ``pipsym.lyapunov`` of Lorenz over 2 time units);
 * ``--mode first``: import pipsym and run a short default simulation (time to first result;
   the caller times the whole process).
 """
@@ -28,7 +30,7 @@ if os.environ.get("PIPSYM_PROBE_ISOLATE"):
     # working tree: drop it, so a missing module is missing.
     sys.meta_path[:] = [f for f in sys.meta_path if "editable" not in repr(f).lower()]
 
-from common import CASES, median_times, paper_groups  # noqa: E402
+from common import CASES, case_inputs, median_times, paper_groups  # noqa: E402
 
 STEP_ROWS = ("bare", "integrate_off", "integrate", "simulate")
 
@@ -66,6 +68,40 @@ def measure_sweep(n_drive: int, periods: float) -> dict:
             "ns_per_step_cpu": 1e9 * cpu / steps}
 
 
+def measure_calls(repeats: int = 300) -> dict:
+    """Wall us per call of a run too short to matter (the per-call cost that shooting,
+    continuation and small sweeps pay): ``integrate`` of the Fig. 9 case over 1e-3 with
+    DOPRI5+events and with RK4, and ``pipsym.lyapunov`` of Lorenz over 2 time units (all three
+    exponents); median of ``repeats`` after a warm-up call."""
+    import statistics
+    import warnings
+
+    import pipsym
+    from pipsym.integrate import integrate
+
+    variant, p, y0, _ = case_inputs("fig9")
+    kernel = pipsym.load(variant)
+    lorenz = Path(__file__).resolve().parents[1] / "examples" / "generated" / "lorenz.py"
+    calls = {
+        "integrate_dopri5": lambda: integrate(kernel, y0, p, (0.0, 1e-3), method="dopri5"),
+        "integrate_rk4": lambda: integrate(kernel, y0, p, (0.0, 1e-3), method="rk4", dt=1e-4),
+        "lyapunov": lambda: pipsym.lyapunov(str(lorenz), None, [1.0, 1.0, 20.0], t_end=2.0,
+                                            n_exponents=3, renorm_dt=1.0, rtol=1e-6),
+    }
+    out = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for name, call in calls.items():
+            call()
+            ts = []
+            for _ in range(repeats):
+                t = time.perf_counter()
+                call()
+                ts.append(time.perf_counter() - t)
+            out[name] = 1e6 * statistics.median(ts)
+    return out
+
+
 def first_result() -> float:
     import pipsym
 
@@ -87,7 +123,8 @@ def main(argv: list[str] | None = None) -> int:
         out = {"t_end": first_result()}
     else:
         out = {"steps_ns": measure_steps(args.steps, args.repeat),
-               "sweep": measure_sweep(args.sweep_drives, args.sweep_periods)}
+               "sweep": measure_sweep(args.sweep_drives, args.sweep_periods),
+               "calls_us": measure_calls()}
     out["where"] = where()
     print("PROBE-JSON " + json.dumps(out))
     return 0

@@ -278,6 +278,12 @@ def load(variant: str | Path | ModuleType) -> Kernel:
     KernelError
         For an unknown name (listing the known ones), a missing file, or a module that does not
         follow the kernel contract.
+
+    Notes
+    -----
+    A kernel is loaded once per process: by name, and by file as long as the file is unchanged
+    (a regenerated file is loaded anew; its modification time and size are checked at every
+    call).
     """
     if isinstance(variant, Kernel):
         return variant
@@ -285,16 +291,40 @@ def load(variant: str | Path | ModuleType) -> Kernel:
         return _check(variant, f"module {variant.__name__}")
     text = str(variant)
     if isinstance(variant, Path) or text.endswith(".py"):
-        path = Path(text)
-        if not path.is_file():
-            raise KernelError(f"no kernel module at {path}")
-        name = f"pipsym_user_kernels.{path.stem}"
-        spec = importlib.util.spec_from_file_location(name, path)
-        module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-        sys.modules[name] = module
-        spec.loader.exec_module(module)  # type: ignore[union-attr]
-        return _check(module, str(path))
+        return _load_file(Path(text))
+    hit = _LOADED.get(text)
+    if hit is not None:
+        return hit[1]
     known = available_variants()
     if text not in known:
         raise KernelError(f"unknown variant {text!r}; known variants: {', '.join(known)}")
-    return _check(importlib.import_module(f"pipsym.generated.{text}"), f"variant {text}")
+    kernel = _check(importlib.import_module(f"pipsym.generated.{text}"), f"variant {text}")
+    _LOADED[text] = (None, kernel)
+    return kernel
+
+
+_LOADED: dict[str, tuple[tuple[int, int] | None, Kernel]] = {}
+"""Kernels loaded in this process: by variant name, and by resolved file path with the file's
+(mtime, size) when it was loaded."""
+
+
+def _load_file(path: Path) -> Kernel:
+    """The kernel module at ``path``, executed once per version of the file: loading the same
+    unchanged file again returns the same kernel (executing it again would make new numba
+    dispatchers, and cost their cache loads, about 20 ms, at every call that names the file);
+    a file changed since (regenerated after a model change) is loaded anew."""
+    if not path.is_file():
+        raise KernelError(f"no kernel module at {path}")
+    stat = path.stat()
+    key, stamp = str(path.resolve()), (stat.st_mtime_ns, stat.st_size)
+    hit = _LOADED.get(key)
+    if hit is not None and hit[0] == stamp:
+        return hit[1]
+    name = f"pipsym_user_kernels.{path.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
+    sys.modules[name] = module
+    spec.loader.exec_module(module)  # type: ignore[union-attr]
+    kernel = _check(module, str(path))
+    _LOADED[key] = (stamp, kernel)
+    return kernel

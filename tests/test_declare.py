@@ -48,6 +48,7 @@ def test_a_model_file_written_here_derives_loads_and_integrates(tmp_path):
                     str(out)], check=True, capture_output=True)
     k = load(out / "oscillator.py")
     assert k.state_names == ("x", "dx") and k.param_names == ("zeta", "w_f")
+    assert load(str(out / "oscillator.py")) is k  # an unchanged file is executed once
     assert k.param_ranges == {"zeta": (0.0, 1.0), "w_f": (0.0, np.inf)}
     np.testing.assert_array_equal(k.default_state, [1.0, 0.0])
     assert k.drive is None and k.family is None and "tau = omega_n" in k.description
@@ -70,6 +71,12 @@ def test_a_model_file_written_here_derives_loads_and_integrates(tmp_path):
                      progress=False)
     x_end = ds["y_final"].sel(state="x").values.ravel()
     np.testing.assert_allclose(x_end, [_decay(0.1, 10.0), _decay(0.3, 10.0)], atol=1e-8)
+    # a regenerated file is loaded anew (here: its default state edited)
+    path = out / "oscillator.py"
+    path.write_text(path.read_text().replace("'default_state': [1.0, 0.0]",
+                                             "'default_state': [2.0, 0.0]"))
+    k2 = load(path)
+    assert k2 is not k and k2.default_state[0] == 2.0 and k.default_state[0] == 1.0
 
 
 def _decay(z: float, t: float) -> float:
