@@ -3,7 +3,6 @@ definitions, stores and worker tasks carry instead of a module object."""
 
 from __future__ import annotations
 
-import functools
 from pathlib import Path
 from types import ModuleType
 from typing import Any
@@ -41,10 +40,10 @@ def kernel_ref(variant: Any) -> str:
     return text
 
 
-@functools.lru_cache(maxsize=64)
 def cached_kernel(ref: str) -> Kernel:
-    """:func:`pipsym.kernels.load` once per process and reference (a module file is executed
-    once, not once per sweep point)."""
+    """:func:`pipsym.kernels.load` of a reference, its errors as ``ParameterError`` naming
+    the variant (``load`` executes a module file once per version of the file, not once per
+    sweep point)."""
     try:
         return load(ref)
     except KernelError as err:
