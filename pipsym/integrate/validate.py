@@ -67,7 +67,9 @@ class KernelFunction(WrapperAddressProtocol):
     functions a call, most of the 0.36 ms a short ``integrate`` call cost. An object with
     ``__wrapper_address__`` is typed from :meth:`signature` and unboxed by reading the
     address, so the lookup is done once per kernel function here. It keeps the dispatcher
-    (and so the compiled code) alive.
+    (and so the compiled code) alive. Calls through it go through the function's C wrapper
+    (a dispatcher also hands numba its internal entry point): measured side by side on 5e5
+    RK4 steps of the PIP, 248.1 against 247.1 ns per step (median of 15 alternating rounds).
     """
 
     __slots__ = ("address", "dispatcher", "fntype", "sig")
