@@ -167,17 +167,17 @@ def _beyond(y, bound):
 
 
 @jit_hot
-def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
+def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, rhs_out, wo):
     """The method's trial step (methods.trial). For an explicit method the driver runs the
     stages itself: the last stage f(t + h, ynew) comes from the kernel's fused ``rhs_out``
     inside the observation window of a run that observes outputs (``cfg.fused``; the outputs
     at the step end are then in ``wo``, ``st.out_fresh``), and the error estimate is formed
     only for an adaptive step."""
     if is_rosenbrock(T):
-        st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+        st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, Y, ynew, yerr, Wk)
         return
     s = T.shape[1] - 1
-    explicit_stages(rhs, T, t, y, h, p, K, ynew)
+    explicit_stages(rhs, T, t, y, h, p, K, Y, ynew)
     fused = False
     if rhs_out is not None:  # (compiled out for callers without it)
         if cfg.fused != 0 and st.started != 0:
@@ -208,7 +208,7 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
         return _STOP, 0.0, False
     h_try, last = _choose_step(cfg, st, t)
     st.h_orig = h_try
-    _trial(rhs, jac, T, cfg, st, p, t, y, h_try, K, ynew, yerr, Wk, rhs_out, wo)
+    _trial(rhs, jac, T, cfg, st, p, t, y, h_try, K, Y, ynew, yerr, Wk, rhs_out, wo)
     st.code = 0
     if cfg.evmode != EV_OFF:
         events(t + h_try, ynew, p, G[G1])  # non-finite values count as no switch

@@ -35,34 +35,38 @@ def combine(y, h, T, row, K, ncols, out):
 
 
 @jit
-def trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
+def trial(rhs, jac, T, t, y, h, p, K, Y, ynew, yerr, Wk):
     """One trial step of the packed method ``T`` from (t, y) of size h.
 
     ``K[0]`` = f(t, y) on entry. Fills the stage derivatives K[1:s], ``ynew``, ``K[s]`` =
     f(t + h, ynew) and the error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero
-    without an embedded pair). The stage states are built in ``ynew`` and not kept (see
-    :func:`stage_states`). Returns the number of new rhs evaluations (s). A Rosenbrock
-    method (more rows in ``T``) runs :func:`rosenbrock.rosenbrock_trial` with the kernel's
-    ``jac`` and the workspace ``Wk``; explicit methods use neither.
+    without an embedded pair); an explicit method leaves its internal stage states in
+    Y[1:s] (:func:`explicit_stages`). Returns the number of new rhs evaluations (s). A
+    Rosenbrock method (more rows in ``T``) runs :func:`rosenbrock.rosenbrock_trial` with the
+    kernel's ``jac`` and the workspace ``Wk`` (and leaves ``Y`` alone); explicit methods use
+    neither.
     """
     s = T.shape[1] - 1
     if is_rosenbrock(T):
         return rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
-    explicit_stages(rhs, T, t, y, h, p, K, ynew)
+    explicit_stages(rhs, T, t, y, h, p, K, Y, ynew)
     rhs(t + h, ynew, p, K[s])
     embedded_error(T, h, K, yerr)
     return s
 
 
 @jit_hot
-def explicit_stages(rhs, T, t, y, h, p, K, ynew):
+def explicit_stages(rhs, T, t, y, h, p, K, Y, ynew):
     """The stages of an explicit trial step: K[1:s] and ``ynew`` (not K[s] = f(t + h, ynew),
     which the caller evaluates: :func:`trial`, or the driver with the kernel's fused
-    ``rhs_outputs`` when it observes outputs)."""
+    ``rhs_outputs`` when it observes outputs). The internal stage states
+    Y[i] = y + h sum_j a_ij K[j] are built in Y[1:s] and kept there: the event locator's
+    stage check (events._stage_pullback) and the tangent loop's stages
+    (tangent_loop.tangent_trial) are taken at them."""
     s = T.shape[1] - 1
     for i in range(1, s):
-        combine(y, h, T, i, K, i, ynew)
-        rhs(t + T[s + 2, i] * h, ynew, p, K[i])
+        combine(y, h, T, i, K, i, Y[i])
+        rhs(t + T[s + 2, i] * h, Y[i], p, K[i])
     combine(y, h, T, s, K, s, ynew)
 
 
@@ -81,16 +85,6 @@ def embedded_error(T, h, K, yerr):
                 yerr[i] += e * K[j, i]
     if extended(T):
         mixed_error(T, h, K, yerr)
-
-
-@jit
-def stage_states(T, y, h, K, Y):
-    """The internal stage states Y[i] = y + h sum_j a_ij K[j], i = 1 .. s - 1 (Y[0] = y)."""
-    s = T.shape[1] - 1
-    for i in range(y.shape[0]):
-        Y[0, i] = y[i]
-    for r in range(1, s):
-        combine(y, h, T, r, K, r, Y[r])
 
 
 @jit_hot

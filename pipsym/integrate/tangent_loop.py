@@ -44,7 +44,7 @@ from .driver import (
     step_control,
 )
 from .events import G0, G_ROWS, GN
-from .methods import combine, embedded_error, stage_states
+from .methods import combine, embedded_error
 from .tangent_stability import ensure_eigen, stability_check
 
 __all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "tangent_driver",
@@ -122,8 +122,9 @@ def jacobian_product(jac, jvp, fused, t, y, p, Z, out, J):
 def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J,
                   tr0):
     """The tangent vectors' trial step along the state's trial (t, y) -> (t + h, ynew), with
-    the state's stage derivatives in ``K`` (tangent.py, "the exact derivative of the discrete
-    step"): Phin = D(step)(y) Phi.
+    the state's stage derivatives in ``K`` and its internal stage states in Y[1:s] (as the
+    trial left them: methods.explicit_stages) (tangent.py, "the exact derivative of the
+    discrete step"): Phin = D(step)(y) Phi.
 
     On entry ``KP[0]`` = J(t, y) Phi and ``tr0`` = tr J(t, y) (the previous step's end). Fills
     the stage products KP[1 .. s - 1], ``Phin`` and KP[s] = J(t + h, ynew) Phin (the error
@@ -133,7 +134,6 @@ def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin,
     tr J(t + h, ynew).
     """
     s = T.shape[1] - 1
-    stage_states(T, y, h, K, Y)
     tr = h * T[s, 0] * tr0
     for i in range(1, s):
         combine(PhiF, h, T, i, KPF, i, PhinF)  # the stage's tangent vectors Z_i
