@@ -99,9 +99,10 @@ def _trial_steps(rhs, jac, T, t0, y0, p, dt, n, out):  # pragma: no cover - comp
     y = np.empty(m)
     y[:] = y0
     ynew, yerr, Wk = np.empty(m), np.empty(m), np.zeros((2 * m + 6, m))
+    Y = np.zeros((s, m))  # the stage states
     rhs(t0, y, p, K[0])
     for i in range(n):
-        trial(rhs, jac, T, t0 + i * dt, y, dt, p, K, ynew, yerr, Wk)
+        trial(rhs, jac, T, t0 + i * dt, y, dt, p, K, Y, ynew, yerr, Wk)
         for j in range(m):
             y[j] = ynew[j]
             K[0, j] = K[s, j]

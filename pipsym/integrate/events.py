@@ -56,7 +56,7 @@ from __future__ import annotations
 import math
 
 from .config import EPS, crossed, flipped, jit, jit_hot
-from .methods import build_rc, dense, stage_states, trial
+from .methods import build_rc, dense, trial
 
 # rows of the event-value workspace G (m columns)
 G0 = 0  # at the current point
@@ -165,11 +165,11 @@ def _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull):
     A stage at c = 1 (RK4's k4 state, DOPRI5's k6) differs from the step's result by O(h^3):
     the step is pulled back by twice that stage's distance to the surface (in time, at the
     event's mean rate over the step); an earlier stage that crossed means the trajectory
-    grazes the surface: back to half that stage's time.
+    grazes the surface: back to half that stage's time. The stage states are the trial's, in
+    ``Y`` (methods.explicit_stages).
     """
     m = G.shape[1]
     ns = T.shape[1] - 1
-    stage_states(T, y, h_e, K, Y)
     for s in range(1, ns):
         c = T[ns + 2, s]
         events(t + c * h_e, Y[s], p, G[GS])
@@ -276,9 +276,9 @@ def _dense_root(events, T, p, t, y, ynew, K, h, rc, G, ttol, wy):
 
 
 @jit_hot
-def _trial_end(rhs, jac, events, T, p, t, y, h, K, ynew, yerr, G, st, Wk):
+def _trial_end(rhs, jac, events, T, p, t, y, h, K, Y, ynew, yerr, G, st, Wk):
     """A re-step of size h from (t, y), its end's event values in G[G1]; whether it crossed."""
-    st.cnt_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+    st.cnt_rhs += trial(rhs, jac, T, t, y, h, p, K, Y, ynew, yerr, Wk)
     events(t + h, ynew, p, G[G1])
     st.cnt_events += 1
     return crossed(G[G0], G[G1])
@@ -290,7 +290,7 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
     """Replace a trial step that crosses a switching surface by one that ends on it.
 
     On entry the trial (t, y) -> (t + h_try, ynew) is in K, ynew, yerr and its end event
-    values in G[G1] (with a side change); Y is workspace for the stage states. Side changes at
+    values in G[G1] (with a side change); every trial leaves its stage states in Y. Side changes at
     round-off level are dropped first (:func:`drop_roundoff_flips`). The step size h is
     searched so that the method's own step from (t, y) ends on the surface: phi(h) = g_k(y_h)
     is bracketed in [h_lo, h_hi] (h_lo: the end and all internal stages on the old side;
@@ -337,7 +337,7 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
         if h_hi - h_lo <= ttol or t + h_e <= t:
             collapsed = True
             break
-        crossed_last = _trial_end(rhs, jac, events, T, p, t, y, h_e, K, ynew, yerr, G, st, Wk)
+        crossed_last = _trial_end(rhs, jac, events, T, p, t, y, h_e, K, Y, ynew, yerr, G, st, Wk)
         h_done = h_e
         if crossed_last:
             h_hi, phi_hi, hi_is_stage = h_e, G[G1, kev], False
@@ -375,7 +375,7 @@ def locate_step(rhs, jac, events, T, p, t, y, h_try, K, Y, ynew, yerr, rc, G, wy
             return 3, 0.0, ttol, kev, 0.0
         return 4, h_done, 0.0, -1, 0.0
     if h_done != h_lo:  # a normal step to the closest clean point
-        _trial_end(rhs, jac, events, T, p, t, y, h_lo, K, ynew, yerr, G, st, Wk)
+        _trial_end(rhs, jac, events, T, p, t, y, h_lo, K, Y, ynew, yerr, G, st, Wk)
     return 2, h_lo, 0.0, -1, 0.0
 
 
