@@ -208,21 +208,40 @@ def hermite_rows(y, ynew, K, h, s, rc, i):
     rc[3, i] = d - h * K[s, i] - bspl
 
 
+@jit_hot
+def _mix(e5, e3):
+    """The per-component combination err5 |err5| / sqrt(err5^2 + 0.01 err3^2)."""
+    den = math.sqrt(e5 * e5 + ERR3_WEIGHT * e3 * e3)
+    return e5 * abs(e5) / den if den > 0.0 else 0.0
+
+
 @jit
-def mixed_error(T, h, K, yerr):
+def mixed_error(T, h, K, yerr, e3=None):
     """``yerr`` (the order-5 estimate h sum_j (b_j - b5_j) K[j] on entry) := the per-component
     combination err5 |err5| / sqrt(err5^2 + 0.01 err3^2) with the order-3 estimate err3
-    (module docstring)."""
+    (module docstring). With the workspace ``e3`` (as long as ``yerr``: the tangent loop's
+    n k entries) err3 is summed row by row of K, a pass over all entries per stage (the loop
+    the compiler vectorizes), instead of component by component; the sums are the same, in
+    the same order."""
     s = T.shape[1] - 1
     r3 = _rows(T)[5]
-    for i in range(yerr.shape[0]):
-        e3 = 0.0
-        for j in range(s + 1):
-            e3 += T[r3, j] * K[j, i]
-        e3 *= h
-        e5 = yerr[i]
-        den = math.sqrt(e5 * e5 + ERR3_WEIGHT * e3 * e3)
-        yerr[i] = e5 * abs(e5) / den if den > 0.0 else 0.0
+    if e3 is None:
+        for i in range(yerr.shape[0]):
+            a = 0.0
+            for j in range(s + 1):
+                a += T[r3, j] * K[j, i]
+            yerr[i] = _mix(yerr[i], a * h)
+        return
+    m = yerr.shape[0]
+    for i in range(m):
+        e3[i] = 0.0
+    for j in range(s + 1):
+        c = T[r3, j]
+        if c != 0.0:
+            for i in range(m):
+                e3[i] += c * K[j, i]
+    for i in range(m):
+        yerr[i] = _mix(yerr[i], e3[i] * h)
 
 
 @jit

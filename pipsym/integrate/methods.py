@@ -71,9 +71,10 @@ def explicit_stages(rhs, T, t, y, h, p, K, Y, ynew):
 
 
 @jit
-def embedded_error(T, h, K, yerr):
+def embedded_error(T, h, K, yerr, e3=None):
     """The error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero without an embedded
-    pair)."""
+    pair); DOP853's is mixed with its second estimate (dop853.mixed_error, which takes the
+    workspace ``e3``: the tangent loop passes one for its n k entries)."""
     s = T.shape[1] - 1
     n = yerr.shape[0]
     for i in range(n):
@@ -84,7 +85,7 @@ def embedded_error(T, h, K, yerr):
             for i in range(n):
                 yerr[i] += e * K[j, i]
     if extended(T):
-        mixed_error(T, h, K, yerr)
+        mixed_error(T, h, K, yerr, e3)
 
 
 @jit_hot

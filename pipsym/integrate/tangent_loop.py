@@ -145,19 +145,28 @@ def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin,
 
 
 @jit_hot
-def tangent_error_norm(cfg, T, h, KPF, Phi, PhiF, PhinF, atol, errF, scol):
-    """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
-    the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
-    measured relative to its own length at the step start (unit after a renormalization), so
-    a growing or decaying vector is controlled like a unit one. The estimate is the state's
-    (methods.embedded_error: for DOP853 its mixed err5/err3 combination, entry by entry)."""
-    embedded_error(T, h, KPF, errF)
+def column_norms(Phi, scol):
+    """scol[c] = |Phi_c|, the length of each tangent vector (kept for the current Phi: the
+    error norm's column scale and the orthogonality defect both read it)."""
     n, k = Phi.shape
     for c in range(k):
         a = 0.0
         for r in range(n):
             a += Phi[r, c] * Phi[r, c]
         scol[c] = math.sqrt(a)
+
+
+@jit_hot
+def tangent_error_norm(cfg, T, h, KPF, PhiF, PhinF, atol, errF, e3F, scol):
+    """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
+    the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
+    measured relative to its own length at the step start (``scol``: :func:`column_norms`;
+    unit after a renormalization), so a growing or decaying vector is controlled like a unit
+    one. The estimate is the state's (methods.embedded_error: for DOP853 its mixed err5/err3
+    combination, entry by entry, with ``e3F`` as its workspace)."""
+    embedded_error(T, h, KPF, errF, e3F)
+    n = atol.shape[0]
+    k = scol.shape[0]
     acc = 0.0
     for r in range(n):
         for c in range(k):
@@ -248,20 +257,17 @@ def _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, record):
 
 
 @jit_hot
-def _orthogonality_defect(Phi, ts):
-    """k = n: sum_c log |Phi_c| - log |det Phi| >= 0 (Hadamard), with log |det Phi| from the
-    trace identity (tangent.py): 0 for orthogonal columns, large when they have turned towards
-    each other, the state in which a QR loses the small exponents to rounding."""
-    n, k = Phi.shape
+def _orthogonality_defect(scol, ts):
+    """k = n: sum_c log |Phi_c| - log |det Phi| >= 0 (Hadamard), from the column lengths
+    ``scol`` (:func:`column_norms`) and log |det Phi| from the trace identity (tangent.py): 0
+    for orthogonal columns, large when they have turned towards each other, the state in
+    which a QR loses the small exponents to rounding."""
     prod = 1.0
-    for c in range(k):
-        a = 0.0
-        for r in range(n):
-            a += Phi[r, c] * Phi[r, c]
-        prod *= a
+    for c in range(scol.shape[0]):
+        prod *= scol[c]
     if not (prod > 0.0 and prod < math.inf):
         return math.inf  # far beyond any threshold: renormalize
-    return 0.5 * math.log(prod) - (ts.trace_integral + ts.log_det_saltation - ts.log_det_ref)
+    return math.log(prod) - (ts.trace_integral + ts.log_det_saltation - ts.log_det_ref)
 
 
 @jit
@@ -324,7 +330,7 @@ def _accept_tangent(nk, PhiF, PhinF, KPF, s):
 
 def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E,
                      st, yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
-                     PhinF, KP, KPF, J, gj, gd, wr, lpend, errF, scol, SB, JWs, Es):
+                     PhinF, KP, KPF, J, gj, gd, wr, lpend, errF, e3F, scol, SB, JWs, Es):
     """The driver's step loop (driver._loop_py without observers) with the tangent updates.
 
     ``KP[0]`` holds J Phi at the current point when ``kp_ok``, with ``tr_j`` = tr J there: a
@@ -348,6 +354,7 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
     while True:
         if not kp_ok:
             tr_j = jacobian_product(jac, jvp, fused, t, y, p, Phi, KP[0], J)
+            column_norms(Phi, scol)
             ts.n_jac += 1
             kp_ok = True
         if st.pending != 0:
@@ -357,6 +364,7 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
                 break
             if outcome == _RETRY:
                 continue
+            column_norms(Phi, scol)
             kp_ok = False
             if guard:
                 _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, True)
@@ -373,7 +381,7 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
             ts.n_jac += s
             if control:  # the step size from the state's and the tangent vectors' errors
                 err = max(error_norm(cfg, y, ynew, yerr, atol),
-                          tangent_error_norm(cfg, T, h_try, KPF, Phi, PhiF, PhinF, atol, errF,
+                          tangent_error_norm(cfg, T, h_try, KPF, PhiF, PhinF, atol, errF, e3F,
                                              scol))
                 st.facold, st.last_rejected = facold, last_rejected
                 outcome = step_control(cfg, st, t, err, h_try, y, yo)
@@ -384,6 +392,7 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
                     continue
             ts.trace_integral += tr
             _accept_tangent(nk, PhiF, PhinF, KPF, s)
+            column_norms(Phi, scol)
             tr_j = tr_end  # J at the step end is J at the new point
             t_a = t
             t = cfg.t_end if last else t + h_try
@@ -400,7 +409,7 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
             kp_ok = False
             while ts.t_next_renorm <= t:
                 ts.t_next_renorm += tc.renorm_dt
-        elif square and _orthogonality_defect(Phi, ts) > DEFECT_MAX:
+        elif square and _orthogonality_defect(scol, ts) > DEFECT_MAX:
             _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, False)
             kp_ok = False
         if t >= cfg.t_end and st.pending == 0:
@@ -443,7 +452,7 @@ def _tangent_driver_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, c
     _tangent_loop(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term,
                   E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V,
                   rc, G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, J, gj,
-                  gd, wr, np.zeros(k), errF, scol, SB, np.zeros((2 * n, n)), Es)
+                  gd, wr, np.zeros(k), errF, np.zeros(n * k), scol, SB, np.zeros((2 * n, n)), Es)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
