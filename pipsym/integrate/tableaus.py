@@ -122,7 +122,16 @@ class Method:
         return 1.0 / (min(self.order, self.error_order or self.order) + 1)
 
     def packed(self) -> np.ndarray:
-        """The tableau in the packed (s + 4, s + 1) layout the compiled code reads."""
+        """The tableau in the packed (s + 4, s + 1) layout the compiled code reads: built once
+        per method (the exact Fraction differences cost 0.1-0.2 ms, which every run would pay
+        again), a fresh copy per call."""
+        T = self.__dict__.get("_packed")
+        if T is None:
+            T = self._pack()
+            object.__setattr__(self, "_packed", T)  # a cache, not a field (frozen dataclass)
+        return T.copy()
+
+    def _pack(self) -> np.ndarray:
         s = self.stages
         T = np.zeros((s + 4, s + 1))
         for i, row in enumerate(self.A):
