@@ -233,14 +233,37 @@ def _jvp_body(entries: list[tuple[int, int, sp.Expr]], n: int, args: tuple) -> s
     """The body of ``jvp``: J(t, y) Z without J in memory.
 
     The nonzero entries that are not numbers are computed once, through the same CSE as
-    ``jac``'s, into locals ``jac_<r>_<q>``; then, column by column of Z, each row of J Z is
-    the sum over that row's structural nonzeros only (a numeric entry is printed as a
-    literal, 1 and -1 as a copy and a negation: the kinematic rows of a mechanical model
-    cost nothing). Returns tr J, the sum of the diagonal entries.
+    ``jac``'s, into locals ``jac_<r>_<q>``; then :func:`_product_loop`. Returns tr J.
     """
     variable = [(i, j, e) for i, j, e in entries if not e.is_number]
     body = _function_body([e for *_, e in variable], [f"jac_{i}_{j}" for i, j, _ in variable],
                           *args) if variable else ""
+    text = _product_loop(entries, n)
+    return f"{body}\n{text}" if body else text
+
+
+def _rhs_jvp_body(f_exprs: list[sp.Expr], entries: list[tuple[int, int, sp.Expr]], n: int,
+                  args: tuple) -> str:
+    """The body of ``rhs_jvp``: ``rhs``'s body into ``dy``, then ``jvp``'s, each printed as
+    the function alone prints it (so both results are bit for bit those of ``rhs`` and
+    ``jvp``: a tangent run takes the same steps with or without it). jvp's temporaries are
+    renumbered after rhs's and its unpacking lines that rhs's body has are dropped; what the
+    two compute alike (the same operations on the same operands) the compiler computes once.
+    """
+    rhs = _function_body(f_exprs, [f"dy[{i}]" for i in range(n)], *args)
+    jvp = _jvp_body(entries, n, args)
+    temporary = re.compile(r"\bc(\d+)\b")
+    m = 1 + max((int(i) for i in temporary.findall(rhs)), default=-1)
+    jvp = temporary.sub(lambda t: f"c{int(t.group(1)) + m}", jvp)
+    seen = set(rhs.splitlines())
+    return rhs + "\n" + "\n".join(line for line in jvp.splitlines() if line not in seen)
+
+
+def _product_loop(entries: list[tuple[int, int, sp.Expr]], n: int) -> str:
+    """Column by column of Z, each row of J Z as the sum over that row's structural nonzeros
+    only (a numeric entry is printed as a literal, 1 and -1 as a copy and a negation: the
+    kinematic rows of a mechanical model cost nothing; the others read ``jac_<r>_<q>``), and
+    ``return`` tr J, the sum of the diagonal entries."""
     rows: dict[int, list[str]] = {i: [] for i in range(n)}
     for i, j, e in entries:
         rows[i].append(_product_term(e, f"jac_{i}_{j}", f"z{j}"))
@@ -252,8 +275,7 @@ def _jvp_body(entries: list[tuple[int, int, sp.Expr]], n: int, args: tuple) -> s
     diagonal = [repr(float(e)) if e.is_number else f"jac_{i}_{j}" for i, j, e in entries
                 if i == j]
     loop.append(f"return {' + '.join(diagonal) if diagonal else '0.0'}")
-    text = textwrap.indent("\n".join(loop), "    ")
-    return f"{body}\n{text}" if body else text
+    return textwrap.indent("\n".join(loop), "    ")
 
 
 def _header(model: ModelDefinition, fo: FirstOrderSystem) -> str:
@@ -293,7 +315,9 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     saltation matrix ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)``,
     ``rhs_outputs(t, y, p, dy, out)`` (the rhs and the outputs at one point, sharing the
     rhs' temporaries: for observers that need both where they sample; see
-    :func:`_fused_body`) and ``METADATA`` (plain literals the runtime reads instead of
+    :func:`_fused_body`), ``jvp(t, y, p, Z, out)`` (J Z from J's structural nonzeros),
+    ``rhs_jvp(t, y, p, Z, dy, out)`` (both at one point in one call: the tangent loop's
+    stages) and ``METADATA`` (plain literals the runtime reads instead of
     inferring anything from names).
     """
     fo = system or first_order(model)
@@ -304,6 +328,7 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
     jac_body = _matrix_body(jac_entries, args)
     jvp_body = _jvp_body(jac_entries, n, args)
+    rhs_jvp_body = _rhs_jvp_body(list(fo.f), jac_entries, n, args)
     n_ev = len(fo.events)
     ev_body = _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args)
     out_targets = [f"out[{i}]" for i in range(len(fo.outputs))]
@@ -339,6 +364,7 @@ N_OUTPUTS = {len(fo.outputs)}
 N_EVENTS = {n_ev}
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = {len(jac_entries)}
 METADATA = {metadata}
 
@@ -360,6 +386,13 @@ def jvp(t, y, p, Z, out):
     """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
     forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
 {jvp_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+{rhs_jvp_body}
 
 
 @numba.njit(cache=True, error_model="numpy")

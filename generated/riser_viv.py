@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             07302378ac688b19af39a6f53e221d79392fc12d5ef0a4a3bf9e430b0f0bdc6a
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -53,6 +53,7 @@ N_OUTPUTS = 3
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',
@@ -286,6 +287,130 @@ def jvp(t, y, p, Z, out):
     jac_5_3 = A*c42 + c34*c48 - c50*(((0.5))*c16*c17*c33*c4 - 4.0*c21)
     jac_5_4 = A*c43 - c36*c51 + c37*c48
     jac_5_5 = -eps*(c23 - 1.0)
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        z4 = Z[4, col]
+        z5 = Z[5, col]
+        out[0, col] = z3
+        out[1, col] = z4
+        out[2, col] = z5
+        out[3, col] = jac_3_0*z0 + jac_3_2*z2 + jac_3_3*z3 + jac_3_4*z4
+        out[4, col] = jac_4_1*z1 + jac_4_2*z2 + jac_4_3*z3 + jac_4_4*z4
+        out[5, col] = jac_5_0*z0 + jac_5_1*z1 + jac_5_2*z2 + jac_5_3*z3 + jac_5_4*z4 + jac_5_5*z5
+    return jac_3_3 + jac_4_4 + jac_5_5
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x_r = y[0]
+    y_r = y[1]
+    q = y[2]
+    dx_r = y[3]
+    dy_r = y[4]
+    dq = y[5]
+    Omega_lr = p[0]
+    zeta_lr = p[1]
+    St = p[2]
+    C_L0 = p[3]
+    C_D0 = p[4]
+    alpha = p[5]
+    eps = p[6]
+    kappa = p[7]
+    A = p[8]
+    m_star = p[9]
+    C_a = p[10]
+    c0 = (Omega_lr*Omega_lr)
+    c1 = 2.0*dx_r
+    c2 = Omega_lr*zeta_lr
+    c3 = (1.0/(math.pi))
+    c4 = (1.0/(C_a))
+    c5 = (1.0/(m_star + 1.0))
+    c6 = (1.0/(St))
+    c7 = -c1 + c3*c6
+    c8 = math.sqrt(((0.25))*(c7*c7) + (dy_r*dy_r))
+    c9 = C_L0*q
+    c10 = (q*q)
+    c11 = (C_L0*C_L0)*alpha
+    c12 = 4.0*C_D0 - 2.0*c11
+    c13 = -c0*x_r - c1*c2 + ((0.25))*c3*c4*c5*(c10*c11*c7*abs(((0.5))*c3*c6 - dx_r) + c12*c7*c8 + 4.0*c8*c9*dy_r)
+    c14 = -c0*y_r - 2.0*c2*dy_r + ((0.5))*c3*c4*c5*c8*(-c12*dy_r + c7*c9)
+    dy[0] = dx_r
+    dy[1] = dy_r
+    dy[2] = dq
+    dy[3] = c13
+    dy[4] = c14
+    dy[5] = A*c14 + c13*kappa*q/((c13*c13) + 1.0) - dq*eps*(c10 - 1.0) - q
+    c15 = (Omega_lr*Omega_lr)
+    c16 = -c15
+    c17 = (dy_r*dy_r)
+    c18 = 2.0*dx_r
+    c19 = (1.0/(math.pi))
+    c20 = (1.0/(St))
+    c21 = -c18 + c19*c20
+    c22 = math.sqrt(c17 + ((0.25))*(c21*c21))
+    c23 = 4.0*c22
+    c24 = c23*dy_r
+    c25 = -(0.5)*c19*c20 + dx_r
+    c26 = abs(c25)
+    c27 = (C_L0*C_L0)
+    c28 = alpha*c27
+    c29 = 2.0*c28
+    c30 = C_L0*c24 + c26*c29*c21*q
+    c31 = (1.0/(C_a))
+    c32 = (1.0/(m_star + 1.0))
+    c33 = c31*c32*c19
+    c34 = ((0.25))*c33
+    c35 = c30*c34
+    c36 = Omega_lr*zeta_lr
+    c37 = 2.0*c36
+    c38 = (q*q)
+    c39 = c26*c38
+    c40 = c28*c21
+    c41 = 2.0*C_D0 - c28
+    c42 = (1.0/(c22))
+    c43 = c25*c42
+    c44 = C_L0*q
+    c45 = 4.0*c44
+    c46 = 2.0*c41
+    c47 = c46*c21
+    c48 = -c29*c39 + c38*c40*(1.0 if (c25) > 0 else (-1.0 if (c25) < 0 else 0.0)) - c41*c23 + c43*c45*dy_r + c43*c47
+    c49 = ((0.25))*c31*c32*c48*c19 - c37
+    c50 = c46*dy_r
+    c51 = c17*c42*c45 + c42*c50*c21 + c44*c23
+    c52 = c34*c51
+    c53 = ((0.5))*c33
+    c54 = c53*c22
+    c55 = C_L0*c54*c21
+    c56 = c44*c21 - c50
+    c57 = ((0.5))*c25*c31*c32*c42*c19*c56 - c33*c44*c22
+    c58 = -c37 + c42*c53*c56*dy_r + c54*(-4.0*C_D0 + 2.0*alpha*c27)
+    c59 = -c15*x_r + ((0.25))*c31*c32*c19*(c39*c40 + c44*c24 + c47*c22) - c36*c18
+    c60 = (c59*c59)
+    c61 = c60 + 1.0
+    c62 = kappa/c61
+    c63 = c62*q
+    c64 = (1.0/((c61)*(c61)))
+    c65 = c60*c64*kappa*q
+    c66 = c53*c65
+    jac_3_0 = c16
+    jac_3_2 = c35
+    jac_3_3 = c49
+    jac_3_4 = c52
+    jac_4_1 = c16
+    jac_4_2 = c55
+    jac_4_3 = c57
+    jac_4_4 = c58
+    jac_5_0 = 2.0*c15*c60*c64*kappa*q - c15*c63
+    jac_5_1 = -A*c15
+    jac_5_2 = A*c55 - c30*c66 + c35*c63 + c59*c62 - 2.0*dq*eps*q - 1.0
+    jac_5_3 = A*c57 + c49*c63 - c65*(((0.5))*c31*c32*c48*c19 - 4.0*c36)
+    jac_5_4 = A*c58 - c51*c66 + c52*c63
+    jac_5_5 = -eps*(c38 - 1.0)
     for col in range(Z.shape[1]):
         z0 = Z[0, col]
         z1 = Z[1, col]

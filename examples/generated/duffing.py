@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -42,6 +42,7 @@ N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -89,6 +90,29 @@ def jvp(t, y, p, Z, out):
     delta = p[0]
     alpha = p[1]
     beta = p[2]
+    jac_1_0 = -alpha - 3.0*beta*(x*x)
+    jac_1_1 = -delta
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x = y[0]
+    dx = y[1]
+    delta = p[0]
+    alpha = p[1]
+    beta = p[2]
+    gamma = p[3]
+    Omega = p[4]
+    dy[0] = dx
+    dy[1] = -alpha*x - beta*((x)*(x)*(x)) - delta*dx + gamma*math.cos(Omega*t)
     jac_1_0 = -alpha - 3.0*beta*(x*x)
     jac_1_1 = -delta
     for col in range(Z.shape[1]):

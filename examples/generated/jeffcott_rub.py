@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
@@ -46,6 +46,7 @@ N_OUTPUTS = 4
 N_EVENTS = 2
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 10
 METADATA = {'family': None,
  'param_set': None,
@@ -227,6 +228,98 @@ def jvp(t, y, p, Z, out):
     jac_3_1 = ((Y*c12*c13*c32*kappa - c18*(c26*c34 + 1.0) - c25*c32) if c21 else (0.0) if c20 else (Y*c12*c13*c35*kappa - c18 - c25*c35) if c19 else (0.0)) - 1.0
     jac_3_2 = c31
     jac_3_3 = -c28 + ((-c0*c30) if c21 else (0.0))
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        out[0, col] = z2
+        out[1, col] = z3
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2 + jac_2_3*z3
+        out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
+    return jac_2_2 + jac_3_3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    tau = t
+    X = y[0]
+    Y = y[1]
+    dX = y[2]
+    dY = y[3]
+    Omega = p[0]
+    zeta = p[1]
+    kappa = p[2]
+    e_star = p[3]
+    R_star = p[4]
+    mu0 = p[5]
+    v_st = p[6]
+    c0 = 2.0*zeta
+    c1 = Omega*tau
+    c2 = math.cos(c1)
+    c14 = math.sin(c1)
+    c3 = (Omega*Omega)*e_star
+    c4 = c2*c3
+    c5 = math.sqrt((X*X) + (Y*Y))
+    c6 = (1.0/(c5))
+    c7 = Omega*R_star + c6*(X*dY - Y*dX)
+    c8 = c7*mu0/v_st
+    c9 = c6*kappa*(c5 - 1.0)
+    c10 = (c5 >= 1.0)
+    c11 = (v_st - abs(c7) >= 0.0)
+    c12 = c10 and c11
+    c13 = mu0*(1.0 if (c7) > 0 else (-1.0 if (c7) < 0 else 0.0))
+    c15 = c14*c3
+    dy[0] = dX
+    dy[1] = dY
+    dy[2] = -X - c0*dX + ((c4 - c9*(X - Y*c8)) if c12 else (c4) if c11 else (c4 - c9*(X - Y*c13)) if c10 else (c4))
+    dy[3] = -Y - c0*dY + ((c15 - c9*(X*c8 + Y)) if c12 else (c15) if c11 else (c15 - c9*(X*c13 + Y)) if c10 else (c15))
+    c16 = (X*X)
+    c17 = (Y*Y)
+    c18 = c16 + c17
+    c19 = (1.0/(c18))
+    c20 = c19*kappa
+    c21 = X*dY - Y*dX
+    c22 = math.sqrt(c18)
+    c23 = (1.0/(c22))
+    c24 = Omega*R_star + c21*c23
+    c25 = mu0/v_st
+    c26 = c24*c25
+    c27 = X - Y*c26
+    c28 = ((c18)**((-1.5)))
+    c29 = c22 - 1.0
+    c30 = c28*c21
+    c31 = -X*c30 + c23*dY
+    c32 = Y*c25
+    c33 = c29*kappa
+    c34 = c33*c23
+    c35 = (c22 >= 1.0)
+    c36 = (v_st - abs(c24) >= 0.0)
+    c37 = c35 and c36
+    c38 = mu0*(1.0 if (c24) > 0 else (-1.0 if (c24) < 0 else 0.0))
+    c39 = X - Y*c38
+    c40 = c39*c20
+    c41 = Y*c20
+    c42 = -Y*c30 - c23*dX
+    c43 = c34*c38
+    c44 = 2.0*zeta
+    c45 = c33*c19
+    c46 = c45*c25
+    c47 = ((X*c32*c45) if c37 else (0.0))
+    c48 = X*c26 + Y
+    c49 = X*c20
+    c50 = X*c25
+    c51 = X*c38 + Y
+    jac_2_0 = ((X*c27*c28*c29*kappa - X*c27*c20 - c34*(-c31*c32 + 1.0)) if c37 else (0.0) if c36 else (X*c28*c29*c39*kappa - X*c40 - c34) if c35 else (0.0)) - 1.0
+    jac_2_1 = ((Y*c27*c28*c29*kappa - c27*c41 - c34*(-c26 - c32*c42)) if c37 else (0.0) if c36 else (Y*c28*c33*c39 - Y*c40 + c43) if c35 else (0.0))
+    jac_2_2 = -c44 + ((-c17*c46) if c37 else (0.0))
+    jac_2_3 = c47
+    jac_3_0 = ((X*c28*c29*c48*kappa - c34*(c26 + c31*c50) - c48*c49) if c37 else (0.0) if c36 else (X*c28*c29*c51*kappa - c43 - c49*c51) if c35 else (0.0))
+    jac_3_1 = ((Y*c28*c29*c48*kappa - c34*(c42*c50 + 1.0) - c41*c48) if c37 else (0.0) if c36 else (Y*c28*c29*c51*kappa - c34 - c41*c51) if c35 else (0.0)) - 1.0
+    jac_3_2 = c47
+    jac_3_3 = -c44 + ((-c16*c46) if c37 else (0.0))
     for col in range(Z.shape[1]):
         z0 = Z[0, col]
         z1 = Z[1, col]

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -40,6 +40,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,
@@ -97,6 +98,37 @@ def jvp(t, y, p, Z, out):
     sigma = p[0]
     rho = p[1]
     beta = p[2]
+    jac_0_0 = -sigma
+    jac_0_1 = sigma
+    jac_1_0 = rho - z
+    jac_1_2 = -x
+    jac_2_0 = y_
+    jac_2_1 = x
+    jac_2_2 = -beta
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        out[0, col] = jac_0_0*z0 + jac_0_1*z1
+        out[1, col] = jac_1_0*z0 + -z1 + jac_1_2*z2
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
+    return jac_0_0 + -1.0 + jac_2_2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    sigma = p[0]
+    rho = p[1]
+    beta = p[2]
+    c0 = -y_
+    dy[0] = sigma*(-c0 - x)
+    dy[1] = c0 + x*(rho - z)
+    dy[2] = -beta*z + x*y_
     jac_0_0 = -sigma
     jac_0_1 = sigma
     jac_1_0 = rho - z

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             45537f85f34c5b8195be2c7c44e36f602a5e83026d6b5a230d83a19be3a342dc
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()
@@ -40,6 +40,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 6
 METADATA = {'family': None,
  'param_set': None,
@@ -89,6 +90,32 @@ def jvp(t, y, p, Z, out):
     z = y[2]
     a = p[0]
     c = p[2]
+    jac_1_1 = a
+    jac_2_0 = z
+    jac_2_2 = -c + x
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        out[0, col] = -z1 + -z2
+        out[1, col] = z0 + jac_1_1*z1
+        out[2, col] = jac_2_0*z0 + jac_2_2*z2
+    return jac_1_1 + jac_2_2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    a = p[0]
+    b = p[1]
+    c = p[2]
+    dy[0] = -y_ - z
+    dy[1] = a*y_ + x
+    dy[2] = b + z*(-c + x)
     jac_1_1 = a
     jac_2_0 = z
     jac_2_2 = -c + x

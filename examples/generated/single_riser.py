@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -47,6 +47,7 @@ N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 9
 METADATA = {'family': None,
  'param_set': None,
@@ -149,6 +150,52 @@ def jvp(t, y, p, Z, out):
     jac_3_0 = -A*c0
     jac_3_1 = ((0.0625))*A*C_L0*c1*c2*c3 - 2.0*dq*eps*q - 1.0
     jac_3_2 = A*c4
+    jac_3_3 = -eps*((q*q) - 1.0)
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        z2 = Z[2, col]
+        z3 = Z[3, col]
+        out[0, col] = z2
+        out[1, col] = z3
+        out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
+        out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
+    return jac_2_2 + jac_3_3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    y_ = y[0]
+    q = y[1]
+    dy_ = y[2]
+    dq = y[3]
+    delta = p[0]
+    xi = p[1]
+    mu = p[2]
+    St = p[3]
+    C_L0 = p[4]
+    C_D = p[5]
+    eps = p[6]
+    A = p[7]
+    c0 = (1.0/(mu))
+    c1 = ((0.0625))*C_L0*c0*q/(((math.pi)**2)*(St*St)) - (delta*delta)*y_ - dy_*(((0.25))*C_D*c0/(math.pi*St) + 2.0*delta*xi)
+    dy[0] = dy_
+    dy[1] = dq
+    dy[2] = c1
+    dy[3] = A*c1 - dq*eps*((q*q) - 1.0) - q
+    c2 = (delta*delta)
+    c3 = (1.0/((math.pi)*(math.pi)))
+    c4 = (1.0/((St)*(St)))
+    c5 = (1.0/(mu))
+    c6 = -(0.25)*C_D*c5/(math.pi*St) - 2.0*delta*xi
+    jac_2_0 = -c2
+    jac_2_1 = ((0.0625))*C_L0*c3*c4*c5
+    jac_2_2 = c6
+    jac_3_0 = -A*c2
+    jac_3_1 = ((0.0625))*A*C_L0*c3*c4*c5 - 2.0*dq*eps*q - 1.0
+    jac_3_2 = A*c6
     jac_3_3 = -eps*((q*q) - 1.0)
     for col in range(Z.shape[1]):
         z0 = Z[0, col]

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422
-Body hash:             6647ddffd9e379223220b35e4c2c9fc17db1b4d38b620c28cf1b3e17d0e9204d
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      40f4f33523778eb950247353834c0a34861b36f2f3e955a4743916748fbfdae4
+Body hash:             60aa12ec31025232cee869dc0e8714f8e341b75492d546a74548ec22e865ba29
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = 'b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422'
+KERNEL_BODY_HASH = '40f4f33523778eb950247353834c0a34861b36f2f3e955a4743916748fbfdae4'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

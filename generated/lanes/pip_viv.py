@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f
-Body hash:             77a9c03a322fb912d41e039dc242164f3c36928a7404097909ef2e9b43612af0
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      5320fa4cf6965c0b28dfd5fe584d3adb7815da780c93c0d80db37b735375f971
+Body hash:             2ce37c7226002c3f331db2ae5bf296c920cf4c1c7ea8723fd01614b042749adb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = 'e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f'
+KERNEL_BODY_HASH = '5320fa4cf6965c0b28dfd5fe584d3adb7815da780c93c0d80db37b735375f971'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a
-Body hash:             20cecde2e892a772cdc1865a700c5dadb766219b4bc2685fff62327fee3bcb97
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      82cde340eb379f3011a5e07cea33f10cfa17faa753674133fec3896434d328a8
+Body hash:             9bade569cfac5f7caa8006442e9cd619212d59e1ccbb473d05661fac14631c27
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = 'dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a'
+KERNEL_BODY_HASH = '82cde340eb379f3011a5e07cea33f10cfa17faa753674133fec3896434d328a8'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6
-Body hash:             ffd2f65aebf34d01ba26d4308e7cd3ffb1f3b263bc0d843ee313d5506c916e2a
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      aa844346c62eab9d71d3e66fa251696bd94bdd393590514b1df954057ce5a433
+Body hash:             d0a41c3073b3820fc814a2a4467e61e45fc65f2e5abb5a9ae5aaa89c3134a91a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6'
+KERNEL_BODY_HASH = 'aa844346c62eab9d71d3e66fa251696bd94bdd393590514b1df954057ce5a433'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467
-Body hash:             5db0d7a8d99f8ed35ed090402e94ab90a45f565a1896f8ee7dc07db7fe58a90c
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      faafcd8747b473dec74b7d048accef17be3992fa00d0d5a6a2d055e6adc46030
+Body hash:             c04d50e843ab5fa2043f6a1922ae048ca910fba49fa1e34573eeafe5627275c7
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = 'cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467'
+KERNEL_BODY_HASH = 'faafcd8747b473dec74b7d048accef17be3992fa00d0d5a6a2d055e6adc46030'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261
-Body hash:             b2ab0844d5c18aec1260a53d9c066251dc284399d1c18e6c7ec803869764c58c
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      60e83f7aac4f859c2d94fb86279200ba82ff1e6c2c1ae876b5fb740cc0268338
+Body hash:             9039b0c5786f2a8133ddbde49b4e9fc4c863e375e060c40a33a3c929571a041d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261'
+KERNEL_BODY_HASH = '60e83f7aac4f859c2d94fb86279200ba82ff1e6c2c1ae876b5fb740cc0268338'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
-Body hash:             486a2e4164940fb9a66a20e299310d46ae1d1e3ee4bddafc02ed7dc2fd36827c
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      07302378ac688b19af39a6f53e221d79392fc12d5ef0a4a3bf9e430b0f0bdc6a
+Body hash:             256ebca8cd6657aa622f983df0565981e4678661ec3ba6e87a7e1b3235f3046c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae'
+KERNEL_BODY_HASH = '07302378ac688b19af39a6f53e221d79392fc12d5ef0a4a3bf9e430b0f0bdc6a'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f
-Body hash:             9c9056d4c4089f85c19cadb2f530c7aed837be407131432eed02482d91fa838a
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      335680eca5e56cc6dc85306ac4964a24b26a8c660e33994b7219d9f212776e31
+Body hash:             0cf69b335d1643f7ca400f9f8917884fb18065cf2740a6a2607663a3ac925078
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f'
+KERNEL_BODY_HASH = '335680eca5e56cc6dc85306ac4964a24b26a8c660e33994b7219d9f212776e31'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -415,10 +415,12 @@ KERNEL_ARGS = (_F8, _A1, _A1, _A1)
 JAC_ARGS = (_F8, _A1, _A1, _A2)
 RHS_OUT_ARGS = (_F8, _A1, _A1, _A1, _A1)
 JVP_ARGS = (_F8, _A1, _A1, _A2, _A2)  # jvp(t, y, p, Z, out) -> tr J (the tangent product)
+RHS_JVP_ARGS = (_F8, _A1, _A1, _A2, _A1, _A2)  # rhs_jvp(t, y, p, Z, dy, out) -> tr J
 KERNEL_FN = types.FunctionType(types.void(*KERNEL_ARGS))
 JAC_FN = types.FunctionType(types.void(*JAC_ARGS))
 RHS_OUT_FN = types.FunctionType(types.void(*RHS_OUT_ARGS))
 JVP_FN = types.FunctionType(_F8(*JVP_ARGS))
+RHS_JVP_FN = types.FunctionType(_F8(*RHS_JVP_ARGS))
 DRIVER_SIG = types.void(
     KERNEL_FN, RHS_OUT_FN, JAC_FN, KERNEL_FN, KERNEL_FN,  # rhs, rhs_outputs, jac, events, outputs
     _A1, _A1, _A2, types.Array(CONFIG_T, 1, "C"),  # y0, p, packed tableau, config

@@ -127,7 +127,7 @@ from .raw import _status_message
 from .tableaus import METHODS, RosenbrockMethod
 from .tangent_loop import TCONFIG, TSTATE, tangent_driver
 from .tangent_stability import stability_rows
-from .validate import count, event_gradients, kernel_jvp, kernel_module, pos_float
+from .validate import count, event_gradients, kernel_jvp, kernel_module, kernel_rhs_jvp, pos_float
 
 __all__ = ["MAX_STEPS", "STABILITY_EVERY", "TRACE_GAP_MAX", "TangentResult",
            "TangentStabilityError", "TangentStabilityWarning", "flow_map", "tangent"]
@@ -326,6 +326,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
                          "pass a larger renorm_dt or max_renorm=")
     jac = _kernel_functions(mod, meth, False)[0]
     jvp, fused = kernel_jvp(mod)
+    rhs_jvp, stages = kernel_rhs_jvp(mod)
     ej, ed = event_gradients(mod, saltation)
     if not fixed:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, math.inf, rtol_f, atol_a, meth.order)
@@ -338,7 +339,8 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     if stability not in ("warn", "raise", "ignore"):
         raise ValueError(f"stability = {stability!r}: allowed 'warn', 'raise', 'ignore'")
     tc, ts, SB, log_det0 = _tangent_records(
-        meth, phi, rdt, saltation=saltation, error_control=error_control, fused=fused,
+        meth, phi, rdt, saltation=saltation, error_control=error_control,
+        fused=2 if fused and stages else fused,
         stability_every=count("stability_every", stability_every))
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
@@ -346,8 +348,8 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     logr = np.zeros((cap, k))
     taus = np.zeros(cap)
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
-    tangent_driver()(mod.rhs, jac, jvp, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a, term, tc,
-                     ts, st, yo, phi, lsum, logr, taus, gext, SB)
+    tangent_driver()(mod.rhs, jac, jvp, rhs_jvp, mod.events, ej, ed, y0a, pa, T, cfg_a, atol_a,
+                     term, tc, ts, st, yo, phi, lsum, logr, taus, gext, SB)
     r = _result(mod, st[0], ts[0], yo, phi, lsum, logr, taus, gext, t0, t1, int(
         cfg_a[0]["max_steps"]), float(cfg_a[0]["runaway"]),
         {"method": method, "dt": step if fixed else None, "rtol": rtol_f,

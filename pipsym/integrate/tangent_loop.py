@@ -32,6 +32,7 @@ from .driver import (
     JAC_FN,
     JVP_FN,
     KERNEL_FN,
+    RHS_JVP_FN,
     SOURCE_HASH,
     _commit_nudge,
     _commit_step,
@@ -43,6 +44,7 @@ from .driver import (
     loop_start,
     step_control,
 )
+from .driver import _trial as _state_trial
 from .events import G0, G_ROWS, GN
 from .methods import combine, embedded_error
 from .tangent_stability import ensure_eigen, stability_check
@@ -52,6 +54,7 @@ __all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "ta
 
 #: The tangent run's own configuration and counters (one record each).
 TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64),
+                    # 0: J Z from jac's matrix; 1: the kernel's jvp; 2: and its rhs_jvp
                     ("error_control", np.int64), ("fused_jvp", np.int64),
                     # the stability guard of fixed-step runs (tangent_stability.py): every
                     # this many accepted steps (0: off), min r(theta) of the method's region
@@ -70,6 +73,9 @@ TSTATE = np.dtype([
     ("stability_t", np.float64), ("stability_re", np.float64), ("stability_im", np.float64),
     ("t_first_unstable", np.float64),
 ], align=True)
+
+# the slots of the fused stages' record ``trw`` (:func:`fused_stages`)
+_QUAD, _TR_END, _READY, _TR0, _STAGES = 0, 1, 2, 3, 4
 
 #: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
 #: sum_c log |Phi_c| - log |det Phi| exceeds this (module docstring of tangent.py).
@@ -142,6 +148,44 @@ def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin,
     combine(PhiF, h, T, s, KPF, s, PhinF)
     tr_end = jacobian_product(jac, jvp, fused, t + h, ynew, p, Phin, KP[s], J)
     return tr, tr_end
+
+
+@jit_hot
+def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, trw):
+    """The state's and the tangent vectors' stages of one explicit trial step in one pass,
+    one call of the kernel's ``rhs_jvp`` per stage: f(Y_i) (bit for bit ``rhs``) and
+    J(Y_i) Z_i at the same point, sharing the rhs' temporaries. Fills what
+    methods.explicit_stages, the rhs at the step end and :func:`tangent_trial` fill (K[1:s + 1],
+    Y[1:s], ``ynew``; KP[1:s + 1], ``Phin``), with the same sums in the same order; the
+    quadrature of tr J and tr J at the step end go into ``trw`` (from tr J at the step start,
+    trw[_TR0]), and trw[_READY] = 1."""
+    s = T.shape[1] - 1
+    tr = h * T[s, 0] * trw[_TR0]
+    for i in range(1, s):
+        combine(y, h, T, i, K, i, Y[i])
+        combine(PhiF, h, T, i, KPF, i, PhinF)
+        tr += h * T[s, i] * rhs_jvp(t + T[s + 2, i] * h, Y[i], p, Phin, K[i], KP[i])
+    combine(y, h, T, s, K, s, ynew)
+    combine(PhiF, h, T, s, KPF, s, PhinF)
+    trw[_TR_END] = rhs_jvp(t + h, ynew, p, Phin, K[s], KP[s])
+    trw[_QUAD] = tr
+    trw[_READY] = 1.0
+
+
+def _stage_trial_py(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, rhs_jvp, tw):
+    """The trial of the tangent loop's own copy of driver._method_step (in place of
+    driver._trial, same arguments; see :func:`tangent_driver`): with the kernel's
+    ``rhs_jvp`` (trw[_STAGES] != 0) the state's and the tangent vectors' stages together
+    (:func:`fused_stages`; ``tw`` = the tangent block's arrays and ``trw``), else the state's
+    trial alone (the loop then runs :func:`tangent_trial`)."""
+    PhiF, PhinF, Phin, KPF, KP, trw = tw
+    if trw[_STAGES] == 0.0:
+        _state_trial(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, None, None)
+        return
+    fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, trw)
+    if cfg.adaptive != 0:
+        embedded_error(T, h, K, yerr)
+    st.n_rhs += T.shape[1] - 1
 
 
 @jit_hot
@@ -328,18 +372,23 @@ def _accept_tangent(nk, PhiF, PhinF, KPF, s):
         KPF[0, i] = KPF[s, i]
 
 
-def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg, atol, term, E,
-                     st, yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G, Wk, Phin,
-                     PhinF, KP, KPF, J, gj, gd, wr, lpend, errF, e3F, scol, SB, JWs, Es):
+def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, p, T, cfg, atol,
+                     term, E, st, yo, tc, ts, Phi, PhiF, lsum, logr, taus, gext, K, Y, V, rc, G,
+                     Wk, Phin, PhinF, KP, KPF, J, gj, gd, wr, lpend, errF, e3F, scol, trw, SB,
+                     JWs, Es):
     """The driver's step loop (driver._loop_py without observers) with the tangent updates.
 
     ``KP[0]`` holds J Phi at the current point when ``kp_ok``, with ``tr_j`` = tr J there: a
     step's end product is the next step's first, so it is recomputed only after a switch or
-    a QR (which change J or Phi)."""
+    a QR (which change J or Phi). With the kernel's ``rhs_jvp`` the tangent trial is made with
+    the state's (:func:`fused_stages`), and made again after it (:func:`tangent_trial`) only
+    when the event locator has replaced the state's trial (``st.code`` != 0)."""
     n = y0.shape[0]
     s = T.shape[1] - 1
     nk = PhiF.shape[0]
     fused = tc.fused_jvp
+    trw[_STAGES] = 1.0 if fused == 2 else 0.0
+    tw = (PhiF, PhinF, Phin, KPF, KP, trw)
     y, ynew, yerr, yb, wy = V[0], V[1], V[2], V[3], V[4]
     t = loop_start(rhs, events, y0, p, cfg, st, y, K, G)
     if cfg.evmode != EV_OFF:
@@ -370,14 +419,19 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
                 _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, True)
         else:
             facold, last_rejected = st.facold, st.last_rejected
+            trw[_READY] = 0.0
+            trw[_TR0] = tr_j
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
-                                                Y, ynew, yerr, rc, G, wy, yo, Wk)
+                                                Y, ynew, yerr, rc, G, wy, yo, Wk, rhs_jvp, tw)
             if outcome == _STOP:
                 break
             if outcome == _RETRY:
                 continue
-            tr, tr_end = tangent_trial(jac, jvp, fused, T, t, y, ynew, h_try, p, K, Y, PhiF,
-                                       PhinF, Phin, KPF, KP, J, tr_j)
+            if trw[_READY] != 0.0 and st.code == 0:
+                tr, tr_end = trw[_QUAD], trw[_TR_END]
+            else:
+                tr, tr_end = tangent_trial(jac, jvp, fused, T, t, y, ynew, h_try, p, K, Y, PhiF,
+                                           PhinF, Phin, KPF, KP, J, tr_j)
             ts.n_jac += s
             if control:  # the step size from the state's and the tangent vectors' errors
                 err = max(error_norm(cfg, y, ynew, yerr, atol),
@@ -422,8 +476,8 @@ def _tangent_loop_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg
         yo[0, i] = y[i]
 
 
-def _tangent_driver_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg_a, atol,
-                       term, tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext, SB):
+def _tangent_driver_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, p, T, cfg_a,
+                       atol, term, tc_a, ts_a, st_a, yo, Phi, lsum, logr, taus, gext, SB):
     """Allocate the workspace and run the tangent loop (compiled without reference counting).
     The tangent block is worked on as (n, k) matrices and as flat (n k) views of them."""
     n = y0.shape[0]
@@ -449,10 +503,11 @@ def _tangent_driver_py(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, c
     Es = np.zeros((4, n + 1))  # the guard's eigenvalues and its balancing scale (ones)
     for i in range(n + 1):
         Es[3, i] = 1.0
-    _tangent_loop(rhs, jac, jvp, events, events_jac, events_dt, y0, p, T, cfg_a[0], atol, term,
-                  E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus, gext, K, Y, V,
-                  rc, G, Wk, PhinF.reshape(n, k), PhinF, KPF.reshape(s + 1, n, k), KPF, J, gj,
-                  gd, wr, np.zeros(k), errF, np.zeros(n * k), scol, SB, np.zeros((2 * n, n)), Es)
+    _tangent_loop(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, p, T, cfg_a[0],
+                  atol, term, E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus,
+                  gext, K, Y, V, rc, G, Wk, PhinF.reshape(n, k), PhinF,
+                  KPF.reshape(s + 1, n, k), KPF, J, gj, gd, wr, np.zeros(k), errF,
+                  np.zeros(n * k), scol, np.zeros(5), SB, np.zeros((2 * n, n)), Es)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
@@ -460,7 +515,8 @@ _F8 = types.float64
 _A1 = types.Array(_F8, 1, "C")
 _A2 = types.Array(_F8, 2, "C")
 _TANGENT_SIG = types.void(
-    KERNEL_FN, JAC_FN, JVP_FN, KERNEL_FN, JAC_FN, KERNEL_FN,  # rhs, jac, jvp, events, grad g, g_t
+    KERNEL_FN, JAC_FN, JVP_FN, RHS_JVP_FN,  # rhs, jac, jvp, rhs_jvp
+    KERNEL_FN, JAC_FN, KERNEL_FN,  # events, grad g, g_t
     _A1, _A1, _A2, types.Array(numba.from_dtype(CONFIG), 1, "C"), _A1,  # y0, p, T, cfg, atol
     types.Array(types.int64, 1, "C"),  # terminal flags
     types.Array(numba.from_dtype(TCONFIG), 1, "C"), types.Array(numba.from_dtype(TSTATE), 1, "C"),
@@ -479,6 +535,9 @@ def tangent_driver() -> Any:
         ensure_eigen()
         g = _variant_globals(True)
         g.update({k: v for k, v in globals().items() if k not in g})
+        # this variant's _method_step makes its trials with the tangent vectors' (read at
+        # compile time from g: _variant_globals' functions are compiled on first use)
+        g["_trial"] = jit_hot(copy_function(_stage_trial_py, g, "_tangent_stage_trial"))
         g["_tangent_loop"] = jit(copy_function(_tangent_loop_py, g, "_tangent_loop"))
         py = copy_function(_tangent_driver_py, g, f"_tangent_driver_{SOURCE_HASH}")
         d = _COMPILED["tangent"] = numba.njit(_TANGENT_SIG, cache=True, error_model="numpy")(py)

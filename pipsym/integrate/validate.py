@@ -19,7 +19,7 @@ from numba import types
 # absolute import: tests/test_compile_cache.py runs a copy of this package under another name
 from pipsym.validation import ParameterError, check_int, check_real
 
-from .driver import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_OUT_ARGS
+from .driver import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_JVP_ARGS, RHS_OUT_ARGS
 
 _CHECKED_FUNCS: dict[int, Any] = {}
 
@@ -39,6 +39,11 @@ def no_rhs_outputs(t, y, p, dy, out):  # pragma: no cover - placeholder (CONFIG.
 
 @numba.njit(cache=True)
 def no_jvp(t, y, p, Z, out):  # pragma: no cover - placeholder (TCONFIG.fused_jvp = 0)
+    return np.nan
+
+
+@numba.njit(cache=True)
+def no_rhs_jvp(t, y, p, Z, dy, out):  # pragma: no cover - placeholder (TCONFIG.rhs_jvp = 0)
     return np.nan
 
 
@@ -62,8 +67,9 @@ def check_kernel_function(func: Any, name: str, args: tuple = KERNEL_ARGS) -> No
             f"kernel function {name!r} must be numba-compiled (@numba.njit), got {func!r}"
         )
     last = {JAC_ARGS: "out: float64[:, ::1]", JVP_ARGS: "Z: float64[:, ::1], out: float64[:, ::1]",
+            RHS_JVP_ARGS: "Z: float64[:, ::1], dy: float64[::1], out: float64[:, ::1]",
             RHS_OUT_ARGS: "dy: float64[::1], out: float64[::1]"}.get(args, "out: float64[::1]")
-    returns = types.float64 if args == JVP_ARGS else types.none
+    returns = types.float64 if args in (JVP_ARGS, RHS_JVP_ARGS) else types.none
     try:
         func.compile(args)
     except Exception as exc:  # numba's typing errors are many classes
@@ -133,3 +139,12 @@ def kernel_jvp(mod: Any) -> tuple[Any, int]:
         return no_jvp, 0
     check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
     return mod.jvp, 1
+
+
+def kernel_rhs_jvp(mod: Any) -> tuple[Any, int]:
+    """The kernel's ``rhs_jvp`` (rhs and J Z at one point) and 1, or a placeholder and 0 (a
+    module without ``HAS_RHS_JVP``: the tangent loop calls ``rhs`` and ``jvp`` apart)."""
+    if not getattr(mod, "HAS_RHS_JVP", False):
+        return no_rhs_jvp, 0
+    check_kernel_function(mod.rhs_jvp, "rhs_jvp", RHS_JVP_ARGS)
+    return mod.rhs_jvp, 1

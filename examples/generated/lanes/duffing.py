@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
-Body hash:             8e0a41e2c786c984a4526de9b799b0f79e8a31b92c4c5c282cf10012b76ebf04
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7
+Body hash:             0efb756e1c86e357b40a76a0fd78bf4ab0a8aefdba85952eb34f92f4d657bafb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'd510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8'
+KERNEL_BODY_HASH = 'b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

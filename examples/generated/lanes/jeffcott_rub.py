@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
-Body hash:             7ce145ff4f302cd47dc00368a54ad447a2362b8f71d1096aaae3649d107a88ec
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675
+Body hash:             20d13b968f1c7cf162e0e5d87ab5425ae1faa11861b97fda715567d0ed1f4162
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = 'faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77'
+KERNEL_BODY_HASH = '4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
-Body hash:             5fb4991f0c6f260fd4c52679ab03eceebd29b52f7ff40e8dab75a3be6c629bf4
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb
+Body hash:             b3e7b3303ec0996cfa43e7f950e65ad2537794138426397c763258f8e9e585c2
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = '75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f'
+KERNEL_BODY_HASH = 'f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

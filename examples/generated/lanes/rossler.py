@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
-Body hash:             4834a06c0d591a73fae3eee21953679f61b52627e2dc8d8e0ec1a1fc99a66fa3
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      45537f85f34c5b8195be2c7c44e36f602a5e83026d6b5a230d83a19be3a342dc
+Body hash:             3c797c67eb4cbb1d758ecf556245f2e623e1eaa2355a2f9565b1ebf445dedb73
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b'
+KERNEL_BODY_HASH = '45537f85f34c5b8195be2c7c44e36f602a5e83026d6b5a230d83a19be3a342dc'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
-Body hash:             38d42fa4e09f42635c16aa79f444fc709d37ad7a47b32631fbf74a1d718e88e3
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b
+Body hash:             1e43137de857a1472b2ac474a20cdd38121bbbc233c4721470a6226d76478a4d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe'
+KERNEL_BODY_HASH = 'dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

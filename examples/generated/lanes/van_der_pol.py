@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb
-Body hash:             5d4558ace652c5d470a2d2859fc915240857b351cfafef386e0e71c14502df24
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      8ff90988e057bc4fedc405525dfba4f6bfcfcb14bea43a16161d1c38f194b3a2
+Body hash:             88dcb648bc9503b7e551e2c22e2cd24b3fbfc7760eb7b1dcb1fa5808bd5771c9
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = 'aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb'
+KERNEL_BODY_HASH = '8ff90988e057bc4fedc405525dfba4f6bfcfcb14bea43a16161d1c38f194b3a2'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

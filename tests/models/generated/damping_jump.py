@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -91,6 +92,29 @@ def jvp(t, y, p, Z, out):
     c_neg = p[0]
     c_pos = p[1]
     k = p[2]
+    jac_1_0 = -k
+    jac_1_1 = ((-c_neg) if (x < 0.0) else (-c_pos))
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x = y[0]
+    dx = y[1]
+    c_neg = p[0]
+    c_pos = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    dy[0] = dx
+    dy[1] = F*math.cos(Omega*t) - k*x + ((-c_neg*dx) if (x < 0.0) else (-c_pos*dx))
     jac_1_0 = -k
     jac_1_1 = ((-c_neg) if (x < 0.0) else (-c_pos))
     for col in range(Z.shape[1]):

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Body hash:             c7269a9b37b80e5ab7d5b6b3b1058fcbe763171c6adf6b4dc10d4c1a74c9d435
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,7 @@ N_OUTPUTS = 0
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_RHS_JVP = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -90,6 +91,31 @@ def jvp(t, y, p, Z, out):
     c0 = (1.0/(m))
     jac_1_0 = -c0*k
     jac_1_1 = -c*c0
+    for col in range(Z.shape[1]):
+        z0 = Z[0, col]
+        z1 = Z[1, col]
+        out[0, col] = z1
+        out[1, col] = jac_1_0*z0 + jac_1_1*z1
+    return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def rhs_jvp(t, y, p, Z, dy, out):
+    """``rhs`` into ``dy`` and ``jvp`` into ``out`` (both bit for bit) in one call; returns
+    tr J(t, y) (a tangent step's stage)."""
+    x = y[0]
+    dx = y[1]
+    m = p[0]
+    c = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    c0 = (1.0/(m))
+    dy[0] = dx
+    dy[1] = F*c0*math.cos(Omega*t) - c*c0*dx - c0*k*x
+    c1 = (1.0/(m))
+    jac_1_0 = -c1*k
+    jac_1_1 = -c*c1
     for col in range(Z.shape[1]):
         z0 = Z[0, col]
         z1 = Z[1, col]

@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
-Body hash:             eb818daa911bbf2c8d8e53c9a10d46679d4930a34625c0940016c6caa96ba15a
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44
+Body hash:             b536ff639afa57dc27883370698ace3fe8c457d6ced0f027d4982ae39ca4d129
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = 'aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0'
+KERNEL_BODY_HASH = 'e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

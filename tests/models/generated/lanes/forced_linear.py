@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
-Body hash:             ca60663e0041a8ed8f7a570ca5e619359cf7e0668d14f5944a7f847d0eed61da
+Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
+Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
+Kernel body hash:      c7269a9b37b80e5ab7d5b6b3b1058fcbe763171c6adf6b4dc10d4c1a74c9d435
+Body hash:             f4d8b9ce765af4df4fbf954df13b779a5fac259e2b8c5133ad3c9430495d3d01
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b'
+KERNEL_BODY_HASH = 'c7269a9b37b80e5ab7d5b6b3b1058fcbe763171c6adf6b4dc10d4c1a74c9d435'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
