@@ -153,6 +153,43 @@ def test_fused_tangent_product_agrees_with_the_jacobian_matrix_path():
     np.testing.assert_allclose(runs[0].log_sum, runs[1].log_sum, rtol=1e-9, atol=1e-9)
 
 
+def test_fused_stages_give_the_run_of_separate_rhs_and_jvp_calls_bit_for_bit():
+    """rhs_jvp writes rhs and jvp bit for bit (free flight, contact, stick and slip states),
+    so the tangent loop's fused stages (one rhs_jvp call per stage) give exactly the run of
+    separate rhs and jvp calls: on the PIP with contact, whose located steps take the
+    tangent trial after the state's (the steps are sensitive to rounding: a relative 1e-15
+    change of phi0 moves their number by about 1 %)."""
+    import types
+
+    pip = pytest.importorskip("pipsym.pip")
+    from pipsym.kernels import load
+    from pipsym.plugins import family_of
+
+    k = load("pip_viv")
+    m = k.module
+    n = k.n_states
+    rng = np.random.default_rng(5)
+    dy, f, out, ref = np.empty(n), np.empty(n), np.empty((n, 4)), np.empty((n, 4))
+    for _ in range(40):
+        y, Z = rng.uniform(-1.5, 1.5, n), rng.normal(size=(n, 4))
+        p = rng.uniform(0.05, 1.5, len(k.param_names))
+        tr = m.rhs_jvp(0.7, y, p, Z, dy, out)
+        m.rhs(0.7, y, p, f)
+        assert np.array_equal(dy, f) and tr == m.jvp(0.7, y, p, Z, ref)
+        assert np.array_equal(out, ref)
+    fam = family_of(k)
+    p = fam.build_params(k, pip.paper_groups("pip_viv", Ur=6, mu0=0.2, drive=1.04))
+    y0 = fam.default_state(k, p)
+    apart = types.SimpleNamespace(**{a: v for a, v in vars(m).items()
+                                     if a not in ("rhs_jvp", "HAS_RHS_JVP")})
+    runs = [tangent(mod, y0, p, (0.0, 5.0), method="dopri5", renorm_dt=0.5)
+            for mod in (m, apart)]
+    assert m.HAS_RHS_JVP and runs[0].n_events > 5
+    assert runs[0].n_steps == runs[1].n_steps and runs[0].n_rhs == runs[1].n_rhs
+    assert np.array_equal(runs[0].log_sum, runs[1].log_sum)
+    assert np.array_equal(runs[0].phi, runs[1].phi)
+
+
 def test_trace_identity_in_the_stick_band():
     """Fig. 10's case (drive 3.64 Omega_ld, backward whirl in the stick band most of the time):
     the stiff stick mode (rate ~ -2000) is resolved only with the tangent vectors in the error
