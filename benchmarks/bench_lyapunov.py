@@ -179,24 +179,37 @@ def run_pipsym(kernel, p, y0, *, k: int, transient: float, T: float, renorm: flo
 
 def _per_call_ns(fn, y, p, n: int, kind: str, reps: int = 200_000) -> float:
     """ns per call of a kernel function from compiled code, as the loops call it (a
-    first-class function value); best of 5. ``kind``: "rhs", "jac" (an n x n matrix) or "jvp"
-    (the fused product with an n x n block of tangent vectors)."""
+    first-class function value); best of 5. ``kind``: "rhs", "jac" (an n x n matrix), "jvp"
+    (the fused product with an n x n block of tangent vectors) or "rhs_jvp" (both at one
+    point: a tangent step's stage), or "qr" (``fn`` unused: the Benettin QR of an n x n block,
+    tangent_loop.orthonormalize, with the copy of the block it works on)."""
     import numba
     from numba import types
 
-    from pipsym.integrate.driver import JAC_FN, JVP_FN, KERNEL_FN
+    from pipsym.integrate.driver import JAC_FN, JVP_FN, KERNEL_FN, RHS_JVP_FN
+    from pipsym.integrate.tangent_loop import orthonormalize
 
     a1 = types.Array(types.float64, 1, "C")
-    fn_type = {"rhs": KERNEL_FN, "jac": JAC_FN, "jvp": JVP_FN}[kind]
-    code = {"rhs": 0, "jac": 1, "jvp": 2}[kind]
+    kinds = ("rhs", "jac", "jvp", "rhs_jvp", "qr")
+    fn_type = {"rhs": KERNEL_FN, "jac": JAC_FN, "jvp": JVP_FN, "rhs_jvp": RHS_JVP_FN,
+               "qr": KERNEL_FN}[kind]
+    code = kinds.index(kind)
 
     @numba.njit(types.float64(fn_type, a1, a1, types.int64))
     def loop(f, y, p, m):
         out = np.zeros((n, n))
-        Z = np.eye(n)
+        Z = np.eye(n) + 0.1
+        dy = np.zeros(n)
         acc = 0.0
         for _ in range(m):
-            if code == 2:
+            if code == 4:
+                for i in range(n):
+                    for j in range(n):
+                        out[i, j] = Z[i, j]
+                orthonormalize(out, dy)
+            elif code == 3:
+                acc += f(0.0, y, p, Z, dy, out)
+            elif code == 2:
                 acc += f(0.0, y, p, Z, out)
             elif code == 1:
                 f(0.0, y, p, out)
@@ -249,9 +262,39 @@ def where_the_time_goes(name: str) -> dict:
         out[label] = {"wall": best, "n_steps": int(res.n_steps),
                       "us_per_step": 1e6 * best / res.n_steps}
     n = len(y)
-    for kind in ("rhs", "jac", "jvp"):
-        out[f"ns_per_{kind}"] = _per_call_ns(getattr(mod, kind), y, p, n, kind)
+    for kind in ("rhs", "jac", "jvp", "rhs_jvp", "qr"):
+        out[f"ns_per_{kind}"] = _per_call_ns(getattr(mod, kind, mod.rhs), y, p, n, kind)
+    out.update(_fixed_costs(mod, y, p, span[0], k, case["renorm"]))
     return out
+
+
+def _fixed_costs(mod, y, p, t0: float, k: int, renorm: float) -> dict:
+    """The cost of a tangent() call that makes no steps to speak of (over 1e-3 time units;
+    median CPU time of 50), and the part of it numba spends turning each kernel function
+    passed to the compiled driver into its addresses (7 per tangent() call, 5 per
+    integrate() call; median of 200)."""
+    import statistics
+
+    from numba.experimental.function_type import _get_jit_address, _get_wrapper_address
+
+    from pipsym.integrate.driver import KERNEL_FN
+    from pipsym.integrate.tangent import tangent
+
+    def cpu(run, reps):
+        run()
+        times = []
+        for _ in range(reps):
+            start = time.process_time()
+            run()
+            times.append(time.process_time() - start)
+        return statistics.median(times)
+
+    sig = KERNEL_FN.signature
+    return {"ms_per_tangent_call": 1e3 * cpu(lambda: tangent(
+                mod, y, p, (t0, t0 + 1e-3), n_vectors=k, renorm_dt=renorm, rtol=RTOL,
+                atol=ATOL), 50),
+            "us_per_function_argument": 1e6 * cpu(lambda: (_get_wrapper_address(mod.rhs, sig),
+                                                          _get_jit_address(mod.rhs, sig)), 200)}
 
 
 # ------------------------------------------------------------------------------------------
@@ -400,9 +443,13 @@ def _profile_table(results: list[dict]) -> str:
             if isinstance(v, dict):
                 lines.append(f"| {res['case']} | {label} | {v['n_steps']} | {v['wall']:.3f} | "
                              f"{v['us_per_step']:.2f} |")
-        lines.append(f"| {res['case']} | one rhs / jac / jvp (k = n) call [ns] | | | "
-                     f"{prof['ns_per_rhs']:.0f} / {prof['ns_per_jac']:.0f} / "
-                     f"{prof['ns_per_jvp']:.0f} |")
+        lines.append(f"| {res['case']} | one rhs / jac / jvp / rhs_jvp (k = n) call, one QR "
+                     f"[ns] | | | {prof['ns_per_rhs']:.0f} / {prof['ns_per_jac']:.0f} / "
+                     f"{prof['ns_per_jvp']:.0f} / {prof['ns_per_rhs_jvp']:.0f} / "
+                     f"{prof['ns_per_qr']:.0f} |")
+        lines.append(f"| {res['case']} | a tangent() call without steps [ms CPU]; of it, per "
+                     f"kernel function passed (7) [us] | | | "
+                     f"{prof['ms_per_tangent_call']:.2f}; {prof['us_per_function_argument']:.0f} |")
     return "\n".join(lines)
 
 
@@ -436,11 +483,30 @@ state's 6."""
 
 
 
+def _before_after(baseline: str | None, suffix: str) -> str:
+    """With ``--baseline``: the side-by-side run of :mod:`lyapunov_baseline` (its JSON next to
+    the results) as a section of the results file."""
+    if not baseline:
+        return ""
+    import lyapunov_baseline
+
+    res = lyapunov_baseline.compare(baseline)
+    (RESULTS / f"lyapunov_baseline{suffix}.json").write_text(json.dumps(res, indent=1))
+    text = lyapunov_baseline.table(res)
+    print(text)
+    return ("\n## Before / after\n\npipsym's runs in this tree and in the checkout "
+            f"`{Path(res['baseline']).name}` (`--baseline`), {res['reps']} runs each, the two "
+            "trees alternated run by run (lyapunov_baseline.py; medians):\n\n" + text + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--quick", action="store_true", help="T = 200 instead of 1000")
     ap.add_argument("--case", choices=list(CASES), action="append",
                     help="only this system (repeatable)")
+    ap.add_argument("--baseline", metavar="DIR",
+                    help="also time pipsym's runs side by side with the checkout in DIR "
+                         "(lyapunov_baseline.py: before / after)")
     args = ap.parse_args(argv)
     results = [bench_case(name, args.quick) for name in (args.case or list(CASES))]
     table = _table(results)
@@ -472,7 +538,7 @@ def main(argv: list[str] | None = None) -> int:
         "tolerance:\n\n" + table
         + "\n\n## Work-precision\n\nEvery rung of the ladder:\n\n" + _curve_table(results)
         + "\n\n## Where the time goes\n\n" + _profile_table(results) + "\n\n"
-        + WHERE_NOTE + "\n")
+        + WHERE_NOTE + "\n" + _before_after(args.baseline, suffix))
     if not have:
         return 2
     return 0 if verdicts and all(verdicts) else 1

@@ -122,8 +122,10 @@ def error_norm(cfg, y, ynew, yerr, atol):
 
 
 @jit
-def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo):
-    """Hairer's PI controller on the state's error norm (:func:`error_norm`)."""
+def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, wo=None):
+    """Hairer's PI controller on the state's error norm (:func:`error_norm`). ``wo``: the
+    trial's workspace (:func:`_trial`; the tangent loop's copy of :func:`_method_step` reads
+    it in its own error control, tangent_loop._state_error_control)."""
     return step_control(cfg, st, t, error_norm(cfg, y, ynew, yerr, atol), h_try, y, yo)
 
 
@@ -230,7 +232,7 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
             last = False
     st.h_next = h_try
     if cfg.adaptive != 0:
-        outcome = _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo)
+        outcome = _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, wo)
         if outcome != _ACCEPT:
             return outcome, 0.0, False
     if _beyond(ynew, cfg.runaway):

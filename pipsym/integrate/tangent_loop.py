@@ -75,7 +75,7 @@ TSTATE = np.dtype([
 ], align=True)
 
 # the slots of the fused stages' record ``trw`` (:func:`fused_stages`)
-_QUAD, _TR_END, _READY, _TR0, _STAGES = 0, 1, 2, 3, 4
+_QUAD, _TR_END, _READY, _TR0, _STAGES, _CONTROL = 0, 1, 2, 3, 4, 5
 
 #: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
 #: sum_c log |Phi_c| - log |det Phi| exceeds this (module docstring of tangent.py).
@@ -186,6 +186,21 @@ def _stage_trial_py(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, rhs_
     if cfg.adaptive != 0:
         embedded_error(T, h, K, yerr)
     st.n_rhs += T.shape[1] - 1
+
+
+@jit_hot
+def _state_error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, tw):
+    """The state's error control in the tangent loop's copy of driver._method_step (in place
+    of driver._error_control, same arguments; ``tw`` as for :func:`_stage_trial_py`). With the
+    tangent vectors in the step-size control (trw[_CONTROL]) a step the state's error
+    accepts is only passed on: the loop runs the PI controller on the larger of the two norms
+    afterwards (with the controller's state as before this call), so the state's own
+    controller update, two powers, would be undone. A step the state rejects is rejected
+    here, as by driver._error_control."""
+    err = error_norm(cfg, y, ynew, yerr, atol)
+    if tw[5][_CONTROL] != 0.0 and err <= 1.0:
+        return _ACCEPT
+    return step_control(cfg, st, t, err, h_try, y, yo)
 
 
 @jit_hot
@@ -396,6 +411,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
     ts.t_last_renorm = t
     ts.t_next_renorm = t + tc.renorm_dt if tc.renorm_dt > 0.0 else np.inf
     control = cfg.adaptive != 0 and tc.error_control != 0
+    trw[_CONTROL] = 1.0 if control else 0.0
     square = tc.renorm_dt > 0.0 and Phi.shape[0] == Phi.shape[1]  # extra QRs (DEFECT_MAX)
     guard = cfg.adaptive == 0 and tc.stability_every > 0
     kp_ok = False
@@ -507,7 +523,7 @@ def _tangent_driver_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0
                   atol, term, E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus,
                   gext, K, Y, V, rc, G, Wk, PhinF.reshape(n, k), PhinF,
                   KPF.reshape(s + 1, n, k), KPF, J, gj, gd, wr, np.zeros(k), errF,
-                  np.zeros(n * k), scol, np.zeros(5), SB, np.zeros((2 * n, n)), Es)
+                  np.zeros(n * k), scol, np.zeros(6), SB, np.zeros((2 * n, n)), Es)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
@@ -538,6 +554,7 @@ def tangent_driver() -> Any:
         # this variant's _method_step makes its trials with the tangent vectors' (read at
         # compile time from g: _variant_globals' functions are compiled on first use)
         g["_trial"] = jit_hot(copy_function(_stage_trial_py, g, "_tangent_stage_trial"))
+        g["_error_control"] = _state_error_control
         g["_tangent_loop"] = jit(copy_function(_tangent_loop_py, g, "_tangent_loop"))
         py = copy_function(_tangent_driver_py, g, f"_tangent_driver_{SOURCE_HASH}")
         d = _COMPILED["tangent"] = numba.njit(_TANGENT_SIG, cache=True, error_model="numpy")(py)
