@@ -31,6 +31,7 @@ estimate that a convergence plot shows.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -100,6 +101,16 @@ def lag1_autocorrelation(x: np.ndarray | list[float]) -> float:
     return float(np.dot(d[:-1], d[1:]) / den) if den > 0 else 0.0
 
 
+@functools.lru_cache(maxsize=256)
+def _chi2_thresholds(alpha: float, n_levels: int) -> np.ndarray:
+    """The (1 - alpha) quantiles of chi-square with n_levels, n_levels - 1, ..., 1 degrees of
+    freedom (the independence test's thresholds; SciPy's ppf costs ~0.1 ms, so they are
+    computed once per (alpha, number of levels) instead of once per series)."""
+    q = chi2.ppf(1.0 - alpha, np.arange(n_levels, 0, -1))
+    q.setflags(write=False)
+    return q
+
+
 def blocking(x: np.ndarray | list[float], *, alpha: float = 0.01, min_blocks: int = 8
              ) -> BlockEstimate:
     """Mean and standard error of a correlated series by automated blocking.
@@ -146,8 +157,7 @@ def blocking(x: np.ndarray | list[float], *, alpha: float = 0.01, min_blocks: in
     ratio = np.divide(gam_a, var_a, out=np.zeros_like(gam_a), where=var_a > 0)
     terms = nb_a * ratio**2
     m_stat = np.cumsum(terms[::-1])[::-1]
-    dof = np.arange(len(terms), 0, -1)
-    passed = np.flatnonzero(m_stat < chi2.ppf(1.0 - alpha, dof))
+    passed = np.flatnonzero(m_stat < _chi2_thresholds(float(alpha), len(terms)))
     k = int(passed[0]) if passed.size else len(terms) - 1
     # the coarsest level has too few blocks for the test to have power: a plateau needs one
     # more level behind it
