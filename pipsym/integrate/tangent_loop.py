@@ -151,26 +151,6 @@ def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin,
 
 
 @jit_hot
-def _combine_both(y, PhiF, h, T, row, K, KPF, ncols, ynew, PhinF):
-    """methods.combine for the state and the tangent block at once (one pass over the
-    stage's coefficients, the same sums entry by entry): ynew = y + h sum_j T[row, j] K[j],
-    PhinF = PhiF + h sum_j T[row, j] KPF[j], j < ncols."""
-    n = y.shape[0]
-    nk = PhiF.shape[0]
-    for i in range(n):
-        ynew[i] = y[i]
-    for i in range(nk):
-        PhinF[i] = PhiF[i]
-    for j in range(ncols):
-        a = h * T[row, j]
-        if a != 0.0:
-            for i in range(n):
-                ynew[i] += a * K[j, i]
-            for i in range(nk):
-                PhinF[i] += a * KPF[j, i]
-
-
-@jit_hot
 def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, trw):
     """The state's and the tangent vectors' stages of one explicit trial step in one pass,
     one call of the kernel's ``rhs_jvp`` per stage: f(Y_i) (bit for bit ``rhs``) and
@@ -182,9 +162,11 @@ def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP,
     s = T.shape[1] - 1
     tr = h * T[s, 0] * trw[_TR0]
     for i in range(1, s):
-        _combine_both(y, PhiF, h, T, i, K, KPF, i, Y[i], PhinF)
+        combine(y, h, T, i, K, i, Y[i])
+        combine(PhiF, h, T, i, KPF, i, PhinF)
         tr += h * T[s, i] * rhs_jvp(t + T[s + 2, i] * h, Y[i], p, Phin, K[i], KP[i])
-    _combine_both(y, PhiF, h, T, s, K, KPF, s, ynew, PhinF)
+    combine(y, h, T, s, K, s, ynew)
+    combine(PhiF, h, T, s, KPF, s, PhinF)
     trw[_TR_END] = rhs_jvp(t + h, ynew, p, Phin, K[s], KP[s])
     trw[_QUAD] = tr
     trw[_READY] = 1.0
