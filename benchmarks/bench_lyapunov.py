@@ -469,17 +469,26 @@ Lorenz (chaotic: every run's error against the literature is the statistical err
 finite-time average, ~0.005 at T = 1000, at every tolerance) the loosest rung within that
 error.
 
-Where pipsym's time goes (DOPRI5). A tangent step is the state's step (~0.3 us on riser_viv)
-plus, for the k tangent vectors, 6 calls of the kernel's fused product `jvp` (J Z from the
-structural nonzeros of J, J never formed: the "jvp" column above against "jac", which only
-writes the n x n matrix), the stage sums over the n k entries, the stage states rebuilt from
-the state's stage derivatives, the tangent error norm (n k divisions), the orthogonality
-defect (k = n: extra QRs when the columns turn towards each other) and the QR itself. Each is
-50-300 ns on riser_viv; none dominates (the profile rows: a tangent step with k = n costs
-2-3 state steps). The 10x target at equal error would need the whole tangent run to cost
-less than about twice the state's integration alone at the same steps: the k = n tangent
-block is n k = 36 more components integrated with the method's own stages against the
-state's 6."""
+Where pipsym's time goes. A tangent trial step makes the state's and the k tangent vectors'
+stages together: per stage one call of the kernel's `rhs_jvp` (rhs and J Z at the stage state,
+both bit for bit the separate `rhs` and `jvp`: J is never formed, only its structural nonzeros
+are multiplied) and one pass over the stage's coefficients that sums the state and the n k
+tangent entries; then both error norms (the tangent block's per column against its own
+length, DOP853's mixed err5/err3 estimate summed row by row) and one PI controller on the
+larger. A step end takes the column lengths (shared by the next error norm and the
+orthogonality defect), and a QR where due: every renormalization interval, and for k = n also
+whenever the defect exceeds DEFECT_MAX (riser_viv: ~3.5 QRs per time unit, 0.3 us each).
+Measured on the shared machine (CPU time, 2026-12-16, `lyapunov_baseline.py` and the profile
+rows above): per trial step ~0.42 us on Lorenz (DOPRI5, 6 rhs_jvp calls) and ~1.8 us on
+riser_viv (DOP853: 12 rhs_jvp calls ~0.6 us, stage sums ~0.4 us, error norms ~0.3 us, QRs
+~0.2 us per step on average, the loop ~0.2 us), against 0.50 / 2.3 us before this round's
+changes; plus a fixed ~1 ms per `pipsym.lyapunov` call (the state-only transient, ~0.5 ms, the
+tangent run's set-up, ~0.45 ms, of which numba spends ~25-35 us per kernel function it turns
+into addresses, 7 per tangent run and 5 per integration, and the block-average error bars).
+The 10x target at equal error would need the whole tangent run to cost about what the
+state's integration alone costs at the same steps plus one more rhs-sized call per stage: the
+k = n tangent block is n k = 36 more components (riser_viv) integrated with the method's own
+stages against the state's 6, and every stage's call of the kernel is already one call."""
 
 
 
