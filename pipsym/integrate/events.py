@@ -56,7 +56,7 @@ from __future__ import annotations
 import math
 
 from .config import EPS, crossed, flipped, jit, jit_hot
-from .methods import build_rc, dense, trial
+from .methods import build_rc, dense, is_rosenbrock, stage_states, trial
 
 # rows of the event-value workspace G (m columns)
 G0 = 0  # at the current point
@@ -166,10 +166,12 @@ def _stage_pullback(events, T, p, t, y, h_e, K, Y, G, st, h_pull):
     the step is pulled back by twice that stage's distance to the surface (in time, at the
     event's mean rate over the step); an earlier stage that crossed means the trajectory
     grazes the surface: back to half that stage's time. The stage states are the trial's, in
-    ``Y`` (methods.explicit_stages).
+    ``Y`` (methods.explicit_stages; a Rosenbrock trial does not write them: rebuilt here).
     """
     m = G.shape[1]
     ns = T.shape[1] - 1
+    if is_rosenbrock(T):
+        stage_states(T, y, h_e, K, Y)
     for s in range(1, ns):
         c = T[ns + 2, s]
         events(t + c * h_e, Y[s], p, G[GS])

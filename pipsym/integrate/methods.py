@@ -88,6 +88,18 @@ def embedded_error(T, h, K, yerr, e3=None):
         mixed_error(T, h, K, yerr, e3)
 
 
+@jit
+def stage_states(T, y, h, K, Y):
+    """The internal stage states Y[i] = y + h sum_j a_ij K[j], i = 1 .. s - 1 (Y[0] = y): what
+    an explicit trial leaves in Y, rebuilt for a Rosenbrock method's (its packed A holds the
+    stage states' a_ij), whose trial does not write them."""
+    s = T.shape[1] - 1
+    for i in range(y.shape[0]):
+        Y[0, i] = y[i]
+    for r in range(1, s):
+        combine(y, h, T, r, K, r, Y[r])
+
+
 @jit_hot
 def is_rosenbrock(T):
     """Whether the packed tableau is a Rosenbrock method's (more rows, standard header)."""
