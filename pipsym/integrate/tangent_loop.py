@@ -75,7 +75,7 @@ TSTATE = np.dtype([
 ], align=True)
 
 # the slots of the fused stages' record ``trw`` (:func:`fused_stages`)
-_QUAD, _TR_END, _READY, _TR0, _STAGES, _CONTROL = 0, 1, 2, 3, 4, 5
+_QUAD, _TR_END, _READY, _TR0, _STAGES, _CONTROL, _ERR = 0, 1, 2, 3, 4, 5, 6
 
 #: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
 #: sum_c log |Phi_c| - log |det Phi| exceeds this (module docstring of tangent.py).
@@ -193,12 +193,14 @@ def _state_error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, tw):
     """The state's error control in the tangent loop's copy of driver._method_step (in place
     of driver._error_control, same arguments; ``tw`` as for :func:`_stage_trial_py`). With the
     tangent vectors in the step-size control (trw[_CONTROL]) a step the state's error
-    accepts is only passed on: the loop runs the PI controller on the larger of the two norms
-    afterwards (with the controller's state as before this call), so the state's own
-    controller update, two powers, would be undone. A step the state rejects is rejected
-    here, as by driver._error_control."""
+    accepts is only passed on, with its norm in trw[_ERR]: the loop runs the PI controller on
+    the larger of the two norms afterwards (with the controller's state as before this call),
+    so the state's own controller update, two powers, would be undone. A step the state
+    rejects is rejected here, as by driver._error_control."""
     err = error_norm(cfg, y, ynew, yerr, atol)
-    if tw[5][_CONTROL] != 0.0 and err <= 1.0:
+    trw = tw[5]
+    trw[_ERR] = err
+    if trw[_CONTROL] != 0.0 and err <= 1.0:
         return _ACCEPT
     return step_control(cfg, st, t, err, h_try, y, yo)
 
@@ -450,7 +452,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
                                            PhinF, Phin, KPF, KP, J, tr_j)
             ts.n_jac += s
             if control:  # the step size from the state's and the tangent vectors' errors
-                err = max(error_norm(cfg, y, ynew, yerr, atol),
+                err = max(trw[_ERR],  # the state's, from _state_error_control
                           tangent_error_norm(cfg, T, h_try, KPF, PhiF, PhinF, atol, errF, e3F,
                                              scol))
                 st.facold, st.last_rejected = facold, last_rejected
@@ -523,7 +525,7 @@ def _tangent_driver_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0
                   atol, term, E, st_a[0], yo, tc_a[0], ts_a[0], Phi, PhiF, lsum, logr, taus,
                   gext, K, Y, V, rc, G, Wk, PhinF.reshape(n, k), PhinF,
                   KPF.reshape(s + 1, n, k), KPF, J, gj, gd, wr, np.zeros(k), errF,
-                  np.zeros(n * k), scol, np.zeros(6), SB, np.zeros((2 * n, n)), Es)
+                  np.zeros(n * k), scol, np.zeros(7), SB, np.zeros((2 * n, n)), Es)
 
 
 _tangent_loop = jit(_tangent_loop_py)  # rebound per variant in tangent_driver()
