@@ -479,9 +479,10 @@ larger. A step end takes the column lengths (shared by the next error norm and t
 orthogonality defect), and a QR where due: every renormalization interval, and for k = n also
 whenever the defect exceeds DEFECT_MAX (riser_viv: ~3.5 QRs per time unit, 0.3 us each).
 Measured on the shared machine (CPU time, 2026-12-16, `lyapunov_baseline.py` and the profile
-rows above): per trial step ~0.42 us on Lorenz (DOPRI5, 6 rhs_jvp calls) and ~1.8 us on
-riser_viv (DOP853: 12 rhs_jvp calls ~0.6 us, stage sums ~0.4 us, error norms ~0.3 us, QRs
-~0.2 us per step on average, the loop ~0.2 us), against 0.50 / 2.3 us before this round's
+rows above): per trial step ~0.42 us on Lorenz (DOPRI5: stage sums ~0.13 us, 6 rhs_jvp
+calls ~0.08 us, error norms ~0.1 us) and ~1.8 us on riser_viv (DOP853: 12 rhs_jvp calls ~0.58
+us, stage sums ~0.52 us, error norms ~0.28 us, QRs ~0.2 us per step on average, the loop
+~0.2 us), against 0.50 / 2.3 us before this round's
 changes; plus a fixed ~1 ms per `pipsym.lyapunov` call (the state-only transient, ~0.5 ms, the
 tangent run's set-up, ~0.45 ms, of which numba spends ~25-35 us per kernel function it turns
 into addresses, 7 per tangent run and 5 per integration, and the block-average error bars).
