@@ -20,7 +20,7 @@ from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
 from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
 from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
-from .tableaus import METHODS, Method, RosenbrockMethod, packed_tableau, step_budget
+from .tableaus import METHODS, Method, RosenbrockMethod, step_budget
 from .validate import (
     check_kernel_function,
     count,
@@ -460,7 +460,7 @@ def integrate(
     E = np.empty((me, 3 + n))
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
-    driver(evmode == EV_LOCATE)(*funcs, y0a, pa, packed_tableau(meth), cfg_a, atol_a, term, ob,
+    driver(evmode == EV_LOCATE)(*funcs, y0a, pa, meth.packed(), cfg_a, atol_a, term, ob,
                                 E, st, yo)
 
     res = collect(

@@ -122,8 +122,10 @@ def error_norm(cfg, y, ynew, yerr, atol):
 
 
 @jit
-def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo):
-    """Hairer's PI controller on the state's error norm (:func:`error_norm`)."""
+def _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, wo=None):
+    """Hairer's PI controller on the state's error norm (:func:`error_norm`). ``wo``: the
+    trial's workspace (:func:`_trial`; the tangent loop's copy of :func:`_method_step` reads
+    it in its own error control, tangent_loop._state_error_control)."""
     return step_control(cfg, st, t, error_norm(cfg, y, ynew, yerr, atol), h_try, y, yo)
 
 
@@ -167,17 +169,17 @@ def _beyond(y, bound):
 
 
 @jit_hot
-def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, ynew, yerr, Wk, rhs_out, wo):
+def _trial(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, rhs_out, wo):
     """The method's trial step (methods.trial). For an explicit method the driver runs the
     stages itself: the last stage f(t + h, ynew) comes from the kernel's fused ``rhs_out``
     inside the observation window of a run that observes outputs (``cfg.fused``; the outputs
     at the step end are then in ``wo``, ``st.out_fresh``), and the error estimate is formed
     only for an adaptive step."""
     if is_rosenbrock(T):
-        st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk)
+        st.n_rhs += trial(rhs, jac, T, t, y, h, p, K, Y, ynew, yerr, Wk)
         return
     s = T.shape[1] - 1
-    explicit_stages(rhs, T, t, y, h, p, K, ynew)
+    explicit_stages(rhs, T, t, y, h, p, K, Y, ynew)
     fused = False
     if rhs_out is not None:  # (compiled out for callers without it)
         if cfg.fused != 0 and st.started != 0:
@@ -208,7 +210,7 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
         return _STOP, 0.0, False
     h_try, last = _choose_step(cfg, st, t)
     st.h_orig = h_try
-    _trial(rhs, jac, T, cfg, st, p, t, y, h_try, K, ynew, yerr, Wk, rhs_out, wo)
+    _trial(rhs, jac, T, cfg, st, p, t, y, h_try, K, Y, ynew, yerr, Wk, rhs_out, wo)
     st.code = 0
     if cfg.evmode != EV_OFF:
         events(t + h_try, ynew, p, G[G1])  # non-finite values count as no switch
@@ -230,7 +232,7 @@ def _method_step_py(rhs, jac, events, T, cfg, st, p, t, y, atol, K, Y, ynew, yer
             last = False
     st.h_next = h_try
     if cfg.adaptive != 0:
-        outcome = _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo)
+        outcome = _error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, wo)
         if outcome != _ACCEPT:
             return outcome, 0.0, False
     if _beyond(ynew, cfg.runaway):
@@ -415,10 +417,12 @@ KERNEL_ARGS = (_F8, _A1, _A1, _A1)
 JAC_ARGS = (_F8, _A1, _A1, _A2)
 RHS_OUT_ARGS = (_F8, _A1, _A1, _A1, _A1)
 JVP_ARGS = (_F8, _A1, _A1, _A2, _A2)  # jvp(t, y, p, Z, out) -> tr J (the tangent product)
+RHS_JVP_ARGS = (_F8, _A1, _A1, _A2, _A1, _A2)  # rhs_jvp(t, y, p, Z, dy, out) -> tr J
 KERNEL_FN = types.FunctionType(types.void(*KERNEL_ARGS))
 JAC_FN = types.FunctionType(types.void(*JAC_ARGS))
 RHS_OUT_FN = types.FunctionType(types.void(*RHS_OUT_ARGS))
 JVP_FN = types.FunctionType(_F8(*JVP_ARGS))
+RHS_JVP_FN = types.FunctionType(_F8(*RHS_JVP_ARGS))
 DRIVER_SIG = types.void(
     KERNEL_FN, RHS_OUT_FN, JAC_FN, KERNEL_FN, KERNEL_FN,  # rhs, rhs_outputs, jac, events, outputs
     _A1, _A1, _A2, types.Array(CONFIG_T, 1, "C"),  # y0, p, packed tableau, config

@@ -122,7 +122,16 @@ class Method:
         return 1.0 / (min(self.order, self.error_order or self.order) + 1)
 
     def packed(self) -> np.ndarray:
-        """The tableau in the packed (s + 4, s + 1) layout the compiled code reads."""
+        """The tableau in the packed (s + 4, s + 1) layout the compiled code reads: built once
+        per method (the exact Fraction differences cost 0.1-0.2 ms, which every run would pay
+        again), a fresh copy per call."""
+        T = self.__dict__.get("_packed")
+        if T is None:
+            T = self._pack()
+            object.__setattr__(self, "_packed", T)  # a cache, not a field (frozen dataclass)
+        return T.copy()
+
+    def _pack(self) -> np.ndarray:
         s = self.stages
         T = np.zeros((s + 4, s + 1))
         for i, row in enumerate(self.A):
@@ -222,19 +231,6 @@ DOPRI5 = Method(
 # Hairer's DOP853 (dop853.py): order 8, estimators of orders 5 and 3, 7th-order dense output
 # with 3 extra stages.
 DOP853 = Method(**method_fields())
-
-
-_PACKED: dict[int, tuple[Method, np.ndarray]] = {}
-
-
-def packed_tableau(method: Method) -> np.ndarray:
-    """``method.packed()``, built once per method (the conversion of the exact coefficients
-    to floats costs more than a short run): the compiled drivers only read it. Keyed by the
-    method object (hashing its exact coefficients would cost as much as packing them)."""
-    hit = _PACKED.get(id(method))
-    if hit is None or hit[0] is not method:
-        hit = _PACKED[id(method)] = (method, method.packed())
-    return hit[1]
 
 
 @dataclass(frozen=True)
