@@ -22,7 +22,7 @@ from types import ModuleType
 
 import sympy as sp
 
-from .model import FirstOrderSystem, ModelDefinition, first_order
+from .model import FirstOrderSystem, ModelDefinition, branchwise_jacobian, first_order
 from .printer import INTEGER_POWERS, KernelPrinter, integer_power
 
 __all__ = [
@@ -256,6 +256,22 @@ def _jvp_body(entries: list[tuple[int, int, sp.Expr]], n: int, args: tuple) -> s
     return f"{body}\n{text}" if body else text
 
 
+def _jac_dt_body(jac_entries: list[tuple[int, int, sp.Expr]], fo: FirstOrderSystem,
+                 args: tuple) -> str:
+    """The body of ``jac_dt``: J's structural nonzeros into ``out[:n]`` and the nonzeros of
+    f_t = df/dtau at fixed y into ``out[n]``, through one CSE (the drive's time derivative
+    shares the contact and friction branches' temporaries with J). Entries that are
+    structurally zero are not written: the caller zeroes ``out`` once (a Rosenbrock method
+    calls this at every step into the same workspace, and the zeroing of the dense n x n
+    block would cost as much as a tenth of the call).
+    """
+    n = len(fo.states)
+    ft = _nonzeros(branchwise_jacobian(fo.f, (fo.tau,)).T)
+    entries = [*jac_entries, *((n, j, e) for _, j, e in ft)]
+    return _function_body([e for *_, e in entries], [f"out[{i}, {j}]" for i, j, _ in entries],
+                          *args)
+
+
 def _header(model: ModelDefinition, fo: FirstOrderSystem) -> str:
     """The module docstring: name, source, the model's own description, options, the stamp
     (``{body_hash}`` is filled in last) and the layout of ``y`` and ``p``."""
@@ -288,9 +304,10 @@ Parameter vector p (PARAM_NAMES):
 def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None) -> str:
     """The full source text of the kernel module for ``model`` (deterministic).
 
-    Besides ``rhs``, ``jac``, ``events`` and ``outputs`` the module carries ``events_jac``
-    (d g_i / d y_j) and ``events_dt`` (d g_i / d tau), the switching-function gradients of the
-    saltation matrix ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)``,
+    Besides ``rhs``, ``jac``, ``events`` and ``outputs`` the module carries ``jac_dt`` (J and
+    the time derivative f_t in one pass, for Rosenbrock methods: :func:`_jac_dt_body`),
+    ``events_jac`` (d g_i / d y_j) and ``events_dt`` (d g_i / d tau), the switching-function
+    gradients of the saltation matrix ``S = I + (f+ - f-) grad(g)^T / (grad(g) . f- + dg/dt)``,
     ``rhs_outputs(t, y, p, dy, out)`` (the rhs and the outputs at one point, sharing the
     rhs' temporaries: for observers that need both where they sample; see
     :func:`_fused_body`) and ``METADATA`` (plain literals the runtime reads instead of
@@ -304,6 +321,7 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
     jac_body = _matrix_body(jac_entries, args)
     jvp_body = _jvp_body(jac_entries, n, args)
+    jac_dt_body = _jac_dt_body(jac_entries, fo, args)
     n_ev = len(fo.events)
     ev_body = _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args)
     out_targets = [f"out[{i}]" for i in range(len(fo.outputs))]
@@ -339,6 +357,7 @@ N_OUTPUTS = {len(fo.outputs)}
 N_EVENTS = {n_ev}
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = {len(jac_entries)}
 METADATA = {metadata}
 
@@ -360,6 +379,14 @@ def jvp(t, y, p, Z, out):
     """J(t, y) Z into ``out`` (both (N_STATES, k)) from J's structural nonzeros only, without
     forming J; returns tr J(t, y) (the tangent dynamics' product and volume rate)."""
 {jvp_body}
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/d{fo.tau.name} (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+{jac_dt_body}
 
 
 @numba.njit(cache=True, error_model="numpy")

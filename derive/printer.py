@@ -11,7 +11,7 @@ from __future__ import annotations
 import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
-__all__ = ["INTEGER_POWERS", "KernelPrinter", "integer_power"]
+__all__ = ["INTEGER_POWERS", "KernelPrinter", "half_integer_power", "integer_power"]
 
 
 #: Integer exponents printed as products (with ``2``, ``-1`` and the square roots above):
@@ -24,6 +24,16 @@ def integer_power(base: str, n: int) -> str:
     the same IEEE operations, in Python for numba and in C for the anchor)."""
     product = "*".join([f"({base})"] * abs(n))
     return f"({product})" if n > 0 else f"(1.0/({product}))"
+
+
+def half_integer_power(base: str, k: int) -> str:
+    """``base**(k/2)`` for odd k as ``base**((|k| - 1)/2) * sqrt(base)`` (its reciprocal for
+    k < 0): a square root and products instead of a libm ``pow`` call (the Jacobian of a
+    distance-dependent force has ``|d|**-3``, printed from ``(d^2)**(-3/2)``; ``pow`` cost as
+    much as a quarter of the PIP kernel's ``jac``)."""
+    factors = [f"({base})"] * ((abs(k) - 1) // 2) + [f"math.sqrt({base})"]
+    product = "*".join(factors)
+    return f"({product})" if k > 0 else f"(1.0/({product}))"
 
 
 class KernelPrinter(PythonCodePrinter):
@@ -61,6 +71,8 @@ class KernelPrinter(PythonCodePrinter):
             return f"(1.0/math.sqrt({self._print(base)}))"
         if exp in INTEGER_POWERS:
             return integer_power(self._print(base), int(exp))
+        if exp.is_Rational and exp.q == 2 and abs(exp.p) <= 2 * max(INTEGER_POWERS) + 1:
+            return half_integer_power(self._print(base), int(exp.p))
         return f"(({self._print(base)})**({self._print(exp)}))"
 
     def _print_Rational(self, expr: sp.Rational) -> str:

@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -53,6 +53,7 @@ N_OUTPUTS = 3
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',
@@ -300,6 +301,98 @@ def jvp(t, y, p, Z, out):
         out[4, col] = jac_4_1*z1 + jac_4_2*z2 + jac_4_3*z3 + jac_4_4*z4
         out[5, col] = jac_5_0*z0 + jac_5_1*z1 + jac_5_2*z2 + jac_5_3*z3 + jac_5_4*z4 + jac_5_5*z5
     return jac_3_3 + jac_4_4 + jac_5_5
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dtau (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x_r = y[0]
+    q = y[2]
+    dx_r = y[3]
+    dy_r = y[4]
+    dq = y[5]
+    Omega_lr = p[0]
+    zeta_lr = p[1]
+    St = p[2]
+    C_L0 = p[3]
+    C_D0 = p[4]
+    alpha = p[5]
+    eps = p[6]
+    kappa = p[7]
+    A = p[8]
+    m_star = p[9]
+    C_a = p[10]
+    c0 = (Omega_lr*Omega_lr)
+    c1 = -c0
+    c2 = (dy_r*dy_r)
+    c3 = 2.0*dx_r
+    c4 = (1.0/(math.pi))
+    c5 = (1.0/(St))
+    c6 = -c3 + c4*c5
+    c7 = math.sqrt(c2 + ((0.25))*(c6*c6))
+    c8 = 4.0*c7
+    c9 = c8*dy_r
+    c10 = -(0.5)*c4*c5 + dx_r
+    c11 = abs(c10)
+    c12 = (C_L0*C_L0)
+    c13 = alpha*c12
+    c14 = 2.0*c13
+    c15 = C_L0*c9 + c11*c14*c6*q
+    c16 = (1.0/(C_a))
+    c17 = (1.0/(m_star + 1.0))
+    c18 = c16*c17*c4
+    c19 = ((0.25))*c18
+    c20 = c15*c19
+    c21 = Omega_lr*zeta_lr
+    c22 = 2.0*c21
+    c23 = (q*q)
+    c24 = c11*c23
+    c25 = c13*c6
+    c26 = 2.0*C_D0 - c13
+    c27 = (1.0/(c7))
+    c28 = c10*c27
+    c29 = C_L0*q
+    c30 = 4.0*c29
+    c31 = 2.0*c26
+    c32 = c31*c6
+    c33 = -c14*c24 + c23*c25*(1.0 if (c10) > 0 else (-1.0 if (c10) < 0 else 0.0)) - c26*c8 + c28*c30*dy_r + c28*c32
+    c34 = ((0.25))*c16*c17*c33*c4 - c22
+    c35 = c31*dy_r
+    c36 = c2*c27*c30 + c27*c35*c6 + c29*c8
+    c37 = c19*c36
+    c38 = ((0.5))*c18
+    c39 = c38*c7
+    c40 = C_L0*c39*c6
+    c41 = c29*c6 - c35
+    c42 = ((0.5))*c10*c16*c17*c27*c4*c41 - c18*c29*c7
+    c43 = -c22 + c27*c38*c41*dy_r + c39*(-4.0*C_D0 + 2.0*alpha*c12)
+    c44 = -c0*x_r + ((0.25))*c16*c17*c4*(c24*c25 + c29*c9 + c32*c7) - c21*c3
+    c45 = (c44*c44)
+    c46 = c45 + 1.0
+    c47 = kappa/c46
+    c48 = c47*q
+    c49 = (1.0/((c46)*(c46)))
+    c50 = c45*c49*kappa*q
+    c51 = c38*c50
+    out[0, 3] = 1.0
+    out[1, 4] = 1.0
+    out[2, 5] = 1.0
+    out[3, 0] = c1
+    out[3, 2] = c20
+    out[3, 3] = c34
+    out[3, 4] = c37
+    out[4, 1] = c1
+    out[4, 2] = c40
+    out[4, 3] = c42
+    out[4, 4] = c43
+    out[5, 0] = 2.0*c0*c45*c49*kappa*q - c0*c48
+    out[5, 1] = -A*c0
+    out[5, 2] = A*c40 - c15*c51 + c20*c48 + c44*c47 - 2.0*dq*eps*q - 1.0
+    out[5, 3] = A*c42 + c34*c48 - c50*(((0.5))*c16*c17*c33*c4 - 4.0*c21)
+    out[5, 4] = A*c43 - c36*c51 + c37*c48
+    out[5, 5] = -eps*(c23 - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

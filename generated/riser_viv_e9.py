@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='velocity', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             2fc2f8ba19a149708f6e3cf53867aa0718b96eff288a6383521bf173684f1342
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv_e9'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'velocity'}
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -53,6 +53,7 @@ N_OUTPUTS = 3
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',
@@ -286,6 +287,91 @@ def jvp(t, y, p, Z, out):
         out[4, col] = jac_4_1*z1 + jac_4_2*z2 + jac_4_3*z3 + jac_4_4*z4
         out[5, col] = jac_5_0*z0 + jac_5_1*z1 + jac_5_2*z2 + jac_5_3*z3 + jac_5_4*z4 + jac_5_5*z5
     return jac_3_3 + jac_4_4 + jac_5_5
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dtau (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x_r = y[0]
+    q = y[2]
+    dx_r = y[3]
+    dy_r = y[4]
+    dq = y[5]
+    Omega_lr = p[0]
+    zeta_lr = p[1]
+    St = p[2]
+    C_L0 = p[3]
+    C_D0 = p[4]
+    alpha = p[5]
+    eps = p[6]
+    kappa = p[7]
+    A = p[8]
+    m_star = p[9]
+    C_a = p[10]
+    c0 = (Omega_lr*Omega_lr)
+    c1 = -c0
+    c2 = (dy_r*dy_r)
+    c3 = 2.0*dx_r
+    c4 = (1.0/(math.pi))
+    c5 = (1.0/(St))
+    c6 = -c3 + c4*c5
+    c7 = math.sqrt(c2 + ((0.25))*(c6*c6))
+    c8 = 4.0*c7
+    c9 = c8*dy_r
+    c10 = -(0.5)*c4*c5 + dx_r
+    c11 = abs(c10)
+    c12 = (C_L0*C_L0)
+    c13 = alpha*c12
+    c14 = 2.0*c13
+    c15 = (1.0/(C_a))
+    c16 = (1.0/(m_star + 1.0))
+    c17 = c15*c16*c4
+    c18 = ((0.25))*c17
+    c19 = c18*(C_L0*c9 + c11*c14*c6*q)
+    c20 = Omega_lr*zeta_lr
+    c21 = 2.0*c20
+    c22 = (q*q)
+    c23 = c11*c22
+    c24 = c13*c6
+    c25 = 2.0*C_D0 - c13
+    c26 = (1.0/(c7))
+    c27 = c10*c26
+    c28 = C_L0*q
+    c29 = 4.0*c28
+    c30 = 2.0*c25
+    c31 = c30*c6
+    c32 = ((0.25))*c15*c16*c4*(-c14*c23 + c22*c24*(1.0 if (c10) > 0 else (-1.0 if (c10) < 0 else 0.0)) - c25*c8 + c27*c29*dy_r + c27*c31) - c21
+    c33 = c30*dy_r
+    c34 = c18*(c2*c26*c29 + c26*c33*c6 + c28*c8)
+    c35 = c17*c7
+    c36 = ((0.5))*c35
+    c37 = C_L0*c36*c6
+    c38 = c28*c6 - c33
+    c39 = ((0.5))*c10*c15*c16*c26*c38*c4 - c28*c35
+    c40 = ((0.5))*c17*c26*c38*dy_r - c21 + c36*(-4.0*C_D0 + 2.0*alpha*c12)
+    c41 = (dx_r*dx_r) + 1.0
+    c42 = kappa/c41
+    c43 = c42*q
+    c44 = -c0*x_r + ((0.25))*c15*c16*c4*(c23*c24 + c28*c9 + c31*c7) - c20*c3
+    out[0, 3] = 1.0
+    out[1, 4] = 1.0
+    out[2, 5] = 1.0
+    out[3, 0] = c1
+    out[3, 2] = c19
+    out[3, 3] = c32
+    out[3, 4] = c34
+    out[4, 1] = c1
+    out[4, 2] = c37
+    out[4, 3] = c39
+    out[4, 4] = c40
+    out[5, 0] = -c0*c43
+    out[5, 1] = -A*c0
+    out[5, 2] = A*c37 + c19*c43 + c42*c44 - 2.0*dq*eps*q - 1.0
+    out[5, 3] = A*c39 - c3*c44*kappa*q/(c41*c41) + c32*c43
+    out[5, 4] = A*c40 + c34*c43
+    out[5, 5] = -eps*(c22 - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             4aa242b3beaedf4f899a4f9930124e4d859f1bacaf0bb152c30df569a914c481
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -42,6 +42,7 @@ N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -97,6 +98,23 @@ def jvp(t, y, p, Z, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    delta = p[0]
+    alpha = p[1]
+    beta = p[2]
+    gamma = p[3]
+    Omega = p[4]
+    out[0, 1] = 1.0
+    out[1, 0] = -alpha - 3.0*beta*(x*x)
+    out[1, 1] = -delta
+    out[2, 1] = -Omega*gamma*math.sin(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             18f6b81afa27e3a97996b83863ecd224762bfeb35284bbad22248347dea70178
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
@@ -46,6 +46,7 @@ N_OUTPUTS = 4
 N_EVENTS = 2
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 10
 METADATA = {'family': None,
  'param_set': None,
@@ -133,7 +134,7 @@ def jac(t, y, p, out):
     c9 = mu0/v_st
     c10 = c8*c9
     c11 = X - Y*c10
-    c12 = ((c2)**((-1.5)))
+    c12 = (1.0/((c2)*math.sqrt(c2)))
     c13 = c6 - 1.0
     c14 = c12*c5
     c15 = -X*c14 + c7*dY
@@ -195,7 +196,7 @@ def jvp(t, y, p, Z, out):
     c9 = mu0/v_st
     c10 = c8*c9
     c11 = X - Y*c10
-    c12 = ((c2)**((-1.5)))
+    c12 = (1.0/((c2)*math.sqrt(c2)))
     c13 = c6 - 1.0
     c14 = c12*c5
     c15 = -X*c14 + c7*dY
@@ -240,6 +241,77 @@ def jvp(t, y, p, Z, out):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dtau (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    tau = t
+    X = y[0]
+    Y = y[1]
+    dX = y[2]
+    dY = y[3]
+    Omega = p[0]
+    zeta = p[1]
+    kappa = p[2]
+    e_star = p[3]
+    R_star = p[4]
+    mu0 = p[5]
+    v_st = p[6]
+    c0 = (X*X)
+    c1 = (Y*Y)
+    c2 = c0 + c1
+    c3 = (1.0/(c2))
+    c4 = c3*kappa
+    c5 = X*dY - Y*dX
+    c6 = math.sqrt(c2)
+    c7 = (1.0/(c6))
+    c8 = Omega*R_star + c5*c7
+    c9 = mu0/v_st
+    c10 = c8*c9
+    c11 = X - Y*c10
+    c12 = (1.0/((c2)*math.sqrt(c2)))
+    c13 = c6 - 1.0
+    c14 = c12*c5
+    c15 = -X*c14 + c7*dY
+    c16 = Y*c9
+    c17 = c13*kappa
+    c18 = c17*c7
+    c19 = (c6 >= 1.0)
+    c20 = (v_st - abs(c8) >= 0.0)
+    c21 = c19 and c20
+    c22 = mu0*(1.0 if (c8) > 0 else (-1.0 if (c8) < 0 else 0.0))
+    c23 = X - Y*c22
+    c24 = c23*c4
+    c25 = Y*c4
+    c26 = -Y*c14 - c7*dX
+    c27 = c18*c22
+    c28 = 2.0*zeta
+    c29 = c17*c3
+    c30 = c29*c9
+    c31 = ((X*c16*c29) if c21 else (0.0))
+    c32 = X*c10 + Y
+    c33 = X*c4
+    c34 = X*c9
+    c35 = X*c22 + Y
+    c36 = Omega*tau
+    c37 = math.sin(c36)
+    c39 = math.cos(c36)
+    c38 = ((Omega)*(Omega)*(Omega))*e_star
+    out[0, 2] = 1.0
+    out[1, 3] = 1.0
+    out[2, 0] = ((X*c11*c12*c13*kappa - X*c11*c4 - c18*(-c15*c16 + 1.0)) if c21 else (0.0) if c20 else (X*c12*c13*c23*kappa - X*c24 - c18) if c19 else (0.0)) - 1.0
+    out[2, 1] = ((Y*c11*c12*c13*kappa - c11*c25 - c18*(-c10 - c16*c26)) if c21 else (0.0) if c20 else (Y*c12*c17*c23 - Y*c24 + c27) if c19 else (0.0))
+    out[2, 2] = -c28 + ((-c1*c30) if c21 else (0.0))
+    out[2, 3] = c31
+    out[3, 0] = ((X*c12*c13*c32*kappa - c18*(c10 + c15*c34) - c32*c33) if c21 else (0.0) if c20 else (X*c12*c13*c35*kappa - c27 - c33*c35) if c19 else (0.0))
+    out[3, 1] = ((Y*c12*c13*c32*kappa - c18*(c26*c34 + 1.0) - c25*c32) if c21 else (0.0) if c20 else (Y*c12*c13*c35*kappa - c18 - c25*c35) if c19 else (0.0)) - 1.0
+    out[3, 2] = c31
+    out[3, 3] = -c28 + ((-c0*c30) if c21 else (0.0))
+    out[4, 2] = -c37*c38
+    out[4, 3] = c38*c39
+
+
+@numba.njit(cache=True, error_model="numpy")
 def events(t, y, p, out):
     """Switching functions EVENT_NAMES: a sign change marks a switch of the vector field."""
     X = y[0]
@@ -270,7 +342,7 @@ def events_jac(t, y, p, out):
     c3 = Y*c1
     c4 = X*dY - Y*dX
     c5 = (1.0 if (Omega*R_star + c1*c4) > 0 else (-1.0 if (Omega*R_star + c1*c4) < 0 else 0.0))
-    c6 = c4/((c0)**((1.5)))
+    c6 = c4/((c0)*math.sqrt(c0))
     out[0, 0] = c2
     out[0, 1] = c3
     out[1, 0] = c5*(-X*c6 + c1*dY)

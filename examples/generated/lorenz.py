@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -40,6 +40,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,
@@ -112,6 +113,27 @@ def jvp(t, y, p, Z, out):
         out[1, col] = jac_1_0*z0 + -z1 + jac_1_2*z2
         out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
     return jac_0_0 + -1.0 + jac_2_2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    sigma = p[0]
+    rho = p[1]
+    beta = p[2]
+    out[0, 0] = -sigma
+    out[0, 1] = sigma
+    out[1, 0] = rho - z
+    out[1, 1] = -1.0
+    out[1, 2] = -x
+    out[2, 0] = y_
+    out[2, 1] = x
+    out[2, 2] = -beta
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Rossler (1976) system x' = -y - z, y' = x + a y, z' = b + z (x - c).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             93770cc379ce34e45130a228be07840f22402defc43a8edbcb1db18c441ab840
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'rossler'
 OPTIONS = {}
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('a', 'b', 'c',)
 OUTPUT_NAMES = ()
@@ -40,6 +40,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 6
 METADATA = {'family': None,
  'param_set': None,
@@ -100,6 +101,23 @@ def jvp(t, y, p, Z, out):
         out[1, col] = z0 + jac_1_1*z1
         out[2, col] = jac_2_0*z0 + jac_2_2*z2
     return jac_1_1 + jac_2_2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    z = y[2]
+    a = p[0]
+    c = p[2]
+    out[0, 1] = -1.0
+    out[0, 2] = -1.0
+    out[1, 0] = 1.0
+    out[1, 1] = a
+    out[2, 0] = z
+    out[2, 2] = -c + x
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             72d9a22775ac6f1ec20ac0ecbb6bf9ff151f9288dc9808187edac3c73dedb7fe
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -47,6 +47,7 @@ N_OUTPUTS = 1
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 9
 METADATA = {'family': None,
  'param_set': None,
@@ -160,6 +161,37 @@ def jvp(t, y, p, Z, out):
         out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
         out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
     return jac_2_2 + jac_3_3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    q = y[1]
+    dq = y[3]
+    delta = p[0]
+    xi = p[1]
+    mu = p[2]
+    St = p[3]
+    C_L0 = p[4]
+    C_D = p[5]
+    eps = p[6]
+    A = p[7]
+    c0 = (delta*delta)
+    c1 = (1.0/((math.pi)*(math.pi)))
+    c2 = (1.0/((St)*(St)))
+    c3 = (1.0/(mu))
+    c4 = -(0.25)*C_D*c3/(math.pi*St) - 2.0*delta*xi
+    out[0, 2] = 1.0
+    out[1, 3] = 1.0
+    out[2, 0] = -c0
+    out[2, 1] = ((0.0625))*C_L0*c1*c2*c3
+    out[2, 2] = c4
+    out[3, 0] = -A*c0
+    out[3, 1] = ((0.0625))*A*C_L0*c1*c2*c3 - 2.0*dq*eps*q - 1.0
+    out[3, 2] = A*c4
+    out[3, 3] = -eps*((q*q) - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

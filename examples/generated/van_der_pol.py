@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             226b87259525277723ac88d4bc3caf9c3586981283e0c5a34d9aaed0fb5fe01c
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()
@@ -37,6 +37,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -85,6 +86,19 @@ def jvp(t, y, p, Z, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    dx = y[1]
+    mu = p[0]
+    out[0, 1] = 1.0
+    out[1, 0] = -2.0*dx*mu*x - 1.0
+    out[1, 1] = mu*(1.0 - (x*x))
 
 
 @numba.njit(cache=True, error_model="numpy")

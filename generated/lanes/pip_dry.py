@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422
-Body hash:             6647ddffd9e379223220b35e4c2c9fc17db1b4d38b620c28cf1b3e17d0e9204d
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      14c1f485dfc03f3bf087939e06bcdd4e5562d8b9d12c6f1f00ed3977f67a2c56
+Body hash:             a72b69a2916602f91da072301784148b600a6eac0581d166fa69e376407c0733
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = 'b5542eba2b3e320420bded829075096fd0a55084096d1e61f1f2993e616c1422'
+KERNEL_BODY_HASH = '14c1f485dfc03f3bf087939e06bcdd4e5562d8b9d12c6f1f00ed3977f67a2c56'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

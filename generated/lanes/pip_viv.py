@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f
-Body hash:             77a9c03a322fb912d41e039dc242164f3c36928a7404097909ef2e9b43612af0
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      2fc9dd8f66b5558de4f1260bedda37c81ff2240fe35bacd8ac279c1fbdd9bf99
+Body hash:             3066610cbbd7313079af1b97a49e05ee5a7e1603ad0e0ad309217c5c90bfc085
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = 'e5cf8e206c961149d3e75ba34bc6b2000fbf39442a1776e2a543145a6d71b96f'
+KERNEL_BODY_HASH = '2fc9dd8f66b5558de4f1260bedda37c81ff2240fe35bacd8ac279c1fbdd9bf99'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

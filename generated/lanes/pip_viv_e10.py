@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a
-Body hash:             20cecde2e892a772cdc1865a700c5dadb766219b4bc2685fff62327fee3bcb97
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      1d645dc9c0d0b15be28e58145f30d81cd2020513cbb5713fa08774b232a11632
+Body hash:             e99eea93d8d18f6364bd726516000674c6906e913584c87c9e2f7dc8d7a0f12a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = 'dc9c3f98d7005ea57f5cf2cbb963124454b54608d058c4a10e0220f1ac09e85a'
+KERNEL_BODY_HASH = '1d645dc9c0d0b15be28e58145f30d81cd2020513cbb5713fa08774b232a11632'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

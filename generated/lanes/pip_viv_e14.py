@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6
-Body hash:             ffd2f65aebf34d01ba26d4308e7cd3ffb1f3b263bc0d843ee313d5506c916e2a
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      df732e8efb26a088afff01755deba602b2413486eb470432385165915975b33d
+Body hash:             9d5c2d586864febea655fd81e53d509641388e34de805b9667c93ef554e3ec2d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'a4946b207bada63efde07d7940246a49c462a3a639610744f4874bd4ed93c6a6'
+KERNEL_BODY_HASH = 'df732e8efb26a088afff01755deba602b2413486eb470432385165915975b33d'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467
-Body hash:             5db0d7a8d99f8ed35ed090402e94ab90a45f565a1896f8ee7dc07db7fe58a90c
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      4dd664116981a43047be8cf59fe77ab3e07ccd7aa44e71c06fa9442e9aff38fb
+Body hash:             75269ce482feade88bbe1599682a49d1a36fab32525885c57fea426fdcb67a60
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = 'cba66deb4d87f4f2ef0de1be8f3900a4b283cdb810edc1e80a91f4eaaf922467'
+KERNEL_BODY_HASH = '4dd664116981a43047be8cf59fe77ab3e07ccd7aa44e71c06fa9442e9aff38fb'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

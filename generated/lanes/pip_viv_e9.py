@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261
-Body hash:             b2ab0844d5c18aec1260a53d9c066251dc284399d1c18e6c7ec803869764c58c
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      64f4ff0d2fc0ef34368c8df978d57e4dfc934a912422d4585af9dff811a15360
+Body hash:             f2da5e353f6bb4dfc4d69a044ec482762fc18d7e1e3717c489d96303e5194d57
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '93591391443025a69d319d8a4e2ed4b47fcd35931c34c58562bd5e8b39e8e261'
+KERNEL_BODY_HASH = '64f4ff0d2fc0ef34368c8df978d57e4dfc934a912422d4585af9dff811a15360'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae
-Body hash:             486a2e4164940fb9a66a20e299310d46ae1d1e3ee4bddafc02ed7dc2fd36827c
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a
+Body hash:             9c51db58766c8f0059947bf0bc8b1620c4574e6f16c51b1c8f3db5a7f7a29abc
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '5ee2649ac60adc7d0ea7b97baf83724782883ca4ebf7987da6c26983b09dc1ae'
+KERNEL_BODY_HASH = 'b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

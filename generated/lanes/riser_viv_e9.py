@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f
-Body hash:             9c9056d4c4089f85c19cadb2f530c7aed837be407131432eed02482d91fa838a
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      2fc2f8ba19a149708f6e3cf53867aa0718b96eff288a6383521bf173684f1342
+Body hash:             ac1a5bb50c27efbc67e9828def7e4812fd49193f5bc06f32f1309528f6e41817
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '708d671995480dd3fccfec5f1eaa6dbd842f4d1d42a36e57700757dd3956935f'
+KERNEL_BODY_HASH = '2fc2f8ba19a149708f6e3cf53867aa0718b96eff288a6383521bf173684f1342'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -29,6 +29,7 @@ from .validate import (
     no_jac,
     no_rhs_outputs,
     pos_float,
+    rosenbrock_jacobian,
 )
 
 __all__ = ["DEFAULT_MEMORY_BUDGET", "MemoryBudgetError", "integrate", "plan_samples"]
@@ -140,11 +141,12 @@ def _layout(mod: Any) -> _Layout:
                    angle_index)
 
 
-def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, bool]:
+def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, bool, int]:
     """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns ``(jac,
-    rhs_outputs, fused)``: placeholders for what the kernel lacks, and whether the driver
+    rhs_outputs, fused, jac_dt)``: placeholders for what the kernel lacks, whether the driver
     takes the outputs at step ends from the fused ``rhs_outputs`` (outputs observed, an
-    explicit method, a kernel with HAS_RHS_OUTPUTS)."""
+    explicit method, a kernel with HAS_RHS_OUTPUTS), and whether the jac slot holds the
+    kernel's ``jac_dt`` (a Rosenbrock method, a kernel with HAS_JAC_DT: J and f_t at once)."""
     check_kernel_function(mod.rhs, "rhs")
     check_kernel_function(mod.events, "events")
     check_kernel_function(mod.outputs, "outputs")
@@ -155,11 +157,14 @@ def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, 
                              f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
         jac = no_jac
     check_kernel_function(jac, "jac", JAC_ARGS)
+    jac_dt = 0
+    if isinstance(meth, RosenbrockMethod):
+        jac, jac_dt = rosenbrock_jacobian(mod, jac)
     fused = (outputs and not isinstance(meth, RosenbrockMethod)
              and bool(getattr(mod, "HAS_RHS_OUTPUTS", False)))
     rhs_out = mod.rhs_outputs if fused else no_rhs_outputs
     check_kernel_function(rhs_out, "rhs_outputs", RHS_OUT_ARGS)
-    return jac, rhs_out, fused
+    return jac, rhs_out, fused, jac_dt
 
 
 def _method(method: Any) -> Method:
@@ -446,7 +451,7 @@ def integrate(
         poincare=_poincare(poincare, lay.state_names), h_max=h_max, h_min=h_min,
         runaway=runaway, event_tol=event_tol, min_event_gap=min_event_gap,
         max_rapid_events=max_rapid_events, max_steps=max_steps)
-    jac, rhs_out, cfg_a[0]["fused"] = _kernel_functions(mod, meth, outputs)
+    jac, rhs_out, cfg_a[0]["fused"], cfg_a[0]["jac_dt"] = _kernel_functions(mod, meth, outputs)
     if not fixed and step == 0.0:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg_a[0]["h_max"]), rtol_f, atol_a,
                              meth.order)

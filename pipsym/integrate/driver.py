@@ -67,6 +67,7 @@ from .methods import (
     trial,
 )
 from .observers import BUFFERS_T, needs_dense, observe_dense, observe_point, observe_start
+from .rosenbrock import jacobian_source, workspace_rows
 
 __all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "loop_start",
            "step_control", "warmup"]
@@ -398,7 +399,8 @@ def _driver_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a, atol, term, 
     V = np.zeros((5, n))  # y, ynew, yerr, the nudged state, scratch
     rc = np.zeros((dense_rows(T), n))  # dense-output coefficients
     G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
-    Wk = np.zeros((2 * n + 6, n))  # Rosenbrock workspace (rosenbrock.workspace_rows)
+    Wk = np.zeros((workspace_rows(n), n))  # Rosenbrock workspace
+    jacobian_source(Wk, n, cfg_a[0].jac_dt != 0)
     _loop(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, ob, E, st_a[0],
           yo, K, Y, V, rc, G, Wk)
 

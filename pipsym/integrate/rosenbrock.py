@@ -10,8 +10,11 @@ stages are, for i = 1 .. s,
     W u_i = f(t + alpha_i h, Y_i) + sum_{j<i} (c_ij / h) u_j + h d_i f_t(t, y),
 
 and the step is ``y_new = y + sum_i m_i u_i`` with the error estimate ``sum_i e_i u_i``. The
-time derivative ``f_t`` (the PIP kernels depend on tau through the drive) is a forward
-difference with the increment of ``rodas.f``, ``sqrt(eps max(1e-5, |t|))``.
+time derivative ``f_t`` (the PIP kernels depend on tau through the drive) comes with J from
+the kernel's ``jac_dt`` (emitted by ``pipsym derive``: J's structural nonzeros and f_t in one
+pass sharing their common subexpressions); for a kernel without it (``HAS_JAC_DT``; e.g. a
+hand-written one) J comes from ``jac`` and f_t is a forward difference with the increment of
+``rodas.f``, ``sqrt(eps max(1e-5, |t|))``: one more rhs call.
 
 Storage in the driver's arrays (the packed layout of :class:`pipsym.integrate.methods.
 RosenbrockMethod`): ``K[0] = f(t, y)`` on entry, ``K[i] = u_i / h`` for i = 1 .. s (so the
@@ -19,9 +22,10 @@ stage states are ``y + h sum_j A[i, j] K[j]`` exactly as for an explicit method,
 locator's stage checks work unchanged). The dense output is the method's own continuous
 extension on the u_i (:func:`rosenbrock_rc`), not the Hermite interpolant on f, which is only
 O(|lambda| h) accurate in a stiff direction. The workspace ``Wk`` (allocated once by the
-driver, ``2 n + 6`` rows of ``n``) holds J, the LU factors of W, f_t, the pivots and scratch
-vectors. J and f_t are evaluated once per starting point (t, y): a rejected or shortened
-(event location) trial from the same point only refactors W for its new h.
+driver, :func:`workspace_rows` rows of ``n``; layout in :func:`jacobian_source`) holds J,
+f_t, the factors of W, the pivots and scratch vectors. J and f_t are evaluated once per
+starting point (t, y): a rejected or shortened (event location) trial from the same point only
+refactors W for its new h.
 
 *Second-order structure.* A mechanical kernel's first n/2 equations are x' = v, so
 J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement S
@@ -45,9 +49,11 @@ from __future__ import annotations
 
 import math
 
+import numba
+
 from .config import EPS, jit, jit_hot
 
-__all__ = ["DENSE_ROWS", "factor_w", "lu_factor", "lu_solve", "rosenbrock_rc",
+__all__ = ["DENSE_ROWS", "factor_w", "jacobian_source", "lu_factor", "lu_solve", "rosenbrock_rc",
            "rosenbrock_trial", "second_order_half", "solve_w", "workspace_rows"]
 
 #: Rows of dense-output coefficients a Rosenbrock tableau carries (the last rows of the packed
@@ -55,9 +61,23 @@ __all__ = ["DENSE_ROWS", "factor_w", "lu_factor", "lu_solve", "rosenbrock_rc",
 DENSE_ROWS = 3
 
 
+@numba.njit(error_model="numpy")  # with a Python wrapper: the driver and Python callers
 def workspace_rows(n: int) -> int:
     """Rows (of length n) of the Rosenbrock workspace for n states."""
-    return 2 * n + 6
+    return 2 * n + 7
+
+
+@numba.njit(error_model="numpy")
+def jacobian_source(Wk, n, has_jac_dt):
+    """Record in a zeroed workspace ``Wk`` (:func:`workspace_rows`) which function the
+    driver's ``jac`` slot holds: the kernel's ``jac_dt`` (J and f_t, only the structural
+    nonzeros written: the rest stays zero) or ``jac`` (J in full; f_t by a difference).
+
+    Layout: J in rows 0 .. n-1 and f_t in row n (``jac_dt`` writes rows 0 .. n at once), the
+    factors of W in n+1 .. 2n, then the pivots, the stage state, the stage right-hand side,
+    the point (t, y) of J and its record (t, 1 + the structure flag), and this flag.
+    """
+    Wk[2 * n + 6, 0] = 1.0 if has_jac_dt else 0.0
 
 
 @jit
@@ -136,24 +156,28 @@ def _same_point(Wk, n, t, y):
 
 @jit
 def _jacobians(rhs, jac, t, y, p, K, Wk):
-    """J = df/dy (kernel), its structure m (:func:`second_order_half`, read once per J) and
-    f_t (forward difference) at (t, y) into the workspace; returns the number of rhs
-    evaluations (1)."""
+    """J = df/dy, f_t and J's structure m (:func:`second_order_half`, read once per J) at
+    (t, y) into the workspace; returns the number of rhs evaluations (0 with the kernel's
+    ``jac_dt``, 1 for the forward difference of f_t)."""
     n = y.shape[0]
-    J = Wk[0:n]
-    ft = Wk[2 * n]
-    jac(t, y, p, J)
-    delt = math.sqrt(EPS * max(1e-5, abs(t)))
-    rhs(t + delt, y, p, ft)
-    for i in range(n):
-        ft[i] = (ft[i] - K[0, i]) / delt
+    count = 0
+    if Wk[2 * n + 6, 0] != 0.0:
+        jac(t, y, p, Wk[0:n + 1])  # the kernel's jac_dt: J and f_t in one pass
+    else:
+        jac(t, y, p, Wk[0:n])
+        ft = Wk[n]
+        delt = math.sqrt(EPS * max(1e-5, abs(t)))
+        rhs(t + delt, y, p, ft)
+        for i in range(n):
+            ft[i] = (ft[i] - K[0, i]) / delt
+        count = 1
     ref = Wk[2 * n + 4]
     for i in range(n):
         ref[i] = y[i]
     Wk[2 * n + 5, 0] = t
     if n >= 2:
-        Wk[2 * n + 5, 1] = 1.0 + second_order_half(J)
-    return 1
+        Wk[2 * n + 5, 1] = 1.0 + second_order_half(Wk[0:n])
+    return count
 
 
 @jit
@@ -253,24 +277,35 @@ def _gauss_jordan(lu, m, n):
 
 @jit
 def solve_w(J, fac, m, lu, piv, b, w):
-    """Solve ``W x = b`` in place with the factors of :func:`factor_w` (``w``: scratch).
+    """Solve ``W x = b`` in place with the factors of :func:`factor_w` (``w``: scratch); see
+    :func:`_solve_scaled`."""
+    _solve_scaled(fac, m, lu, piv, b, w, b, 1.0)
+
+
+@jit_hot
+def _solve_scaled(fac, m, lu, piv, b, w, out, scale):
+    """``out = scale x`` for ``W x = b`` with the factors of :func:`factor_w` (``w``: scratch
+    of m; ``out`` may be ``b``; ``b`` is overwritten in the full form).
 
     Reduced form (m > 0): ``x2 = P b`` (P in ``lu[m:2m]``) and ``x1 = (b1 + x2) / fac``
-    (from fac x1 - x2 = b1).
+    (from fac x1 - x2 = b1). The stage's K row ``u_i / h`` is written here directly
+    (``scale = 1 / h``), not copied and scaled in one more pass.
     """
-    if m == 0:
-        lu_solve(lu, piv, b, b.shape[0])
-        return
     n = b.shape[0]
+    if m == 0:
+        lu_solve(lu, piv, b, n)
+        for k in range(n):
+            out[k] = b[k] * scale
+        return
     for i in range(m):
         acc = 0.0
         for j in range(n):
             acc += lu[m + i, j] * b[j]
         w[i] = acc
-    inv = 1.0 / fac
+    c = scale / fac
     for i in range(m):
-        b[i] = (b[i] + w[i]) * inv
-        b[m + i] = w[i]
+        out[i] = (b[i] + w[i]) * c
+        out[m + i] = w[i] * scale
 
 
 @jit
@@ -316,6 +351,11 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     K[1..s] (= u_i / h), ``ynew``, ``K[s + 1] = f(t + h, ynew)`` and ``yerr``. Returns the
     number of rhs evaluations. A singular W (h gamma an exact inverse eigenvalue of J) gives a
     NaN step, which the error control rejects.
+
+    The stage states are updated from the previous one (:func:`_stage_sums`): in a stiffly
+    accurate method (RODAS4, RODAS5P) the last stages and the step end differ from the stage
+    before by a single increment u_j (``Y_7 = Y_6 + u_6``, ..., ``y_new = Y_s + u_s``,
+    error ``u_s``), so a third of the stage combinations' work drops out.
     """
     S = T.shape[1] - 1  # K rows: 0, the s stages, S = s + 1 the step end
     s = S - 1
@@ -325,36 +365,33 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     count = 0
     if not _same_point(Wk, n, t, y):
         count += _jacobians(rhs, jac, t, y, p, K, Wk)
-    J = Wk[0:n]
-    lu = Wk[n:2 * n]
-    ft = Wk[2 * n]
-    piv = Wk[2 * n + 1]
+    ft = Wk[n]
+    lu = Wk[n + 1:2 * n + 1]
     ys = Wk[2 * n + 2]
     v = Wk[2 * n + 3]
     fac = 1.0 / (h * gamma)
     m = int(Wk[2 * n + 5, 1]) - 1 if n >= 2 else 0
-    ok = factor_w(J, fac, m, lu, piv)
-    inv_h = 1.0 / h
+    ok = factor_w(Wk[0:n], fac, m, lu, Wk[2 * n + 1])
+    inv_h = 1.0 / h if ok else math.nan
+    for k in range(n):
+        ys[k] = y[k]  # Y_1 = y
     for i in range(1, s + 1):
         hd = h * T[r + s, i]
         if i == 1:
             for k in range(n):
                 v[k] = K[0, k] + hd * ft[k]
         else:
-            # the stage state into ys, sum_j c_ij K[j] into K[i] (not yet written: scratch)
-            _two_sums(y, h, T, i, r + i - 1, K, i, ys, K[i])
+            # Y_i into ys (from Y_(i-1)), sum_j c_ij K[j] into K[i] (not yet written: scratch)
+            _stage_sums(h, T, i, r + i - 1, K, i, ys, K[i])
             rhs(t + T[S + 2, i] * h, ys, p, v)
             count += 1
             for k in range(n):
                 v[k] += K[i, k] + hd * ft[k]
-        if ok:
-            solve_w(J, fac, m, lu, piv, v, ys)
-        else:
-            for k in range(n):
-                v[k] = math.nan
-        for k in range(n):
-            K[i, k] = v[k] * inv_h
-    _two_sums(y, h, T, S, S + 1, K, S, ynew, yerr)
+        # yerr: scratch until the step's end
+        _solve_scaled(fac, m, lu, Wk[2 * n + 1], v, yerr, K[i], inv_h)
+    for k in range(n):
+        ynew[k] = ys[k]
+    _stage_sums(h, T, S, S + 1, K, S, ynew, yerr)
     for k in range(n):
         yerr[k] *= h
     rhs(t + h, ynew, p, K[S])
@@ -362,20 +399,31 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
 
 
 @jit_hot
-def _two_sums(y, h, T, row_a, row_b, K, ncols, out_a, out_b):
-    """``out_a = y + h sum_j T[row_a, j] K[j]`` and ``out_b = sum_j T[row_b, j] K[j]``
-    (1 <= j < ncols) in one pass over the rows of K: a stage's state and its c_ij sum, or
-    the step's end and its error estimate. The two sums share each row's loads and one loop;
-    done as two separate passes (each with its own loop and alias checks on K's rows) they
-    cost about as much as the rhs calls of the step."""
-    n = y.shape[0]
+def _stage_sums(h, T, row_a, row_b, K, ncols, ys, out_b):
+    """``ys += h sum_j (T[row_a, j] - T[row_a - 1, j]) K[j]`` (the state of stage row_a from
+    that of the stage before, or the step's end from the last stage's state) and ``out_b =
+    sum_j T[row_b, j] K[j]`` (the stage's c_ij sum, or the error estimate), 1 <= j < ncols,
+    in one pass over the rows of K that skips the zero coefficients of either sum.
+
+    The two sums share each row's loads and one loop; done as two separate passes (each with
+    its own loop and alias checks on K's rows) they cost about as much as the rhs calls of
+    the step. A row of K whose coefficients are both zero is not read: the difference rows of
+    a stiffly accurate method are single ones, and its error row is ``e_s`` alone.
+    """
+    n = ys.shape[0]
     for k in range(n):
-        out_a[k] = y[k]
         out_b[k] = 0.0
     for j in range(1, ncols):
-        a = h * T[row_a, j]
+        a = h * (T[row_a, j] - T[row_a - 1, j])
         b = T[row_b, j]
-        for k in range(n):
-            x = K[j, k]
-            out_a[k] += a * x
-            out_b[k] += b * x
+        if a != 0.0 and b != 0.0:
+            for k in range(n):
+                x = K[j, k]
+                ys[k] += a * x
+                out_b[k] += b * x
+        elif a != 0.0:
+            for k in range(n):
+                ys[k] += a * K[j, k]
+        elif b != 0.0:
+            for k in range(n):
+                out_b[k] += b * K[j, k]

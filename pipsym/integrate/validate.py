@@ -133,3 +133,14 @@ def kernel_jvp(mod: Any) -> tuple[Any, int]:
         return no_jvp, 0
     check_kernel_function(mod.jvp, "jvp", JVP_ARGS)
     return mod.jvp, 1
+
+
+def rosenbrock_jacobian(mod: Any, jac: Any) -> tuple[Any, int]:
+    """What a Rosenbrock method's ``jac`` slot takes: the kernel's ``jac_dt`` and 1 (a module
+    with ``HAS_JAC_DT``: J and the time derivative f_t in one pass, structural nonzeros only),
+    or its checked ``jac`` and 0 (f_t is then a forward difference of rhs:
+    pipsym.integrate.rosenbrock)."""
+    if not getattr(mod, "HAS_JAC_DT", False):
+        return jac, 0
+    check_kernel_function(mod.jac_dt, "jac_dt", JAC_ARGS)
+    return mod.jac_dt, 1

@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      d510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8
-Body hash:             8e0a41e2c786c984a4526de9b799b0f79e8a31b92c4c5c282cf10012b76ebf04
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      4aa242b3beaedf4f899a4f9930124e4d859f1bacaf0bb152c30df569a914c481
+Body hash:             5e84c09440bcd9f544a3b84e182a8c1e10434aff38fe400e0792e0e4cfdc8a8d
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'd510aba9cafb0d48ff005501055d84dd6ac13f7322533b79916762210a8a78d8'
+KERNEL_BODY_HASH = '4aa242b3beaedf4f899a4f9930124e4d859f1bacaf0bb152c30df569a914c481'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77
-Body hash:             7ce145ff4f302cd47dc00368a54ad447a2362b8f71d1096aaae3649d107a88ec
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      18f6b81afa27e3a97996b83863ecd224762bfeb35284bbad22248347dea70178
+Body hash:             7133f7582279c54e2402344a4c680fc86aeef694d7278af2106dab3db643a1b1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = 'faa481870470d904936f8a731401a645f896e27569cb49be8820315543d83f77'
+KERNEL_BODY_HASH = '18f6b81afa27e3a97996b83863ecd224762bfeb35284bbad22248347dea70178'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f
-Body hash:             5fb4991f0c6f260fd4c52679ab03eceebd29b52f7ff40e8dab75a3be6c629bf4
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503
+Body hash:             9b6a44e01c1151788d373600490ba81ef876696faa0ec346efaf936d506a1792
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = '75e17f7ee10d97510b0632b9da9cd4c89a0f111f0c13b16e78321014f53b526f'
+KERNEL_BODY_HASH = '27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

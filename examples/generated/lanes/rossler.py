@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b
-Body hash:             4834a06c0d591a73fae3eee21953679f61b52627e2dc8d8e0ec1a1fc99a66fa3
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      93770cc379ce34e45130a228be07840f22402defc43a8edbcb1db18c441ab840
+Body hash:             b2c21d5910765ec75bfb53a3e50ede487da4be5e4c965418a41386fedbd21f03
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '483b5e70a48c3d6422f5f97bccb90487ae73f11312133bff10b3def494fb633b'
+KERNEL_BODY_HASH = '93770cc379ce34e45130a228be07840f22402defc43a8edbcb1db18c441ab840'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe
-Body hash:             38d42fa4e09f42635c16aa79f444fc709d37ad7a47b32631fbf74a1d718e88e3
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      72d9a22775ac6f1ec20ac0ecbb6bf9ff151f9288dc9808187edac3c73dedb7fe
+Body hash:             57a92d69edbf99abd077004a51dd400490cd0490a1ce25f153364779f56fce87
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '3f36f2ff020d20089f4ae29acf5c58e583c205515b9491c74f96f3d1ea32f5fe'
+KERNEL_BODY_HASH = '72d9a22775ac6f1ec20ac0ecbb6bf9ff151f9288dc9808187edac3c73dedb7fe'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb
-Body hash:             5d4558ace652c5d470a2d2859fc915240857b351cfafef386e0e71c14502df24
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      226b87259525277723ac88d4bc3caf9c3586981283e0c5a34d9aaed0fb5fe01c
+Body hash:             f061144027a17307487134ba8c22d49d0bcdc947f78a502d175ef69efe9683bb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = 'aaec043c83c578beee21bf57a3c1539eddc2c5db886b303ddf2cd09f4f37becb'
+KERNEL_BODY_HASH = '226b87259525277723ac88d4bc3caf9c3586981283e0c5a34d9aaed0fb5fe01c'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             6490da177f0515a927a2e878311749c005a30babadd0d6d374fbb9ea80c4e4e1
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,7 @@ N_OUTPUTS = 0
 N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -99,6 +100,23 @@ def jvp(t, y, p, Z, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    c_neg = p[0]
+    c_pos = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    out[0, 1] = 1.0
+    out[1, 0] = -k
+    out[1, 1] = ((-c_neg) if (x < 0.0) else (-c_pos))
+    out[2, 1] = -F*Omega*math.sin(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")

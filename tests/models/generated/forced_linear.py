@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Body hash:             578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Body hash:             eef82df7b87987bc74c521fcbdd3da985274ac41d48a416f8b530f8420048aa6
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = 'd6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606'
+GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,7 @@ N_OUTPUTS = 0
 N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
+HAS_JAC_DT = True
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -96,6 +97,23 @@ def jvp(t, y, p, Z, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    m = p[0]
+    c = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    c0 = (1.0/(m))
+    out[0, 1] = 1.0
+    out[1, 0] = -c0*k
+    out[1, 1] = -c*c0
+    out[2, 1] = -F*Omega*c0*math.sin(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")

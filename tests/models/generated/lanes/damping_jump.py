@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0
-Body hash:             eb818daa911bbf2c8d8e53c9a10d46679d4930a34625c0940016c6caa96ba15a
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      6490da177f0515a927a2e878311749c005a30babadd0d6d374fbb9ea80c4e4e1
+Body hash:             d6d44253274f0457ba481d7e35899bd89b799b60d9fe96b8918b27d67a15b54b
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = 'aa25c386a645c1a0783a54f7c96414ac6fa8cf97af411ce04b642ed6740f7db0'
+KERNEL_BODY_HASH = '6490da177f0515a927a2e878311749c005a30babadd0d6d374fbb9ea80c4e4e1'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        d6ba4a1faf4a23bdcd60459a6fbc524a03c80da46639c2d5881d61f555087606
-Lanes generator hash:  4e6a931e4b83d132b5d00bd101036cdf02220ccb1cd328cdde7337295e83e092
-Kernel body hash:      578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b
-Body hash:             ca60663e0041a8ed8f7a570ca5e619359cf7e0668d14f5944a7f847d0eed61da
+Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
+Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
+Kernel body hash:      eef82df7b87987bc74c521fcbdd3da985274ac41d48a416f8b530f8420048aa6
+Body hash:             622495b847b6f5a9a228927f5090ec3d449cd0bba023ffe9aa97a9e454e6d13b
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '578238ee4f43909cbf3d2e6f1dc123d99b00322a088c2bdf1c6384ee0bebba6b'
+KERNEL_BODY_HASH = 'eef82df7b87987bc74c521fcbdd3da985274ac41d48a416f8b530f8420048aa6'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
