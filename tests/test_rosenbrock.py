@@ -12,11 +12,13 @@ observed order is the slope of log(error) against log(h) over halvings of a fixe
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pipsym.integrate import METHODS, integrate
+from pipsym.kernels import load
 
 try:
     from toy_kernels import bouncer, forced_linear, harmonic, van_der_pol
@@ -65,15 +67,24 @@ def test_dense_output_order(method):
     assert np.all(_orders(errs) > order - 0.3), errs
 
 
+#: x'' + 0.1 x' + x = cos(0.8 t) twice: the hand-written toy kernel (f_t by the integrator's
+#: forward difference) and the emitted test model (f_t from its jac_dt), with their parameters
+FORCED = {"toy": (forced_linear, [1.0, 0.05, 1.0, 0.8]),
+          "emitted": (str(Path(__file__).resolve().parent / "models/generated/forced_linear.py"),
+                      [1.0, 0.1, 1.0, 1.0, 0.8])}
+
+
+@pytest.mark.parametrize("kernel", FORCED)
 @pytest.mark.parametrize("method", ORDERS)
-def test_order_non_autonomous(method):
+def test_order_non_autonomous(method, kernel):
     # x'' + 2 zeta omega x' + omega^2 x = F cos(Omega t): the d_i f_t terms of the method
-    # (a wrong sign there drops the order to 1 on non-autonomous problems).
+    # (a wrong sign there, or f_t = 0, drops the order to 1 on non-autonomous problems).
     order, _ = ORDERS[method]
-    p = [1.0, 0.05, 1.0, 0.8]
-    ref = integrate(forced_linear, [0.0, 0.0], p, (0.0, 4.0), method="dopri5", rtol=1e-13,
+    k, p = load(FORCED[kernel][0]), FORCED[kernel][1]
+    assert bool(getattr(k.module, "HAS_JAC_DT", False)) == (kernel == "emitted")
+    ref = integrate(k, [0.0, 0.0], p, (0.0, 4.0), method="dopri5", rtol=1e-13,
                     atol=1e-15, events=False).y_final
-    errs = [np.abs(_fixed(forced_linear, [0.0, 0.0], p, 4.0, h, method).y_final - ref).max()
+    errs = [np.abs(_fixed(k, [0.0, 0.0], p, 4.0, h, method).y_final - ref).max()
             for h in (0.2, 0.1, 0.05, 0.025)]
     assert np.all(_orders(errs) > order - 0.4), errs
 
