@@ -49,8 +49,19 @@ import numba
 import numpy as np
 
 from pipsym.integrate import METHODS, integrate
-from pipsym.integrate.rosenbrock import factor_w, rosenbrock_trial, second_order_half, solve_w
+from pipsym.integrate.rosenbrock import (
+    factor_w,
+    rosenbrock_trial,
+    second_order_half,
+    solve_w,
+    workspace_rows,
+)
 from pipsym.kernels import load
+
+try:  # the kernel's jac_dt (J and f_t in one pass); an older tree (--baseline) lacks it
+    from pipsym.integrate.rosenbrock import jacobian_source
+except ImportError:  # pragma: no cover - older trees
+    jacobian_source = None
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -106,10 +117,23 @@ def _case(kernel, factor: int):
     return p, float(p[i_vst]), np.asarray(pre.y_final), float(pre.t_final)
 
 
-def _trials_per_step(method: str) -> int:
-    """Right-hand-side evaluations of one trial step (a Rosenbrock step adds f_t's one)."""
+def _uses_jac_dt(kernel) -> bool:
+    """Whether this tree's Rosenbrock step takes f_t from the kernel's jac_dt."""
+    return jacobian_source is not None and bool(getattr(kernel.module, "HAS_JAC_DT", False))
+
+
+def _location_trials(kernel, method: str, raw) -> int:
+    """Trial steps of the event location, from the rhs count: a trial of an explicit method
+    costs ``stages`` rhs (FSAL), a Rosenbrock trial ``stages - 1`` (stage 1 is f(t, y)), plus
+    one per accepted step for the forward difference of f_t when the kernel has no jac_dt;
+    one rhs at the start and one after each located switch (the nudge)."""
     meth = METHODS[method]
-    return meth.stages + (1 if meth.name in STIFF else 0)
+    stiff = meth.name in STIFF
+    per = meth.stages - (1 if stiff else 0)
+    fd = int(raw.n_steps) if stiff and not _uses_jac_dt(kernel) else 0
+    trials = int(raw.n_steps) + int(raw.n_rejected)
+    extra = int(raw.n_rhs) - 1 - int(raw.n_events) - fd - per * trials
+    return max(0, round(extra / per))
 
 
 def bench_factor(kernel, factor: int, T: float, rtols, repeats: int,
@@ -126,12 +150,10 @@ def bench_factor(kernel, factor: int, T: float, rtols, repeats: int,
             raw, cpu = _run(kernel, y0, p, t0, T, method, rtol, SAMPLES, repeats)
             ok = raw.status >= 0
             err = float(np.abs(_checkpoints(raw, SAMPLES) - ref).max()) if ok else float("nan")
-            per = _trials_per_step(method)
-            trials = int(raw.n_steps) + int(raw.n_rejected)
             rows.append({"method": method, "rtol": rtol, "error": err, "cpu_s": cpu,
                          "n_rhs": int(raw.n_rhs), "n_steps": int(raw.n_steps),
                          "n_rejected": int(raw.n_rejected),
-                         "location_trials": max(0, round((int(raw.n_rhs) - per * trials) / per)),
+                         "location_trials": _location_trials(kernel, method, raw) if ok else 0,
                          "n_events": int(raw.n_events),
                          "stuck": stuck_fraction(kernel, raw, v_st) if ok else float("nan")})
             r = rows[-1]
@@ -167,47 +189,59 @@ def local_orders(kernel, p, y0, t0, hs=(1e-3, 5e-4, 2.5e-4, 1.25e-4, 6.25e-5, 3.
 def _cost_loop(rhs, jac, t, y, p, n_rep, what):
     n = y.shape[0]
     f = np.zeros(n)
-    J = np.zeros((n, n))
+    J = np.zeros((n + 1, n))  # jac_dt writes J and f_t (row n); jac the first n rows
     lu = np.zeros((n, n))
     piv = np.zeros(n)
     b = np.zeros(n)
     w = np.zeros(n)
-    jac(t, y, p, J)
-    m = second_order_half(J) if what != 3 else 0
+    jac(t, y, p, J[:n])
+    m = second_order_half(J[:n]) if what != 3 else 0
     acc = 0.0
     for it in range(n_rep):
         if what == 0:
             rhs(t + it * 1e-15, y, p, f)
             acc += f[0]
         elif what == 1:
-            jac(t + it * 1e-15, y, p, J)
+            jac(t + it * 1e-15, y, p, J[:n])
             acc += J[0, 0]
         elif what == 2 or what == 3:
-            factor_w(J, 1e3 + it, m, lu, piv)
+            factor_w(J[:n], 1e3 + it, m, lu, piv)
             acc += lu[0, 0]
-        else:
+        elif what == 4:
             for i in range(n):
                 b[i] = 1.0
-            solve_w(J, 1e3, m, lu, piv, b, w)
+            solve_w(J[:n], 1e3, m, lu, piv, b, w)
             acc += b[0]
+        else:
+            jac(t + it * 1e-15, y, p, J)  # the kernel's jac_dt
+            acc += J[n, n - 1]
     return acc
 
 
 @numba.njit
-def _trial_loop(rhs, jac, T, t, y, p, n_rep, h):
+def _trial_loop(rhs, jac, T, t, y, p, n_rep, h, Wk):
     """``n_rep`` Rosenbrock trial steps of size h from (t, y), J and f_t evaluated afresh each
     time (their point record in the workspace cleared), as for every new step of a run."""
     n = y.shape[0]
     K = np.zeros((T.shape[1], n))
     ynew = np.zeros(n)
     yerr = np.zeros(n)
-    Wk = np.zeros((2 * n + 6, n))
     rhs(t, y, p, K[0])
     acc = 0.0
     for _ in range(n_rep):
         Wk[2 * n + 5, 1] = 0.0
         acc += rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk) + ynew[0]
     return acc
+
+
+def _workspace(kernel, jac_dt: bool) -> np.ndarray:
+    """A zeroed Rosenbrock workspace that records which function the jac slot holds (as the
+    driver does: CONFIG.jac_dt, 1 + the kernel's SECOND_ORDER_HALF with jac_dt)."""
+    n = kernel.n_states
+    Wk = np.zeros((workspace_rows(n), n))
+    if jacobian_source is not None:
+        jacobian_source(Wk, n, 1 + kernel.module.SECOND_ORDER_HALF if jac_dt else 0)
+    return Wk
 
 
 def _best_ns(fn, n_rep: int, repeats: int = 3) -> float:
@@ -221,17 +255,34 @@ def _best_ns(fn, n_rep: int, repeats: int = 3) -> float:
 
 
 def step_costs(kernel, p, y, t, n_rep: int = 200_000) -> dict:
-    """CPU ns of one rhs, one jac, one factorization of W (Schur complement and full LU) and
-    one solve with the Schur factors, on the PIP kernel at (t, y), and of a whole trial step
-    of each stiff method (h = 1e-4, J fresh); best of 3."""
+    """CPU ns of one rhs, one jac (and jac_dt, J and f_t in one pass, where the tree and the
+    kernel have it), one factorization of W (Schur complement and full LU) and one solve with
+    the Schur factors, on the PIP kernel at (t, y), and of a whole trial step of each stiff
+    method (h = 1e-4, J fresh; with jac_dt, and as ``trial_<method>_fd`` with jac and the
+    forward difference of f_t); best of 3, interleaved."""
     names = ("rhs", "jac", "factor_schur", "factor_full_lu", "solve_schur")
-    res = {name: _best_ns(lambda n, w=what: _cost_loop(kernel.rhs, kernel.jac, t, y, p, n, w),
-                          n_rep) for what, name in enumerate(names)}
+    fns = {name: (lambda n, w=what: _cost_loop(kernel.rhs, kernel.jac, t, y, p, n, w))
+           for what, name in enumerate(names)}
+    jac_dt = _uses_jac_dt(kernel)
+    if jac_dt:
+        fns["jac_dt"] = lambda n: _cost_loop(kernel.rhs, kernel.module.jac_dt, t, y, p, n, 5)
+    trials = {}
+    variants = [("", kernel.module.jac_dt if jac_dt else kernel.jac, jac_dt)]
+    if jac_dt:
+        variants.append(("_fd", kernel.jac, False))
     for m in STIFF:
-        T = METHODS[m].packed()
-        res[f"trial_{m}"] = _best_ns(
-            lambda n, T=T: _trial_loop(kernel.rhs, kernel.jac, T, t, y, p, n, 1e-4), n_rep // 4)
-    return res
+        for tag, fn, flag in variants:
+            W = _workspace(kernel, flag)
+            trials[f"trial_{m}{tag}"] = (
+                lambda n, T=METHODS[m].packed(), f=fn, W=W:  # noqa: B008 (bound per item)
+                _trial_loop(kernel.rhs, f, T, t, y, p, n, 1e-4, W))
+    best = {}
+    for _ in range(3):  # rounds over all items, so a busy period hits them alike
+        for name, fn in fns.items():
+            best[name] = min(best.get(name, np.inf), _best_ns(fn, n_rep, repeats=1))
+        for name, fn in trials.items():
+            best[name] = min(best.get(name, np.inf), _best_ns(fn, n_rep // 4, repeats=1))
+    return best
 
 
 def time_at(rows, method, target=TARGET):
@@ -296,11 +347,16 @@ def _summary(results, before=None) -> list[str]:
 
 
 def _cost_lines(costs: dict, label: str) -> list[str]:
-    budget = (9 * costs["rhs"] + costs["jac"] + costs["factor_schur"]
-              + 8 * costs["solve_schur"])
+    if "jac_dt" in costs:
+        budget = 8 * costs["rhs"] + costs["jac_dt"]
+        calls = "8 rhs (7 stages, the step end), 1 jac_dt (J and f_t)"
+    else:
+        budget = 9 * costs["rhs"] + costs["jac"]
+        calls = "9 rhs (7 stages, the step end, the f_t difference), 1 jac"
+    budget += costs["factor_schur"] + 8 * costs["solve_schur"]
     line = (f"{label}CPU ns on the PIP kernel (12 states): "
-            + ", ".join(f"{k} {v:.0f}" for k, v in costs.items()) + ". A Rodas5P step is 9 rhs "
-            "(7 stages, the step end, the f_t difference), 1 jac, 1 factorization and 8 solves: "
+            + ", ".join(f"{k} {v:.0f}" for k, v in costs.items()) + f". A Rodas5P step is "
+            f"{calls}, 1 factorization and 8 solves: "
             f"{budget:.0f} ns of kernel calls and linear algebra")
     if "trial_rodas5p" in costs:
         line += f"; the whole compiled trial step {costs['trial_rodas5p']:.0f} ns"

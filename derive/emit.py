@@ -272,6 +272,19 @@ def _jac_dt_body(jac_entries: list[tuple[int, int, sp.Expr]], fo: FirstOrderSyst
                           *args)
 
 
+def _second_order_half(jac: sp.Matrix) -> int:
+    """m = n / 2 if the first m rows of J are [0 | I] identically (the first m equations are
+    x_i' = v_i, as in every mechanical model), else 0: ``SECOND_ORDER_HALF``, with which a
+    Rosenbrock method solves W through its Schur complement without reading the structure
+    off J at every step."""
+    n = jac.rows
+    m = n // 2
+    if n < 2 or 2 * m != n:
+        return 0
+    ok = all(jac[i, j] == (1 if j == m + i else 0) for i in range(m) for j in range(n))
+    return m if ok else 0
+
+
 def _header(model: ModelDefinition, fo: FirstOrderSystem) -> str:
     """The module docstring: name, source, the model's own description, options, the stamp
     (``{body_hash}`` is filled in last) and the layout of ``y`` and ``p``."""
@@ -316,7 +329,8 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     fo = system or first_order(model)
     printer = KernelPrinter()
     n = len(fo.states)
-    jac_entries = _nonzeros(fo.jacobian())
+    jac_matrix = fo.jacobian()
+    jac_entries = _nonzeros(jac_matrix)
     args = (fo.states, fo.params, fo.tau, printer)
     rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
     jac_body = _matrix_body(jac_entries, args)
@@ -358,6 +372,7 @@ N_EVENTS = {n_ev}
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_JAC_DT = True
+SECOND_ORDER_HALF = {_second_order_half(jac_matrix.applyfunc(_drop_dirac))}
 JAC_NONZEROS = {len(jac_entries)}
 METADATA = {metadata}
 

@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Body hash:             14c1f485dfc03f3bf087939e06bcdd4e5562d8b9d12c6f1f00ed3977f67a2c56
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Body hash:             e74f54492d9fae87780bb16c352656afeddcc2ee56e203b3337486b48e557518
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
+GENERATOR_HASH = '1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')
@@ -65,6 +65,7 @@ N_EVENTS = 2
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_JAC_DT = True
+SECOND_ORDER_HALF = 5
 JAC_NONZEROS = 53
 METADATA = {'family': 'pip',
  'param_set': 'pip_dry',

@@ -9,8 +9,8 @@ hydrodynamic forces and the van der Pol wake oscillator q. Dimensionless time ta
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Body hash:             b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Body hash:             45ba16d83ff55f33d834823c9ce61405328876aabc6a63797c3054de7675da21
 
 Independent variable: tau. State vector y:
     y[ 0] = x_r
@@ -40,7 +40,7 @@ import numba
 VARIANT = 'riser_viv'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
+GENERATOR_HASH = '1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135'
 STATE_NAMES = ('x_r', 'y_r', 'q', 'dx_r', 'dy_r', 'dq',)
 PARAM_NAMES = ('Omega_lr', 'zeta_lr', 'St', 'C_L0', 'C_D0', 'alpha', 'eps', 'kappa', 'A', 'm_star', 'C_a',)
 OUTPUT_NAMES = ('u', 'C_VX', 'C_VY')
@@ -54,6 +54,7 @@ N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_JAC_DT = True
+SECOND_ORDER_HALF = 3
 JAC_NONZEROS = 17
 METADATA = {'family': 'pip',
  'param_set': 'riser_viv',

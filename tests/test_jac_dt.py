@@ -7,8 +7,8 @@ printed here through a CSE of its own), and for the Rosenbrock path the forward 
 f_t the integrator falls back to for kernels without ``HAS_JAC_DT``. The PIP states cover free
 flight, contact with slip of both signs, stick and the stick band's edge (the reference
 model's sampler, with coverage asserted); the example models (a user model: the Jeffcott
-rotor with rub, the forced Duffing and the van der Pol oscillator) and the forced linear test
-model at random states.
+rotor with rub, the forced Duffing and the van der Pol oscillator, and the first-order Lorenz
+system) and the forced linear test model at random states.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ from pipsym.kernels import load
 _ROOT = Path(__file__).resolve().parents[1]
 PIP = ["pip_viv", "pip_dry", "riser_viv"]
 OTHERS = [str(_ROOT / "examples/generated" / f"{m}.py")
-          for m in ("jeffcott_rub", "duffing", "van_der_pol")]
+          for m in ("jeffcott_rub", "duffing", "van_der_pol", "lorenz")]
 OTHERS.append(str(_ROOT / "tests/models/generated/forced_linear.py"))
 
 
@@ -51,7 +51,7 @@ def test_jac_dt_is_the_jacobian_and_the_time_derivative(kernel):
     structural zeros, and f_t components whose difference in t vanishes identically)."""
     m = load(kernel).module
     n = m.N_STATES
-    assert m.HAS_JAC_DT
+    assert m.HAS_JAC_DT and m.SECOND_ORDER_HALF == (0 if "lorenz" in kernel else n // 2)
     out = np.empty((n + 1, n))
     J = np.empty((n, n))
     fp, fm, f0 = np.empty(n), np.empty(n), np.empty(n)
@@ -63,6 +63,9 @@ def test_jac_dt_is_the_jacobian_and_the_time_derivative(kernel):
         m.jac(t, y, p, J)
         written = np.isfinite(out)
         assert np.all(np.isfinite(J)) and np.all(J[~written[:n]] == 0.0)
+        half = m.SECOND_ORDER_HALF  # the Rosenbrock step's Schur path trusts it (no check)
+        if half:
+            assert np.array_equal(J[:half], np.hstack([np.zeros((half, half)), np.eye(half)]))
         scale = np.maximum(1.0, np.abs(J).max(axis=1, keepdims=True))
         np.testing.assert_allclose(np.where(written[:n], out[:n], 0.0) / scale, J / scale,
                                    rtol=0, atol=1e-12)
@@ -77,7 +80,7 @@ def test_jac_dt_is_the_jacobian_and_the_time_derivative(kernel):
         tol = 1e-7 * np.maximum(1.0, np.abs(ft)) + 8.0 * noise
         assert np.all(np.abs(ft - fd) <= tol), (kernel, t, ft, fd)
         checked_ft += int(np.any(ft != 0.0))
-    if kernel != "riser_viv" and not kernel.endswith("van_der_pol.py"):
+    if kernel != "riser_viv" and not kernel.endswith(("van_der_pol.py", "lorenz.py")):
         assert checked_ft >= 40  # the drive makes these kernels non-autonomous
 
 

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Body hash:             27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Body hash:             775cfe7a89ff3355911e7f1ad8ebb618e73f960fb8fd711f47ba261e6d7037fd
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = 'dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862'
+GENERATOR_HASH = '1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,7 @@ N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_JAC_DT = True
+SECOND_ORDER_HALF = 0
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      14c1f485dfc03f3bf087939e06bcdd4e5562d8b9d12c6f1f00ed3977f67a2c56
-Body hash:             a72b69a2916602f91da072301784148b600a6eac0581d166fa69e376407c0733
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      e74f54492d9fae87780bb16c352656afeddcc2ee56e203b3337486b48e557518
+Body hash:             e3985261777fdda324f94d1098057b7a44b85493cab3b09b9dc3f9538b769505
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '14c1f485dfc03f3bf087939e06bcdd4e5562d8b9d12c6f1f00ed3977f67a2c56'
+KERNEL_BODY_HASH = 'e74f54492d9fae87780bb16c352656afeddcc2ee56e203b3337486b48e557518'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

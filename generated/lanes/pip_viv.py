@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      2fc9dd8f66b5558de4f1260bedda37c81ff2240fe35bacd8ac279c1fbdd9bf99
-Body hash:             3066610cbbd7313079af1b97a49e05ee5a7e1603ad0e0ad309217c5c90bfc085
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      ba3818ce804a743bbe07499784aa8329795cec54e7050336ec245d56ae77fc0e
+Body hash:             5f85085c9ddb5db2e54fbec47a96245013f58f9c1b188ac1c910a6814ccda991
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '2fc9dd8f66b5558de4f1260bedda37c81ff2240fe35bacd8ac279c1fbdd9bf99'
+KERNEL_BODY_HASH = 'ba3818ce804a743bbe07499784aa8329795cec54e7050336ec245d56ae77fc0e'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      1d645dc9c0d0b15be28e58145f30d81cd2020513cbb5713fa08774b232a11632
-Body hash:             e99eea93d8d18f6364bd726516000674c6906e913584c87c9e2f7dc8d7a0f12a
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      98d9b2e4fa1627d5fa47639f7894d6c671f42a34d86fba5e052f9fc77eb5238b
+Body hash:             d1bfbab90cc8929e8a7c474f47dbb4fcf5fdd5282b82ecd134de7ecbb5cc3bcd
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '1d645dc9c0d0b15be28e58145f30d81cd2020513cbb5713fa08774b232a11632'
+KERNEL_BODY_HASH = '98d9b2e4fa1627d5fa47639f7894d6c671f42a34d86fba5e052f9fc77eb5238b'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      df732e8efb26a088afff01755deba602b2413486eb470432385165915975b33d
-Body hash:             9d5c2d586864febea655fd81e53d509641388e34de805b9667c93ef554e3ec2d
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      39f1fd65380f497dcc4f385159fac6d92106bd5f2d20943e0bebf3b5f184059f
+Body hash:             5b34d1b7e1526a24c0cf7b1283b8ecfd4621b554402a7f13251f8b7a7a88c7b1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'df732e8efb26a088afff01755deba602b2413486eb470432385165915975b33d'
+KERNEL_BODY_HASH = '39f1fd65380f497dcc4f385159fac6d92106bd5f2d20943e0bebf3b5f184059f'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      4dd664116981a43047be8cf59fe77ab3e07ccd7aa44e71c06fa9442e9aff38fb
-Body hash:             75269ce482feade88bbe1599682a49d1a36fab32525885c57fea426fdcb67a60
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      8cd667c806a68d00785f29cd91f3b55bb20f0688751133b480958ae620937042
+Body hash:             406b631543bae860e65295f180cdc156039e968a7eed0c14db4e470316759696
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = '4dd664116981a43047be8cf59fe77ab3e07ccd7aa44e71c06fa9442e9aff38fb'
+KERNEL_BODY_HASH = '8cd667c806a68d00785f29cd91f3b55bb20f0688751133b480958ae620937042'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      64f4ff0d2fc0ef34368c8df978d57e4dfc934a912422d4585af9dff811a15360
-Body hash:             f2da5e353f6bb4dfc4d69a044ec482762fc18d7e1e3717c489d96303e5194d57
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      6b8ed3ffb8072079d8d3534a6e92f771ce0a92a1c1635f9c955a8dd200fcf4d1
+Body hash:             cd167b07a3018d65d3dce32ddb851e08f0c4c901f5ce7b84fe865ad4ffeb52ca
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '64f4ff0d2fc0ef34368c8df978d57e4dfc934a912422d4585af9dff811a15360'
+KERNEL_BODY_HASH = '6b8ed3ffb8072079d8d3534a6e92f771ce0a92a1c1635f9c955a8dd200fcf4d1'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

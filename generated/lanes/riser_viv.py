@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a
-Body hash:             9c51db58766c8f0059947bf0bc8b1620c4574e6f16c51b1c8f3db5a7f7a29abc
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      45ba16d83ff55f33d834823c9ce61405328876aabc6a63797c3054de7675da21
+Body hash:             9ffa616a358c26ef18c945531856d0388ba4737aabd3dae4edb0fac9c9749400
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = 'b36af3137463953f18bd4bf979dd411f8398821f13edc8a12f083ad8eef99b5a'
+KERNEL_BODY_HASH = '45ba16d83ff55f33d834823c9ce61405328876aabc6a63797c3054de7675da21'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

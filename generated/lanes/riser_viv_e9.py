@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      2fc2f8ba19a149708f6e3cf53867aa0718b96eff288a6383521bf173684f1342
-Body hash:             ac1a5bb50c27efbc67e9828def7e4812fd49193f5bc06f32f1309528f6e41817
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      d3a165c7f697afdc9b44fe749653744372ad75a8e6d00958b725f4937fa0002b
+Body hash:             7c1d9dae7eb72f747e33a16284e4d32dd565644c513c06f21e9e3c6c828c41a4
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '2fc2f8ba19a149708f6e3cf53867aa0718b96eff288a6383521bf173684f1342'
+KERNEL_BODY_HASH = 'd3a165c7f697afdc9b44fe749653744372ad75a8e6d00958b725f4937fa0002b'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -53,7 +53,9 @@ CONFIG = np.dtype([
     ("every", I8), ("section_index", I8), ("section_direction", I8), ("track_outputs", I8),
     ("max_rapid", I8),
     ("fused", I8),  # outputs at step ends from the kernel's rhs_outputs (explicit methods)
-    ("jac_dt", I8),  # the jac slot holds the kernel's jac_dt (J and f_t; Rosenbrock methods)
+    # Rosenbrock methods: 0 = the jac slot holds jac (f_t by a difference); 1 + m = it holds
+    # the kernel's jac_dt (J and f_t), m its SECOND_ORDER_HALF (J = [[0, I], [A, B]]: m > 0)
+    ("jac_dt", I8),
 ], align=True)
 
 #: The state and counters of a run (one record): written by the compiled loop.

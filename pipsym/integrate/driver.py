@@ -400,7 +400,7 @@ def _driver_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a, atol, term, 
     rc = np.zeros((dense_rows(T), n))  # dense-output coefficients
     G = np.zeros((G_ROWS, term.shape[0]))  # event values (events.G0 ...)
     Wk = np.zeros((workspace_rows(n), n))  # Rosenbrock workspace
-    jacobian_source(Wk, n, cfg_a[0].jac_dt != 0)
+    jacobian_source(Wk, n, cfg_a[0].jac_dt)
     _loop(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a[0], atol, term, ob, E, st_a[0],
           yo, K, Y, V, rc, G, Wk)
 

@@ -68,16 +68,18 @@ def workspace_rows(n: int) -> int:
 
 
 @numba.njit(error_model="numpy")
-def jacobian_source(Wk, n, has_jac_dt):
+def jacobian_source(Wk, n, source):
     """Record in a zeroed workspace ``Wk`` (:func:`workspace_rows`) which function the
-    driver's ``jac`` slot holds: the kernel's ``jac_dt`` (J and f_t, only the structural
-    nonzeros written: the rest stays zero) or ``jac`` (J in full; f_t by a difference).
+    driver's ``jac`` slot holds (``source``, CONFIG.jac_dt): 0 for ``jac`` (J in full; f_t by
+    a forward difference, J's structure read off J), ``1 + m`` for the kernel's ``jac_dt`` (J
+    and f_t, only the structural nonzeros written: the rest stays zero) with m its
+    ``SECOND_ORDER_HALF`` (:func:`second_order_half`, known at emission).
 
     Layout: J in rows 0 .. n-1 and f_t in row n (``jac_dt`` writes rows 0 .. n at once), the
     factors of W in n+1 .. 2n, then the pivots, the stage state, the stage right-hand side,
-    the point (t, y) of J and its record (t, 1 + the structure flag), and this flag.
+    the point (t, y) of J and its record (t, 1 + m), and ``source``.
     """
-    Wk[2 * n + 6, 0] = 1.0 if has_jac_dt else 0.0
+    Wk[2 * n + 6, 0] = source
 
 
 @jit
@@ -156,12 +158,18 @@ def _same_point(Wk, n, t, y):
 
 @jit
 def _jacobians(rhs, jac, t, y, p, K, Wk):
-    """J = df/dy, f_t and J's structure m (:func:`second_order_half`, read once per J) at
-    (t, y) into the workspace; returns the number of rhs evaluations (0 with the kernel's
-    ``jac_dt``, 1 for the forward difference of f_t)."""
+    """J = df/dy, f_t and J's structure m at (t, y) into the workspace; returns the number of
+    rhs evaluations (0 with the kernel's ``jac_dt``, 1 for the forward difference of f_t).
+
+    With ``jac_dt`` m is the kernel's ``SECOND_ORDER_HALF`` (recorded by
+    :func:`jacobian_source`); with ``jac`` it is read off J (:func:`second_order_half`). The
+    check, 72 compares on the PIP kernel, cost about 60 ns per fresh J inside the step, more
+    than its flops: it reads the entries the kernel has just stored.
+    """
     n = y.shape[0]
     count = 0
-    if Wk[2 * n + 6, 0] != 0.0:
+    structure = Wk[2 * n + 6, 0]  # 1 + m with jac_dt (m known statically), else 0
+    if structure != 0.0:
         jac(t, y, p, Wk[0:n + 1])  # the kernel's jac_dt: J and f_t in one pass
     else:
         jac(t, y, p, Wk[0:n])
@@ -171,12 +179,14 @@ def _jacobians(rhs, jac, t, y, p, K, Wk):
         for i in range(n):
             ft[i] = (ft[i] - K[0, i]) / delt
         count = 1
+        if n >= 2:
+            structure = 1.0 + second_order_half(Wk[0:n])
     ref = Wk[2 * n + 4]
     for i in range(n):
         ref[i] = y[i]
     Wk[2 * n + 5, 0] = t
     if n >= 2:
-        Wk[2 * n + 5, 1] = 1.0 + second_order_half(Wk[0:n])
+        Wk[2 * n + 5, 1] = structure
     return count
 
 

@@ -136,11 +136,17 @@ def kernel_jvp(mod: Any) -> tuple[Any, int]:
 
 
 def rosenbrock_jacobian(mod: Any, jac: Any) -> tuple[Any, int]:
-    """What a Rosenbrock method's ``jac`` slot takes: the kernel's ``jac_dt`` and 1 (a module
-    with ``HAS_JAC_DT``: J and the time derivative f_t in one pass, structural nonzeros only),
-    or its checked ``jac`` and 0 (f_t is then a forward difference of rhs:
-    pipsym.integrate.rosenbrock)."""
+    """What a Rosenbrock method's ``jac`` slot takes, and CONFIG.jac_dt: the kernel's
+    ``jac_dt`` and ``1 + SECOND_ORDER_HALF`` (a module with ``HAS_JAC_DT``: J and the time
+    derivative f_t in one pass, structural nonzeros only, and J's second-order structure known
+    statically), or its checked ``jac`` and 0 (f_t is then a forward difference of rhs and the
+    structure is read off J: pipsym.integrate.rosenbrock)."""
     if not getattr(mod, "HAS_JAC_DT", False):
         return jac, 0
     check_kernel_function(mod.jac_dt, "jac_dt", JAC_ARGS)
-    return mod.jac_dt, 1
+    n = len(mod.STATE_NAMES)
+    half = getattr(mod, "SECOND_ORDER_HALF", None)
+    if half not in (0, n // 2) or isinstance(half, bool) or (half and 2 * half != n):
+        raise TypeError(f"kernel {getattr(mod, 'VARIANT', mod.__name__)!r}: SECOND_ORDER_HALF "
+                        f"must be 0 or N_STATES / 2 = {n / 2:g}, got {half!r}")
+    return mod.jac_dt, 1 + int(half)

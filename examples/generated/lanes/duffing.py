@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      4aa242b3beaedf4f899a4f9930124e4d859f1bacaf0bb152c30df569a914c481
-Body hash:             5e84c09440bcd9f544a3b84e182a8c1e10434aff38fe400e0792e0e4cfdc8a8d
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      059a0a8eb0e23d452f828ebd35989063dd30cb21450dda34a01e19c3f3e5d753
+Body hash:             7a7eda7cf13470aea82b29312f827f381c6e6c395df0e2ed3e498503491016a3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = '4aa242b3beaedf4f899a4f9930124e4d859f1bacaf0bb152c30df569a914c481'
+KERNEL_BODY_HASH = '059a0a8eb0e23d452f828ebd35989063dd30cb21450dda34a01e19c3f3e5d753'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

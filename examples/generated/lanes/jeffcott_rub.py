@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      18f6b81afa27e3a97996b83863ecd224762bfeb35284bbad22248347dea70178
-Body hash:             7133f7582279c54e2402344a4c680fc86aeef694d7278af2106dab3db643a1b1
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      bc4c1926aa0c0346db5ee80970b7a8ceb5a863e7d4a0add599faa7d515ff5cfc
+Body hash:             fe4d59b2afaa946d3e5ba4d42c21e39bdaa8ee981c6f8ebea3e78b05c565acca
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '18f6b81afa27e3a97996b83863ecd224762bfeb35284bbad22248347dea70178'
+KERNEL_BODY_HASH = 'bc4c1926aa0c0346db5ee80970b7a8ceb5a863e7d4a0add599faa7d515ff5cfc'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

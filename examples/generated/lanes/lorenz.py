@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503
-Body hash:             9b6a44e01c1151788d373600490ba81ef876696faa0ec346efaf936d506a1792
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      775cfe7a89ff3355911e7f1ad8ebb618e73f960fb8fd711f47ba261e6d7037fd
+Body hash:             dbac2e81a32a73138e7b208933f9467b9d633a411f9bd7e22ca45b4421e46496
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = '27736c6cda55c1c73ccc40bc76dbf1d781d8275fcb0fd6ffbc907ded2bb6b503'
+KERNEL_BODY_HASH = '775cfe7a89ff3355911e7f1ad8ebb618e73f960fb8fd711f47ba261e6d7037fd'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      93770cc379ce34e45130a228be07840f22402defc43a8edbcb1db18c441ab840
-Body hash:             b2c21d5910765ec75bfb53a3e50ede487da4be5e4c965418a41386fedbd21f03
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      a11cc8ead87e63554becffb74ece845af329a9f0bde30efd9fe2191c9cdaf437
+Body hash:             7b5a2b4107513f20f6de565e187319859b2f21d4736a143af2aed0db84adf08b
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '93770cc379ce34e45130a228be07840f22402defc43a8edbcb1db18c441ab840'
+KERNEL_BODY_HASH = 'a11cc8ead87e63554becffb74ece845af329a9f0bde30efd9fe2191c9cdaf437'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

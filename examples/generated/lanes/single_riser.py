@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      72d9a22775ac6f1ec20ac0ecbb6bf9ff151f9288dc9808187edac3c73dedb7fe
-Body hash:             57a92d69edbf99abd077004a51dd400490cd0490a1ce25f153364779f56fce87
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      501267a1835dea7644b1a550c0ea26a8aa388635cd24ec9fadcd24dc28079085
+Body hash:             61c1723ded80d3a8a7690ebec39ef86209cccbc4a65e7e54414add0af90beaff
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '72d9a22775ac6f1ec20ac0ecbb6bf9ff151f9288dc9808187edac3c73dedb7fe'
+KERNEL_BODY_HASH = '501267a1835dea7644b1a550c0ea26a8aa388635cd24ec9fadcd24dc28079085'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      226b87259525277723ac88d4bc3caf9c3586981283e0c5a34d9aaed0fb5fe01c
-Body hash:             f061144027a17307487134ba8c22d49d0bcdc947f78a502d175ef69efe9683bb
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      62ff5d2bf479247d2a76ea276eec7d7f1a4e3adaf7db1f8de1f60811ddcc43cf
+Body hash:             77aad91300c0e4ee3351e8a5a291b7f15a623d487e0dbcacf578dfdb405fe33b
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '226b87259525277723ac88d4bc3caf9c3586981283e0c5a34d9aaed0fb5fe01c'
+KERNEL_BODY_HASH = '62ff5d2bf479247d2a76ea276eec7d7f1a4e3adaf7db1f8de1f60811ddcc43cf'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      6490da177f0515a927a2e878311749c005a30babadd0d6d374fbb9ea80c4e4e1
-Body hash:             d6d44253274f0457ba481d7e35899bd89b799b60d9fe96b8918b27d67a15b54b
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      46a029ca93b108241cc1572d54559b5b844b090433513a5219faa6bd055e7358
+Body hash:             3aa26f1d14a9aaf3da945f1c00ecc9651151236665e1a71dcd07e1886770d999
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = '6490da177f0515a927a2e878311749c005a30babadd0d6d374fbb9ea80c4e4e1'
+KERNEL_BODY_HASH = '46a029ca93b108241cc1572d54559b5b844b090433513a5219faa6bd055e7358'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

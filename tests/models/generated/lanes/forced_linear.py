@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        dc69af0b8f1f08b2e2c35c0eed3d3ae0bd14beac39d488e0075896b5ef7f8862
-Lanes generator hash:  f434b34a99d179a3479529511f7a595226fa98a9264859b0f60a252024839802
-Kernel body hash:      eef82df7b87987bc74c521fcbdd3da985274ac41d48a416f8b530f8420048aa6
-Body hash:             622495b847b6f5a9a228927f5090ec3d449cd0bba023ffe9aa97a9e454e6d13b
+Generator hash:        1588dc66bd181242e587b8a2d408e55db4c9674564ef10266e6ee669474d7135
+Lanes generator hash:  2ddb9b14f441d6dd9faf900254d658a7011eb408b1612be38e642d4b4034171c
+Kernel body hash:      15b2743a33573538a1a9faf20e903c4f074c28d1ddc230294951f5498347fabf
+Body hash:             f567836a977584858a04e18ef1500fecf06c8e7069fd4cfb7e41e7bfc0e4998c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = 'eef82df7b87987bc74c521fcbdd3da985274ac41d48a416f8b530f8420048aa6'
+KERNEL_BODY_HASH = '15b2743a33573538a1a9faf20e903c4f074c28d1ddc230294951f5498347fabf'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
