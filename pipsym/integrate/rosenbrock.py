@@ -381,16 +381,15 @@ def rosenbrock_trial(rhs, jac, T, t, y, h, p, K, ynew, yerr, Wk):
     v = Wk[2 * n + 3]
     fac = 1.0 / (h * gamma)
     m = int(Wk[2 * n + 5, 1]) - 1 if n >= 2 else 0
+    hd = h * T[r + s, 1]
+    for k in range(n):  # stage 1 (Y_1 = y), before the factorization reads the fresh J: -16 ns
+        ys[k] = y[k]
+        v[k] = K[0, k] + hd * ft[k]
     ok = factor_w(Wk[0:n], fac, m, lu, Wk[2 * n + 1])
     inv_h = 1.0 / h if ok else math.nan
-    for k in range(n):
-        ys[k] = y[k]  # Y_1 = y
     for i in range(1, s + 1):
-        hd = h * T[r + s, i]
-        if i == 1:
-            for k in range(n):
-                v[k] = K[0, k] + hd * ft[k]
-        else:
+        if i > 1:
+            hd = h * T[r + s, i]
             # Y_i into ys (from Y_(i-1)), sum_j c_ij K[j] into K[i] (not yet written: scratch)
             _stage_sums(h, T, i, r + i - 1, K, i, ys, K[i])
             rhs(t + T[S + 2, i] * h, ys, p, v)
