@@ -30,13 +30,17 @@ refactors W for its new h.
 *Second-order structure.* A mechanical kernel's first n/2 equations are x' = v, so
 J = [[0, I], [A, B]]; W is then solved through its n/2 x n/2 Schur complement S
 (:func:`factor_w`, :func:`solve_w`): the factorization forms ``S^-1 [A h gamma | I]`` once
-(Gauss-Jordan), and each of the s solves is one (n/2) x n product. The structure is read off
-J once per evaluation of J (exact zeros and ones), so any other kernel takes the full LU.
+(Gauss-Jordan), and each of the s solves is one (n/2) x n product. With ``jac_dt`` the
+structure is the kernel's ``SECOND_ORDER_HALF`` (read off the symbolic J at emission); with a
+plain ``jac`` it is read off J once per evaluation of J (exact zeros and ones), so any other
+kernel takes the full LU.
 
-*Cost* (PIP kernel, 12 states; benchmarks/results/stiff.md): a Rodas5P trial is about 1.4 us,
-of which 9 rhs and 1 jac calls are 0.52 us, the factorization 0.25-0.3 us and the 8 solves
-0.12-0.3 us; the rest is the stage combinations (one fused pass per stage,
-:func:`_two_sums`) and the small per-stage vector updates.
+*Cost* (PIP kernel, 12 states; benchmarks/results/stiff.md): a Rodas5P trial is about
+1.2-1.3 us, of which 8 rhs calls and 1 jac_dt call are 0.44 us, the factorization 0.25-0.33 us
+and the 8 solves 0.25 us inside the step; the rest is the stage combinations (one fused pass
+per stage that skips zero coefficients, :func:`_stage_sums`) and the small per-stage vector
+updates. With the forward difference of f_t (and the structure check) instead of ``jac_dt``
+a trial costs about 0.11 us more.
 
 *Order reduction.* In the stick band of the regularized friction the slip velocity is a stiff
 component that follows a moving quasi-static value: a Prothero-Robinson situation, y' =
