@@ -29,7 +29,8 @@ where the time of a Rosenbrock step goes (:func:`step_costs`: the kernel calls a
 linear algebra alone, and the whole compiled trial step) and the local error of one step
 against h at a stuck point (:func:`local_orders`: RODAS4's order reduction). Target (issue
 12): >= 5x faster than DOPRI5+events at error 1e-6 where the stick phase dominates. Results go
-to ``benchmarks/results/stiff.json`` and ``.md``.
+to ``benchmarks/results/stiff.json``, ``.md`` and ``.png`` (the work-precision curves, before and
+after; ``--from-json`` redraws the report and the figure from the JSON).
 """
 
 from __future__ import annotations
@@ -406,6 +407,40 @@ def report(results: list[dict], costs: dict, before: dict | None = None) -> str:
     return "\n".join(lines) + "\n"
 
 
+def plot(data: dict, path: Path) -> None:
+    """Work-precision curves (CPU s against the error at the checkpoints) of every method at
+    each v_st, the baseline tree's stiff methods dashed, the target error dotted."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    results = data["results"]
+    before = data.get("baseline", {}).get("results")
+    fig, axs = plt.subplots(1, len(results), figsize=(4 * len(results), 3.6),
+                            constrained_layout=True, squeeze=False)
+    colors = {"rodas5p": "C0", "rodas4": "C1", EXPLICIT: "C2"}
+    for k, (ax, res) in enumerate(zip(axs[0], results, strict=True)):
+        runs = [(res["rows"], "-", "")] + ([(before[k]["rows"], "--", " before")] if before
+                                             else [])
+        for rows, style, tag in runs:
+            for m in colors:
+                mine = sorted((r for r in rows if r["method"] == m), key=lambda r: -r["rtol"])
+                if mine:
+                    ax.loglog([r["error"] for r in mine], [r["cpu_s"] for r in mine], style,
+                              marker="o", ms=3, color=colors[m], label=f"{m}{tag}")
+        ax.axvline(TARGET, color="k", lw=0.6, ls=":")
+        t = {m: time_at(res["rows"], m)[0] for m in ("rodas5p", EXPLICIT)}
+        ax.set_title(f"v_st/{res['factor']}: DOPRI5 / Rodas5P at {TARGET:g} = "
+                     f"{t[EXPLICIT] / t['rodas5p']:.1f}x", fontsize=8)
+        ax.set_xlabel("max error at the checkpoints")
+        ax.set_ylabel("CPU s (best of 3)")
+        ax.legend(fontsize=6)
+    fig.suptitle(f"Fig. 10 window, all with event location ({data['date']})", fontsize=9)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def _baseline(src: Path, quick: bool) -> dict:
     """The stiff methods' rows and step costs measured with the pipsym of the tree ``src``
     (this script in a subprocess, ``PYTHONPATH=src``)."""
@@ -433,6 +468,7 @@ def main(argv: list[str] | None = None) -> int:
         saved = json.loads((RESULTS / "stiff.json").read_text())
         (RESULTS / "stiff.md").write_text(report(saved["results"], saved["step_costs_ns"],
                                                  saved.get("baseline")))
+        plot(saved, RESULTS / "stiff.png")
         return 0
     methods = tuple(args.methods.split(","))
     missing = [m for m in methods if m not in METHODS]
@@ -461,6 +497,7 @@ def main(argv: list[str] | None = None) -> int:
         RESULTS.mkdir(exist_ok=True)
         (RESULTS / "stiff.json").write_text(json.dumps(data, indent=2) + "\n")
         (RESULTS / "stiff.md").write_text(md)
+        plot(data, RESULTS / "stiff.png")
     return 0
 
 
