@@ -145,8 +145,9 @@ def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[Any, Any, 
     """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns ``(jac,
     rhs_outputs, fused, jac_dt)``: placeholders for what the kernel lacks, whether the driver
     takes the outputs at step ends from the fused ``rhs_outputs`` (outputs observed, an
-    explicit method, a kernel with HAS_RHS_OUTPUTS), and whether the jac slot holds the
-    kernel's ``jac_dt`` (a Rosenbrock method, a kernel with HAS_JAC_DT: J and f_t at once)."""
+    explicit method, a kernel with HAS_RHS_OUTPUTS), and CONFIG.jac_dt: 1 + the kernel's
+    SECOND_ORDER_HALF when the jac slot holds its ``jac_dt`` (a Rosenbrock method, a kernel
+    with HAS_JAC_DT: J and f_t at once; validate.rosenbrock_jacobian), else 0."""
     check_kernel_function(mod.rhs, "rhs")
     check_kernel_function(mod.events, "events")
     check_kernel_function(mod.outputs, "outputs")
