@@ -184,6 +184,7 @@ extra:
       - pipsym.derive.scaling
       - pipsym.derive.model
       - pipsym.derive.printer
+      - pipsym.derive.bodies
       - pipsym.derive.emit
       - pipsym.derive.emit_lanes
       - pipsym.derive.build

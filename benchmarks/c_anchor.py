@@ -181,7 +181,7 @@ void anchor_rk4(double t0, double *restrict y, const double *restrict p, double 
 def _derive_c_source(variant: str, model_hash: str) -> str:
     """Derive ``variant`` with SymPy and print its rhs as C (about 10 s)."""
     from pipsym.derive import build_variant, first_order
-    from pipsym.derive.emit import _function_body
+    from pipsym.derive.bodies import _function_body
 
     fo = first_order(build_variant(variant))
     n = len(fo.states)

@@ -9,7 +9,7 @@ driver of such a block (every lane at the same step).
 
 How the lane rhs is printed. It comes from the same SymPy expressions as the scalar ``rhs``,
 through the same common-subexpression elimination and the same statements
-(:func:`derive.emit._function_body`), with a :class:`LanePrinter`:
+(:func:`derive.bodies._function_body`), with a :class:`LanePrinter`:
 
 * every state and parameter is loaded from ``y[i * L + lane]`` / ``p[k * L + lane]`` with the
   offset ``i * L`` a literal, and the whole body sits inside ``for lane in range(L)`` with ``L``
@@ -39,8 +39,8 @@ from pathlib import Path
 
 import sympy as sp
 
+from .bodies import _function_body
 from .emit import (
-    _function_body,
     body_hash,
     generator_hash,
     kernel_source,
@@ -121,7 +121,7 @@ def _rhs_function(fo: FirstOrderSystem, lanes: int) -> str:
     targets = [printer.load("out", i) for i in range(n)]
     body = _function_body(list(fo.f), targets, fo.states, fo.params, fo.tau, printer)
     if re.search(r"= [yp]\[\d+\]$", body, re.M):  # a scalar load: the hook is gone
-        raise RuntimeError("derive.emit._function_body no longer loads y and p through "
+        raise RuntimeError("derive.bodies._function_body no longer loads y and p through "
                            "printer.load: the lane kernel would read lane 0 only")
     return f'''
 

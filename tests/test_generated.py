@@ -146,7 +146,7 @@ _ROOT = Path(__file__).resolve().parents[1]
 
 @pytest.mark.parametrize("kernel", ["pip_viv", str(_ROOT / "examples/generated/jeffcott_rub.py")])
 def test_rhs_outputs_is_rhs_and_outputs_in_one_pass(kernel):
-    """The fused kernel (derive.emit._fused_body) writes rhs bit for bit and
+    """The fused kernel (derive.bodies._fused_body) writes rhs bit for bit and
     outputs to rounding, at states in free flight, in contact, sticking and slipping."""
     k = load(kernel)
     m = k.module

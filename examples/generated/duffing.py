@@ -8,8 +8,8 @@ Forced Duffing oscillator x'' + delta x' + alpha x + beta x^3 = gamma cos(Omega 
 time t).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             508f7b468ba159487da1a23e6752db4831a2fd8c4574890779f108cf07738995
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -29,7 +29,7 @@ import numba
 VARIANT = 'duffing'
 OPTIONS = {}
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('delta', 'alpha', 'beta', 'gamma', 'Omega',)
 OUTPUT_NAMES = ('energy',)
@@ -43,6 +43,8 @@ N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 1
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -121,6 +123,23 @@ def rhs_jvp(t, y, p, Z, dy, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    delta = p[0]
+    alpha = p[1]
+    beta = p[2]
+    gamma = p[3]
+    Omega = p[4]
+    out[0, 1] = 1.0
+    out[1, 0] = -alpha - 3.0*beta*(x*x)
+    out[1, 1] = -delta
+    out[2, 1] = -Omega*gamma*math.sin(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -8,8 +8,8 @@ Jeffcott rotor with rotor-stator rub and regularized Coulomb friction, scaled by
 and omega_n (tau = omega_n t).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             321c5c7128f8e4bab6d1ae3bd02ac7200b07bf76d48197e2b0ac457d0dc60cf8
 
 Independent variable: tau. State vector y:
     y[ 0] = X
@@ -33,7 +33,7 @@ import numba
 VARIANT = 'jeffcott_rub'
 OPTIONS = {}
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('X', 'Y', 'dX', 'dY',)
 PARAM_NAMES = ('Omega', 'zeta', 'kappa', 'e_star', 'R_star', 'mu0', 'v_st',)
 OUTPUT_NAMES = ('Gamma', 'dchi', 'v_slip', 'f_n')
@@ -47,6 +47,8 @@ N_EVENTS = 2
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 2
 JAC_NONZEROS = 10
 METADATA = {'family': None,
  'param_set': None,
@@ -134,7 +136,7 @@ def jac(t, y, p, out):
     c9 = mu0/v_st
     c10 = c8*c9
     c11 = X - Y*c10
-    c12 = ((c2)**((-1.5)))
+    c12 = (1.0/((c2)*math.sqrt(c2)))
     c13 = c6 - 1.0
     c14 = c12*c5
     c15 = -X*c14 + c7*dY
@@ -196,7 +198,7 @@ def jvp(t, y, p, Z, out):
     c9 = mu0/v_st
     c10 = c8*c9
     c11 = X - Y*c10
-    c12 = ((c2)**((-1.5)))
+    c12 = (1.0/((c2)*math.sqrt(c2)))
     c13 = c6 - 1.0
     c14 = c12*c5
     c15 = -X*c14 + c7*dY
@@ -288,7 +290,7 @@ def rhs_jvp(t, y, p, Z, dy, out):
     c25 = mu0/v_st
     c26 = c24*c25
     c27 = X - Y*c26
-    c28 = ((c18)**((-1.5)))
+    c28 = (1.0/((c18)*math.sqrt(c18)))
     c29 = c22 - 1.0
     c30 = c28*c21
     c31 = -X*c30 + c23*dY
@@ -333,6 +335,77 @@ def rhs_jvp(t, y, p, Z, dy, out):
 
 
 @numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dtau (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    tau = t
+    X = y[0]
+    Y = y[1]
+    dX = y[2]
+    dY = y[3]
+    Omega = p[0]
+    zeta = p[1]
+    kappa = p[2]
+    e_star = p[3]
+    R_star = p[4]
+    mu0 = p[5]
+    v_st = p[6]
+    c0 = (X*X)
+    c1 = (Y*Y)
+    c2 = c0 + c1
+    c3 = (1.0/(c2))
+    c4 = c3*kappa
+    c5 = X*dY - Y*dX
+    c6 = math.sqrt(c2)
+    c7 = (1.0/(c6))
+    c8 = Omega*R_star + c5*c7
+    c9 = mu0/v_st
+    c10 = c8*c9
+    c11 = X - Y*c10
+    c12 = (1.0/((c2)*math.sqrt(c2)))
+    c13 = c6 - 1.0
+    c14 = c12*c5
+    c15 = -X*c14 + c7*dY
+    c16 = Y*c9
+    c17 = c13*kappa
+    c18 = c17*c7
+    c19 = (c6 >= 1.0)
+    c20 = (v_st - abs(c8) >= 0.0)
+    c21 = c19 and c20
+    c22 = mu0*(1.0 if (c8) > 0 else (-1.0 if (c8) < 0 else 0.0))
+    c23 = X - Y*c22
+    c24 = c23*c4
+    c25 = Y*c4
+    c26 = -Y*c14 - c7*dX
+    c27 = c18*c22
+    c28 = 2.0*zeta
+    c29 = c17*c3
+    c30 = c29*c9
+    c31 = ((X*c16*c29) if c21 else (0.0))
+    c32 = X*c10 + Y
+    c33 = X*c4
+    c34 = X*c9
+    c35 = X*c22 + Y
+    c36 = Omega*tau
+    c37 = math.sin(c36)
+    c39 = math.cos(c36)
+    c38 = ((Omega)*(Omega)*(Omega))*e_star
+    out[0, 2] = 1.0
+    out[1, 3] = 1.0
+    out[2, 0] = ((X*c11*c12*c13*kappa - X*c11*c4 - c18*(-c15*c16 + 1.0)) if c21 else (0.0) if c20 else (X*c12*c13*c23*kappa - X*c24 - c18) if c19 else (0.0)) - 1.0
+    out[2, 1] = ((Y*c11*c12*c13*kappa - c11*c25 - c18*(-c10 - c16*c26)) if c21 else (0.0) if c20 else (Y*c12*c17*c23 - Y*c24 + c27) if c19 else (0.0))
+    out[2, 2] = -c28 + ((-c1*c30) if c21 else (0.0))
+    out[2, 3] = c31
+    out[3, 0] = ((X*c12*c13*c32*kappa - c18*(c10 + c15*c34) - c32*c33) if c21 else (0.0) if c20 else (X*c12*c13*c35*kappa - c27 - c33*c35) if c19 else (0.0))
+    out[3, 1] = ((Y*c12*c13*c32*kappa - c18*(c26*c34 + 1.0) - c25*c32) if c21 else (0.0) if c20 else (Y*c12*c13*c35*kappa - c18 - c25*c35) if c19 else (0.0)) - 1.0
+    out[3, 2] = c31
+    out[3, 3] = -c28 + ((-c0*c30) if c21 else (0.0))
+    out[4, 2] = -c37*c38
+    out[4, 3] = c38*c39
+
+
+@numba.njit(cache=True, error_model="numpy")
 def events(t, y, p, out):
     """Switching functions EVENT_NAMES: a sign change marks a switch of the vector field."""
     X = y[0]
@@ -363,7 +436,7 @@ def events_jac(t, y, p, out):
     c3 = Y*c1
     c4 = X*dY - Y*dX
     c5 = (1.0 if (Omega*R_star + c1*c4) > 0 else (-1.0 if (Omega*R_star + c1*c4) < 0 else 0.0))
-    c6 = c4/((c0)**((1.5)))
+    c6 = c4/((c0)*math.sqrt(c0))
     out[0, 0] = c2
     out[0, 1] = c3
     out[1, 0] = c5*(-X*c6 + c1*dY)

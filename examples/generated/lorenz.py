@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()
@@ -41,6 +41,8 @@ N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 0
 JAC_NONZEROS = 8
 METADATA = {'family': None,
  'param_set': None,
@@ -144,6 +146,27 @@ def rhs_jvp(t, y, p, Z, dy, out):
         out[1, col] = jac_1_0*z0 + -z1 + jac_1_2*z2
         out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
     return jac_0_0 + -1.0 + jac_2_2
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    y_ = y[1]
+    z = y[2]
+    sigma = p[0]
+    rho = p[1]
+    beta = p[2]
+    out[0, 0] = -sigma
+    out[0, 1] = sigma
+    out[1, 0] = rho - z
+    out[1, 1] = -1.0
+    out[1, 2] = -x
+    out[2, 0] = y_
+    out[2, 1] = x
+    out[2, 2] = -beta
 
 
 @numba.njit(cache=True, error_model="numpy")

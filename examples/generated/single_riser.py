@@ -8,8 +8,8 @@ Riser cross-flow oscillator coupled to the Facchinetti wake oscillator (accelera
 y'').
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             14978f44ae4e99149f443660f465b0e1375281c1f000f466b228e8c866bbc856
 
 Independent variable: t. State vector y:
     y[ 0] = y
@@ -34,7 +34,7 @@ import numba
 VARIANT = 'single_riser'
 OPTIONS = {}
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('y', 'q', 'dy', 'dq',)
 PARAM_NAMES = ('delta', 'xi', 'mu', 'St', 'C_L0', 'C_D', 'eps', 'A',)
 OUTPUT_NAMES = ('lift',)
@@ -48,6 +48,8 @@ N_EVENTS = 0
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 2
 JAC_NONZEROS = 9
 METADATA = {'family': None,
  'param_set': None,
@@ -207,6 +209,37 @@ def rhs_jvp(t, y, p, Z, dy, out):
         out[2, col] = jac_2_0*z0 + jac_2_1*z1 + jac_2_2*z2
         out[3, col] = jac_3_0*z0 + jac_3_1*z1 + jac_3_2*z2 + jac_3_3*z3
     return jac_2_2 + jac_3_3
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    q = y[1]
+    dq = y[3]
+    delta = p[0]
+    xi = p[1]
+    mu = p[2]
+    St = p[3]
+    C_L0 = p[4]
+    C_D = p[5]
+    eps = p[6]
+    A = p[7]
+    c0 = (delta*delta)
+    c1 = (1.0/((math.pi)*(math.pi)))
+    c2 = (1.0/((St)*(St)))
+    c3 = (1.0/(mu))
+    c4 = -(0.25)*C_D*c3/(math.pi*St) - 2.0*delta*xi
+    out[0, 2] = 1.0
+    out[1, 3] = 1.0
+    out[2, 0] = -c0
+    out[2, 1] = ((0.0625))*C_L0*c1*c2*c3
+    out[2, 2] = c4
+    out[3, 0] = -A*c0
+    out[3, 1] = ((0.0625))*A*C_L0*c1*c2*c3 - 2.0*dq*eps*q - 1.0
+    out[3, 2] = A*c4
+    out[3, 3] = -eps*((q*q) - 1.0)
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Van der Pol oscillator x'' - mu (1 - x^2) x' + x = 0.
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             8ff90988e057bc4fedc405525dfba4f6bfcfcb14bea43a16161d1c38f194b3a2
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             1f9ebeb940a533627bebcf3659b1cb107cec487a2c35c0c14e130ff71ad38375
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -24,7 +24,7 @@ import numba
 VARIANT = 'van_der_pol'
 OPTIONS = {}
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('mu',)
 OUTPUT_NAMES = ()
@@ -38,6 +38,8 @@ N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 1
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -105,6 +107,19 @@ def rhs_jvp(t, y, p, Z, dy, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    dx = y[1]
+    mu = p[0]
+    out[0, 1] = 1.0
+    out[1, 0] = -2.0*dx*mu*x - 1.0
+    out[1, 1] = mu*(1.0 - (x*x))
 
 
 @numba.njit(cache=True, error_model="numpy")

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      40f4f33523778eb950247353834c0a34861b36f2f3e955a4743916748fbfdae4
-Body hash:             60aa12ec31025232cee869dc0e8714f8e341b75492d546a74548ec22e865ba29
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      847acb20941028f0a7e069eff7f68c602c2ec0c9f1fbc6442ad5b1f7afd32758
+Body hash:             c286f2e3a50baac655ecfc65238ce522f87cb0f67246594063bdbdf5c7d91b69
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '40f4f33523778eb950247353834c0a34861b36f2f3e955a4743916748fbfdae4'
+KERNEL_BODY_HASH = '847acb20941028f0a7e069eff7f68c602c2ec0c9f1fbc6442ad5b1f7afd32758'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

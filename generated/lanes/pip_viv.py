@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      5320fa4cf6965c0b28dfd5fe584d3adb7815da780c93c0d80db37b735375f971
-Body hash:             2ce37c7226002c3f331db2ae5bf296c920cf4c1c7ea8723fd01614b042749adb
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      433c6e83f54b6c10d630c53a9f45810d79a913da491c32e8fb2a006ba7acd027
+Body hash:             9e6014474292718d64083dba017bf767e307a09f974f9c0974e4c06659ed76c1
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '5320fa4cf6965c0b28dfd5fe584d3adb7815da780c93c0d80db37b735375f971'
+KERNEL_BODY_HASH = '433c6e83f54b6c10d630c53a9f45810d79a913da491c32e8fb2a006ba7acd027'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

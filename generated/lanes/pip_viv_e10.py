@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      82cde340eb379f3011a5e07cea33f10cfa17faa753674133fec3896434d328a8
-Body hash:             9bade569cfac5f7caa8006442e9cd619212d59e1ccbb473d05661fac14631c27
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      d52dc28b72b2ef8aeb8a71aa05dc5006775e101c078f5b4750655a791ca497e0
+Body hash:             f797c3ad6bb59156046bad654f5ff40f60f0c2aebcc5d775175b6a83be1e2b2a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = '82cde340eb379f3011a5e07cea33f10cfa17faa753674133fec3896434d328a8'
+KERNEL_BODY_HASH = 'd52dc28b72b2ef8aeb8a71aa05dc5006775e101c078f5b4750655a791ca497e0'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

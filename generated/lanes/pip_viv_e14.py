@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      aa844346c62eab9d71d3e66fa251696bd94bdd393590514b1df954057ce5a433
-Body hash:             d0a41c3073b3820fc814a2a4467e61e45fc65f2e5abb5a9ae5aaa89c3134a91a
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      e89ef9bc03a3afc482c62082aeab581a96fa05f8e22472e3a653458fd29c3b4c
+Body hash:             4eaf90be85d0a2aab12d14c478d0bad0f4a233b17b20349d5e9b6b63b5b4c2db
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'aa844346c62eab9d71d3e66fa251696bd94bdd393590514b1df954057ce5a433'
+KERNEL_BODY_HASH = 'e89ef9bc03a3afc482c62082aeab581a96fa05f8e22472e3a653458fd29c3b4c'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      faafcd8747b473dec74b7d048accef17be3992fa00d0d5a6a2d055e6adc46030
-Body hash:             c04d50e843ab5fa2043f6a1922ae048ca910fba49fa1e34573eeafe5627275c7
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      1c486f6a4ac7901e0ef1e912895eca94449964764e4863a7b690d8abd03eac5a
+Body hash:             0028c211bddbdce15b87455ba54f2514119db4300cdcdc96ea960bd806cb885c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = 'faafcd8747b473dec74b7d048accef17be3992fa00d0d5a6a2d055e6adc46030'
+KERNEL_BODY_HASH = '1c486f6a4ac7901e0ef1e912895eca94449964764e4863a7b690d8abd03eac5a'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      60e83f7aac4f859c2d94fb86279200ba82ff1e6c2c1ae876b5fb740cc0268338
-Body hash:             9039b0c5786f2a8133ddbde49b4e9fc4c863e375e060c40a33a3c929571a041d
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      0bc0476c1bb42b2cb112f9642a450d1bf81adc4f9a625cb3c01cdcde004d4f28
+Body hash:             2cf5def7de0ffdefc922bce6bd0c22f337bf610b4a02748e40d68457268192a9
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '60e83f7aac4f859c2d94fb86279200ba82ff1e6c2c1ae876b5fb740cc0268338'
+KERNEL_BODY_HASH = '0bc0476c1bb42b2cb112f9642a450d1bf81adc4f9a625cb3c01cdcde004d4f28'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      07302378ac688b19af39a6f53e221d79392fc12d5ef0a4a3bf9e430b0f0bdc6a
-Body hash:             256ebca8cd6657aa622f983df0565981e4678661ec3ba6e87a7e1b3235f3046c
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      70abd895b695f28a58be94283d9b236644e0588d5dac0127dec78625c4b375cc
+Body hash:             d911c536772cfbbe2951b06c84114fe5d47a8a961cf01ba10540169209974a83
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '07302378ac688b19af39a6f53e221d79392fc12d5ef0a4a3bf9e430b0f0bdc6a'
+KERNEL_BODY_HASH = '70abd895b695f28a58be94283d9b236644e0588d5dac0127dec78625c4b375cc'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

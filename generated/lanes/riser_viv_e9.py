@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      335680eca5e56cc6dc85306ac4964a24b26a8c660e33994b7219d9f212776e31
-Body hash:             0cf69b335d1643f7ca400f9f8917884fb18065cf2740a6a2607663a3ac925078
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      942cb035afc4e6add27cf8c88c289ef72a21e24ef872eb056ede4a111608c08a
+Body hash:             1906f3cfc1320cf4cbb695d23317867c9b405a5e4e6cc867acd9417f4b975368
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '335680eca5e56cc6dc85306ac4964a24b26a8c660e33994b7219d9f212776e31'
+KERNEL_BODY_HASH = '942cb035afc4e6add27cf8c88c289ef72a21e24ef872eb056ede4a111608c08a'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

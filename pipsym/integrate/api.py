@@ -29,6 +29,7 @@ from .validate import (
     no_jac,
     no_rhs_outputs,
     pos_float,
+    rosenbrock_jacobian,
 )
 
 __all__ = ["DEFAULT_MEMORY_BUDGET", "MemoryBudgetError", "integrate", "plan_samples"]
@@ -140,12 +141,15 @@ def _layout(mod: Any) -> _Layout:
                    angle_index)
 
 
-def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[tuple, bool]:
+def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[tuple, bool, int]:
     """Check rhs, events, outputs, jac and rhs_outputs against the contract. Returns them as
     the driver takes them (:class:`~pipsym.integrate.validate.KernelFunction`), in the
     driver's order ``(rhs, rhs_outputs, jac, events, outputs)``, with placeholders for what the
-    kernel lacks, and whether the driver takes the outputs at step ends from the fused
-    ``rhs_outputs`` (outputs observed, an explicit method, a kernel with HAS_RHS_OUTPUTS)."""
+    kernel lacks; whether the driver takes the outputs at step ends from the fused
+    ``rhs_outputs`` (outputs observed, an explicit method, a kernel with HAS_RHS_OUTPUTS); and
+    CONFIG.jac_dt: 1 + the kernel's SECOND_ORDER_HALF when the jac slot holds its ``jac_dt``
+    (a Rosenbrock method, a kernel with HAS_JAC_DT: J and f_t at once;
+    validate.rosenbrock_jacobian), else 0."""
     rhs = check_kernel_function(mod.rhs, "rhs")
     events = check_kernel_function(mod.events, "events")
     outs = check_kernel_function(mod.outputs, "outputs")
@@ -156,11 +160,14 @@ def _kernel_functions(mod: Any, meth: Method, outputs: bool) -> tuple[tuple, boo
                              f"{getattr(mod, 'VARIANT', mod.__name__)!r} has no jac")
         jac = no_jac
     jac = check_kernel_function(jac, "jac", JAC_ARGS)
+    jac_dt = 0
+    if isinstance(meth, RosenbrockMethod):
+        jac, jac_dt = rosenbrock_jacobian(mod, jac)
     fused = (outputs and not isinstance(meth, RosenbrockMethod)
              and bool(getattr(mod, "HAS_RHS_OUTPUTS", False)))
     rhs_out = check_kernel_function(mod.rhs_outputs if fused else no_rhs_outputs,
                                     "rhs_outputs", RHS_OUT_ARGS)
-    return (rhs, rhs_out, jac, events, outs), fused
+    return (rhs, rhs_out, jac, events, outs), fused, jac_dt
 
 
 def _method(method: Any) -> Method:
@@ -447,7 +454,7 @@ def integrate(
         poincare=_poincare(poincare, lay.state_names), h_max=h_max, h_min=h_min,
         runaway=runaway, event_tol=event_tol, min_event_gap=min_event_gap,
         max_rapid_events=max_rapid_events, max_steps=max_steps)
-    funcs, cfg_a[0]["fused"] = _kernel_functions(mod, meth, outputs)
+    funcs, cfg_a[0]["fused"], cfg_a[0]["jac_dt"] = _kernel_functions(mod, meth, outputs)
     if not fixed and step == 0.0:
         step = _initial_step(mod.rhs, t0, y0a, pa, t1, float(cfg_a[0]["h_max"]), rtol_f, atol_a,
                              meth.order)

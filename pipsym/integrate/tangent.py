@@ -324,7 +324,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     if 8 * cap * (k + 1) > 2**30:
         raise ValueError(f"renorm_dt = {renorm_dt} over t = {t0} .. {t1} gives {cap} intervals; "
                          "pass a larger renorm_dt or max_renorm=")
-    (rhs, _, jac, events, _), _ = _kernel_functions(mod, meth, False)
+    (rhs, _, jac, events, _), _, _ = _kernel_functions(mod, meth, False)
     jvp, fused = kernel_jvp(mod)
     rhs_jvp, stages = kernel_rhs_jvp(mod)
     ej, ed = event_gradients(mod, saltation)

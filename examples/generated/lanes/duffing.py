@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7
-Body hash:             0efb756e1c86e357b40a76a0fd78bf4ab0a8aefdba85952eb34f92f4d657bafb
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      508f7b468ba159487da1a23e6752db4831a2fd8c4574890779f108cf07738995
+Body hash:             bb414f3f848f3f19290c753819fb73c8717634b452548a651c2e170b2dd75f3f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = 'b3ef747800841901fda5460b62d3964da940c37a069d4510776b76911f610be7'
+KERNEL_BODY_HASH = '508f7b468ba159487da1a23e6752db4831a2fd8c4574890779f108cf07738995'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675
-Body hash:             20d13b968f1c7cf162e0e5d87ab5425ae1faa11861b97fda715567d0ed1f4162
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      321c5c7128f8e4bab6d1ae3bd02ac7200b07bf76d48197e2b0ac457d0dc60cf8
+Body hash:             825380632e8b6249313363ba2a07c227508f25cc2c027061a8fcf7e05614055f
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '4263b331f7f65ef2d1e95f7183a312a2ab39996ad225b102b21ba40efbb80675'
+KERNEL_BODY_HASH = '321c5c7128f8e4bab6d1ae3bd02ac7200b07bf76d48197e2b0ac457d0dc60cf8'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

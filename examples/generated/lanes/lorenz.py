@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb
-Body hash:             b3e7b3303ec0996cfa43e7f950e65ad2537794138426397c763258f8e9e585c2
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095
+Body hash:             8ee866ef814c3318cc4153a54d3ada50072bed1f91098163d586992703cd9e62
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = 'f9264e4b1d8afaa34a5864b4fa6e741f3ab801fda278fe699ff60b346744d3bb'
+KERNEL_BODY_HASH = 'a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

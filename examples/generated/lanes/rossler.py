@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      45537f85f34c5b8195be2c7c44e36f602a5e83026d6b5a230d83a19be3a342dc
-Body hash:             3c797c67eb4cbb1d758ecf556245f2e623e1eaa2355a2f9565b1ebf445dedb73
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      3b1bf9642addfef9d8427975c0b34ec4570d6d8e19407c3bc764fb5264de1e07
+Body hash:             ae9cb43e6962a958da3271c6e14217f32a03e2d697ae0736c7b04a8145a4ea5a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '45537f85f34c5b8195be2c7c44e36f602a5e83026d6b5a230d83a19be3a342dc'
+KERNEL_BODY_HASH = '3b1bf9642addfef9d8427975c0b34ec4570d6d8e19407c3bc764fb5264de1e07'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

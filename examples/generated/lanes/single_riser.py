@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b
-Body hash:             1e43137de857a1472b2ac474a20cdd38121bbbc233c4721470a6226d76478a4d
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      14978f44ae4e99149f443660f465b0e1375281c1f000f466b228e8c866bbc856
+Body hash:             cc8ce5d1d78585ceeffe14932ff94474af000a7f8195255d0905bbf788030cd3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = 'dd56e26223046ef3693dc63c939daf3a3cc028c870135ba0695a25094d78015b'
+KERNEL_BODY_HASH = '14978f44ae4e99149f443660f465b0e1375281c1f000f466b228e8c866bbc856'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

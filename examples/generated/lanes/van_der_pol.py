@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      8ff90988e057bc4fedc405525dfba4f6bfcfcb14bea43a16161d1c38f194b3a2
-Body hash:             88dcb648bc9503b7e551e2c22e2cd24b3fbfc7760eb7b1dcb1fa5808bd5771c9
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      1f9ebeb940a533627bebcf3659b1cb107cec487a2c35c0c14e130ff71ad38375
+Body hash:             ce5b7928f7baa2216bb8434cf404008a87eff40fd1fa0f24f95f1d3cfb7b6cf8
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '8ff90988e057bc4fedc405525dfba4f6bfcfcb14bea43a16161d1c38f194b3a2'
+KERNEL_BODY_HASH = '1f9ebeb940a533627bebcf3659b1cb107cec487a2c35c0c14e130ff71ad38375'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

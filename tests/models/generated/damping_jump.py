@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced oscillator whose damping coefficient jumps at x = 0 (the vector field jumps there).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Body hash:             e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Body hash:             933ac9d38e44bcf876e6ec293afffb4d6aab0c4b5c4e35895b5059ba1d1351cd
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'damping_jump'
 OPTIONS = {}
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-GENERATOR_HASH = '065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc'
+GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('c_neg', 'c_pos', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()
@@ -42,6 +42,8 @@ N_EVENTS = 1
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
+HAS_JAC_DT = True
+SECOND_ORDER_HALF = 1
 JAC_NONZEROS = 3
 METADATA = {'family': None,
  'param_set': None,
@@ -123,6 +125,23 @@ def rhs_jvp(t, y, p, Z, dy, out):
         out[0, col] = z1
         out[1, col] = jac_1_0*z0 + jac_1_1*z1
     return jac_1_1
+
+
+@numba.njit(cache=True, error_model="numpy")
+def jac_dt(t, y, p, out):
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/dt (at fixed y) into
+    ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
+    nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
+    x = y[0]
+    c_neg = p[0]
+    c_pos = p[1]
+    k = p[2]
+    F = p[3]
+    Omega = p[4]
+    out[0, 1] = 1.0
+    out[1, 0] = -k
+    out[1, 1] = ((-c_neg) if (x < 0.0) else (-c_pos))
+    out[2, 1] = -F*Omega*math.sin(Omega*t)
 
 
 @numba.njit(cache=True, error_model="numpy")

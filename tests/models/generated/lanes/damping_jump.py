@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44
-Body hash:             b536ff639afa57dc27883370698ace3fe8c457d6ced0f027d4982ae39ca4d129
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      933ac9d38e44bcf876e6ec293afffb4d6aab0c4b5c4e35895b5059ba1d1351cd
+Body hash:             6f309b11681e0b0ec820096fe6581e769f97c8463ea9a17f451c7013ee41bb73
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = 'e7f5f84d801c37922621d4f7aa0a8c2408e4b680a0b666ab91a0086e6cd8cd44'
+KERNEL_BODY_HASH = '933ac9d38e44bcf876e6ec293afffb4d6aab0c4b5c4e35895b5059ba1d1351cd'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

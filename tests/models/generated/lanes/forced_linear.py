@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        065b9b71271344ee62c1120abcb1f3f9af6e09c0f15979e08232ad3c307597cc
-Lanes generator hash:  081e63df247f308f69fcbeb7a21cddff1aa05cb4506c841dfe75de1b2519a3eb
-Kernel body hash:      c7269a9b37b80e5ab7d5b6b3b1058fcbe763171c6adf6b4dc10d4c1a74c9d435
-Body hash:             f4d8b9ce765af4df4fbf954df13b779a5fac259e2b8c5133ad3c9430495d3d01
+Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
+Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
+Kernel body hash:      74f35af1e238c0c02ebd0fd2facf828dd84cafa5c20c8eb21825b6272c778ce6
+Body hash:             9d1905af218362a0f42fd79d5babbff0df4d9a1308bdc7408d7b202540b24b7c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = 'c7269a9b37b80e5ab7d5b6b3b1058fcbe763171c6adf6b4dc10d4c1a74c9d435'
+KERNEL_BODY_HASH = '74f35af1e238c0c02ebd0fd2facf828dd84cafa5c20c8eb21825b6272c778ce6'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
