@@ -152,6 +152,9 @@ def table(med: dict) -> tuple[list[str], bool]:
     ok_all = True
     for group, key, label, lower in METRICS:
         b, w = med["base"][group][key], med["work"][group][key]
+        if b != b:  # NaN: the base revision has no such call
+            lines.append(f"{label:<56} {'-':>10} {w:>10.3g} {'-':>10}  (not in the base)")
+            continue
         ratio = w / b
         ok = ratio <= 1 + NOISE if lower else ratio >= 1 - NOISE
         if key != "wall_s":

@@ -92,7 +92,11 @@ def measure_calls(repeats: int = 300) -> dict:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         for name, call in calls.items():
-            call()
+            try:
+                call()
+            except AttributeError:  # a base revision without this function
+                out[name] = float("nan")
+                continue
             ts = []
             for _ in range(repeats):
                 t = time.perf_counter()

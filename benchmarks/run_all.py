@@ -16,8 +16,8 @@ the bare loop loses against C). Then ``benchmarks/results/speed_of_light.png``:
 (b) base revision against the working tree (per-step, sweep throughput, first result);
 (c) CPU/wall seconds to error 1e-6 on the Fig. 9, Fig. 10 and Ur = 0 windows, for our DOPRI5
     with and without event location and the fastest run of every peer;
-(d) Rodas4 against DOPRI5+events: seconds to error 1e-6 (or the best reached) at v_st,
-    v_st / 10 and v_st / 100;
+(d) Rodas5P and Rodas4 against DOPRI5+events: seconds to error 1e-6 (the first run that
+    reaches it) at v_st, v_st / 10, v_st / 100 and v_st / 1000;
 (e) the bare loop against C, the rhs inlined or called, in C and in numba (bench_limit.py).
 """
 
@@ -95,7 +95,10 @@ def _panel_compare(ax, comp) -> None:
     med = comp["medians"]
     labels, ratios, texts = [], [], []
     for group, key, label, _lower in METRICS:
-        b, w = med["base"][group][key], med["work"][group][key]
+        b = med["base"].get(group, {}).get(key, np.nan)
+        w = med["work"].get(group, {}).get(key, np.nan)
+        if not (b == b and w == w):  # not measured in that run, or not in the base
+            continue
         labels.append(label)
         ratios.append(w / b)
         texts.append(f" {w / b:.2f} ({b:.3g} -> {w:.3g})")
@@ -137,17 +140,20 @@ def _panel_peers(ax, wp) -> None:
 def _panel_stiff(ax, stiff) -> None:
     res = stiff["results"]
     labels = [f"v_st/{r['factor']}" for r in res]
-    for j, m in enumerate(("rodas4", "dopri5")):
+    methods = [m for m in ("rodas5p", "rodas4", "dopri5")
+               if any(row["method"] == m for r in res for row in r["rows"])]
+    w = 0.8 / len(methods)
+    for j, m in enumerate(methods):
         vals = [_best_at(r["rows"], m, TARGET, "cpu_s") for r in res]
-        bars = ax.bar(np.arange(len(res)) + 0.4 * j, vals, width=0.4,
+        bars = ax.bar(np.arange(len(res)) + w * j, vals, width=w,
                       label=f"{m}{'+events' if m == 'dopri5' else ' (events)'}")
         for b, v in zip(bars, vals, strict=True):
             if np.isfinite(v):
-                ax.text(b.get_x() + 0.2, v, f"{v:.3f}", ha="center", va="bottom", fontsize=6)
-    ax.set_xticks(np.arange(len(res)) + 0.2)
+                ax.text(b.get_x() + w / 2, v, f"{v:.3f}", ha="center", va="bottom", fontsize=6)
+    ax.set_xticks(np.arange(len(res)) + 0.4 - w / 2)
     ax.set_xticklabels(labels, fontsize=7)
     ax.set_yscale("log")
-    ax.set_ylabel(f"CPU s to error <= {TARGET:g}")
+    ax.set_ylabel(f"CPU s to error <= {TARGET:g} (first run that meets it)")
     ax.set_title("(d) Rosenbrock on stick-slip (Fig. 10 window)", fontsize=8)
     ax.legend(fontsize=6)
 
@@ -232,8 +238,11 @@ def tables() -> str:
                 f"of {comp['rounds']} alternating rounds:", "",
                 "| metric | base | work | work / base |", "|---|---|---|---|"]
         for group, key, label, _ in METRICS:
-            b, w = comp["medians"]["base"][group][key], comp["medians"]["work"][group][key]
-            out.append(f"| {label} | {b:.3g} | {w:.3g} | {w / b:.3f} |")
+            b = comp["medians"]["base"].get(group, {}).get(key, np.nan)
+            w = comp["medians"]["work"].get(group, {}).get(key, np.nan)
+            if w == w:
+                out.append(f"| {label} | {b:.3g} | {w:.3g} | "
+                           + (f"{w / b:.3f} |" if b == b else "- (not in the base) |"))
         out.append("")
     wp = _load("work_precision.json")
     if wp:
