@@ -45,8 +45,8 @@ Jacobian's entries), and with the tangent vector in DOPRI5's step-size control
 steps. Measured in-run (``chaos_seconds``, ``benchmarks/bench_chaos_sweep.py inrun`` on five
 points of regions II and III; results in ``benchmarks/results/chaos_sweep.md``): lambda_1 over
 the first half of the observation window (the default ``lyapunov_window``, blocked error bars
-sqrt(2) larger than over the whole window) costs 2.0 times the plain sweep (1.6 with the
-state-only step control), over the whole window 3.3 times (2.6 state-only). The floor of the
+sqrt(2) larger than over the whole window) costs 1.8 times the plain sweep (1.6 with the
+state-only step control), over the whole window 2.6 times (2.2 state-only). The floor of the
 whole window is 2: the tangent run repeats the plain run's state integration.
 
 Configuration keys (``chaos`` mapping): ``lyapunov`` (number of exponents k >= 0; 0 or absent:
