@@ -115,6 +115,7 @@ extra:
       - pipsym.integrate.observers
       - pipsym.integrate.tangent
       - pipsym.integrate.tangent_loop
+      - pipsym.integrate.tangent_step
       - pipsym.integrate.tangent_stability
       - pipsym.integrate.driver
       - pipsym.integrate.config

@@ -182,12 +182,12 @@ def _per_call_ns(fn, y, p, n: int, kind: str, reps: int = 200_000) -> float:
     first-class function value); best of 5. ``kind``: "rhs", "jac" (an n x n matrix), "jvp"
     (the fused product with an n x n block of tangent vectors) or "rhs_jvp" (both at one
     point: a tangent step's stage), or "qr" (``fn`` unused: the Benettin QR of an n x n block,
-    tangent_loop.orthonormalize, with the copy of the block it works on)."""
+    tangent_step.orthonormalize, with the copy of the block it works on)."""
     import numba
     from numba import types
 
     from pipsym.integrate.driver import JAC_FN, JVP_FN, KERNEL_FN, RHS_JVP_FN
-    from pipsym.integrate.tangent_loop import orthonormalize
+    from pipsym.integrate.tangent_step import orthonormalize
 
     a1 = types.Array(types.float64, 1, "C")
     kinds = ("rhs", "jac", "jvp", "rhs_jvp", "qr")

@@ -188,61 +188,82 @@ def kernel_source(model: ModelDefinition, system: FirstOrderSystem | None = None
     inferring anything from names).
     """
     fo = system or first_order(model)
+    body = _MODULE.format_map(_module_fields(model, fo))
+    return _header(model, fo).replace("{body_hash}", body_hash(body)) + body
+
+
+def _module_fields(model: ModelDefinition, fo: FirstOrderSystem) -> dict:
+    """The fields of :data:`_MODULE`: the module's constants and its functions' bodies."""
     printer = KernelPrinter()
     n = len(fo.states)
     jac_matrix = fo.jacobian()
     jac_entries = _nonzeros(jac_matrix)
     args = (fo.states, fo.params, fo.tau, printer)
-    rhs_body = _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args)
-    jac_body = _matrix_body(jac_entries, args)
-    jvp_body = _jvp_body(jac_entries, n, args)
-    rhs_jvp_body = _rhs_jvp_body(list(fo.f), jac_entries, n, args)
-    jac_dt_body = _jac_dt_body(jac_entries, fo, args)
     n_ev = len(fo.events)
-    ev_body = _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args)
     out_targets = [f"out[{i}]" for i in range(len(fo.outputs))]
-    out_body = _assignments(list(fo.outputs), out_targets, args)
-    fused_body = _fused_body(list(fo.f), [f"dy[{i}]" for i in range(n)], list(fo.outputs),
-                             out_targets, *args)
     if n_ev:
         ev_jac_body = _matrix_body(_nonzeros(fo.event_jacobian()), args)
         dt = [_drop_dirac(e) for e in fo.event_dt()]
         ev_dt_body = _assignments(dt, [f"out[{i}]" for i in range(n_ev)], args)
     else:
         ev_jac_body = ev_dt_body = "    pass"
-    header = _header(model, fo)
-    metadata = pprint.pformat(model.metadata(), width=96, sort_dicts=False)
-    body = f'''
+    return {
+        "variant": model.name, "options": dict(sorted(model.options.items())),
+        "model_hash": model.fingerprint(), "generator_hash": generator_hash(),
+        "state_names": _names(fo.states), "param_names": _names(fo.params),
+        "output_names": tuple(fo.output_names), "angle_outputs": tuple(fo.angle_outputs),
+        "event_names": tuple(fo.event_names), "event_switches": tuple(fo.event_switches),
+        "n_states": n, "n_params": len(fo.params), "n_outputs": len(fo.outputs),
+        "n_events": n_ev,
+        "second_order_half": _second_order_half(jac_matrix.applyfunc(_drop_dirac)),
+        "jac_nonzeros": len(jac_entries),
+        "metadata": pprint.pformat(model.metadata(), width=96, sort_dicts=False),
+        "tau": fo.tau.name,
+        "rhs_body": _function_body(list(fo.f), [f"out[{i}]" for i in range(n)], *args),
+        "jac_body": _matrix_body(jac_entries, args),
+        "jvp_body": _jvp_body(jac_entries, n, args),
+        "rhs_jvp_body": _rhs_jvp_body(list(fo.f), jac_entries, n, args),
+        "jac_dt_body": _jac_dt_body(jac_entries, fo, args),
+        "ev_body": _assignments(list(fo.events), [f"out[{i}]" for i in range(n_ev)], args),
+        "ev_jac_body": ev_jac_body, "ev_dt_body": ev_dt_body,
+        "out_body": _assignments(list(fo.outputs), out_targets, args),
+        "fused_body": _fused_body(list(fo.f), [f"dy[{i}]" for i in range(n)],
+                                  list(fo.outputs), out_targets, *args),
+    }
+
+
+#: The kernel module after its header (:func:`kernel_source`), a ``str.format`` template.
+_MODULE = '''
 import math
 
 import numba
 
-VARIANT = {model.name!r}
-OPTIONS = {dict(sorted(model.options.items()))!r}
-MODEL_HASH = {model.fingerprint()!r}
-GENERATOR_HASH = {generator_hash()!r}
-STATE_NAMES = {_names(fo.states)}
-PARAM_NAMES = {_names(fo.params)}
-OUTPUT_NAMES = {tuple(fo.output_names)!r}
-ANGLE_OUTPUTS = {tuple(fo.angle_outputs)!r}
-EVENT_NAMES = {tuple(fo.event_names)!r}
-EVENT_SWITCHES = {tuple(fo.event_switches)!r}
-N_STATES = {n}
-N_PARAMS = {len(fo.params)}
-N_OUTPUTS = {len(fo.outputs)}
-N_EVENTS = {n_ev}
+VARIANT = {variant!r}
+OPTIONS = {options!r}
+MODEL_HASH = {model_hash!r}
+GENERATOR_HASH = {generator_hash!r}
+STATE_NAMES = {state_names}
+PARAM_NAMES = {param_names}
+OUTPUT_NAMES = {output_names!r}
+ANGLE_OUTPUTS = {angle_outputs!r}
+EVENT_NAMES = {event_names!r}
+EVENT_SWITCHES = {event_switches!r}
+N_STATES = {n_states}
+N_PARAMS = {n_params}
+N_OUTPUTS = {n_outputs}
+N_EVENTS = {n_events}
 HAS_RHS_OUTPUTS = True
 HAS_JVP = True
 HAS_RHS_JVP = True
 HAS_JAC_DT = True
-SECOND_ORDER_HALF = {_second_order_half(jac_matrix.applyfunc(_drop_dirac))}
-JAC_NONZEROS = {len(jac_entries)}
+SECOND_ORDER_HALF = {second_order_half}
+JAC_NONZEROS = {jac_nonzeros}
 METADATA = {metadata}
 
 
 @numba.njit(cache=True, error_model="numpy")
 def rhs(t, y, p, out):
-    """dy/d{fo.tau.name} of the model's first-order system; writes ``out`` in place."""
+    """dy/d{tau} of the model's first-order system; writes ``out`` in place."""
 {rhs_body}
 
 
@@ -268,7 +289,7 @@ def rhs_jvp(t, y, p, Z, dy, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def jac_dt(t, y, p, out):
-    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/d{fo.tau.name} (at fixed y) into
+    """J = d(rhs)/dy into ``out[:N_STATES]`` and df/d{tau} (at fixed y) into
     ``out[N_STATES]``, out of shape (N_STATES + 1, N_STATES), in one pass; only the structural
     nonzeros are written (zero ``out`` once before the first call). For Rosenbrock methods."""
 {jac_dt_body}
@@ -288,7 +309,7 @@ def events_jac(t, y, p, out):
 
 @numba.njit(cache=True, error_model="numpy")
 def events_dt(t, y, p, out):
-    """d events_i / d{fo.tau.name} (explicit time dependence), shape (N_EVENTS,)."""
+    """d events_i / d{tau} (explicit time dependence), shape (N_EVENTS,)."""
 {ev_dt_body}
 
 
@@ -303,7 +324,6 @@ def rhs_outputs(t, y, p, dy, out):
     """``rhs`` into ``dy`` (bit for bit) and ``outputs`` into ``out`` in one pass."""
 {fused_body}
 '''
-    return header.replace("{body_hash}", body_hash(body)) + body
 
 
 def body_hash(body: str) -> str:

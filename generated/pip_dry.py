@@ -9,8 +9,8 @@ Y_d, Psi_d) with contact and friction; riser (X_r, Y_r). Dimensionless time tau 
 Model options: normal='unit', wake_denominator='acceleration', added_mass='potential', clip_normal_force=False.
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Body hash:             847acb20941028f0a7e069eff7f68c602c2ec0c9f1fbc6442ad5b1f7afd32758
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Body hash:             db0b4326415e2a72954af1d65b12b3c88ef00e689c2a9d620459caee656e4119
 
 Independent variable: tau. State vector y:
     y[ 0] = x_d
@@ -51,7 +51,7 @@ import numba
 VARIANT = 'pip_dry'
 OPTIONS = {'added_mass': 'potential', 'clip_normal_force': False, 'normal': 'unit', 'wake_denominator': 'acceleration'}
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
+GENERATOR_HASH = '90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232'
 STATE_NAMES = ('x_d', 'y_d', 'psi', 'x_r', 'y_r', 'dx_d', 'dy_d', 'dpsi', 'dx_r', 'dy_r',)
 PARAM_NAMES = ('Omega_ld', 'Omega_td', 'Omega_lr', 'Omega_rb', 'Omega_0', 'zeta_ld', 'zeta_td', 'zeta_lr', 'zeta_lf1', 'zeta_lf2', 'zeta_rb', 'mu0', 'v_st', 'e_star', 'R_id', 'R_od', 'R_0', 'eta_m',)
 OUTPUT_NAMES = ('Gamma', 'Delta', 'chi', 'dchi', 'v_n', 'v_r', 'f_n', 'contact', 'mu')

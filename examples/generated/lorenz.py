@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Lorenz (1963) system x' = sigma (y - x), y' = x (rho - z) - y, z' = x y - beta z.
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Body hash:             a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Body hash:             be995ada1b14fd58686825fbd324c5de76e49c6ed40cf75afc39ac6d9e7a720e
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -27,7 +27,7 @@ import numba
 VARIANT = 'lorenz'
 OPTIONS = {}
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
+GENERATOR_HASH = '90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232'
 STATE_NAMES = ('x', 'y', 'z',)
 PARAM_NAMES = ('sigma', 'rho', 'beta',)
 OUTPUT_NAMES = ()

@@ -5,10 +5,10 @@ the kernel module ``pip_dry.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      847acb20941028f0a7e069eff7f68c602c2ec0c9f1fbc6442ad5b1f7afd32758
-Body hash:             c286f2e3a50baac655ecfc65238ce522f87cb0f67246594063bdbdf5c7d91b69
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      db0b4326415e2a72954af1d65b12b3c88ef00e689c2a9d620459caee656e4119
+Body hash:             c815c861d322bd0701406c93e0d3e209c1110a9a8db2299fbb09c8474b9c2d20
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_dry'
 MODEL_HASH = 'f6b9e68aa4119f72df0cad0a4f55f6766bde24d883eaf6ae1d3a1ff725e8bf06'
-KERNEL_BODY_HASH = '847acb20941028f0a7e069eff7f68c602c2ec0c9f1fbc6442ad5b1f7afd32758'
+KERNEL_BODY_HASH = 'db0b4326415e2a72954af1d65b12b3c88ef00e689c2a9d620459caee656e4119'
 LANE_COUNTS = (16, 32)
 N_STATES = 10
 N_PARAMS = 18

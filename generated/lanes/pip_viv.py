@@ -5,10 +5,10 @@ the kernel module ``pip_viv.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      433c6e83f54b6c10d630c53a9f45810d79a913da491c32e8fb2a006ba7acd027
-Body hash:             9e6014474292718d64083dba017bf767e307a09f974f9c0974e4c06659ed76c1
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      89d9cb94f7b07bb88538c14783dd8aaf267707dad504ce826a9557a251fa6f98
+Body hash:             ea404e88083bdccc96f933cd18d896816db1176c17d33c4e983b72850f24c5d3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv'
 MODEL_HASH = '8412a6ea95e79b045b8da7b047a1b9339a7bbf0871391e0d17cccf22c622d821'
-KERNEL_BODY_HASH = '433c6e83f54b6c10d630c53a9f45810d79a913da491c32e8fb2a006ba7acd027'
+KERNEL_BODY_HASH = '89d9cb94f7b07bb88538c14783dd8aaf267707dad504ce826a9557a251fa6f98'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

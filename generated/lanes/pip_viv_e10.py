@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e10.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      d52dc28b72b2ef8aeb8a71aa05dc5006775e101c078f5b4750655a791ca497e0
-Body hash:             f797c3ad6bb59156046bad654f5ff40f60f0c2aebcc5d775175b6a83be1e2b2a
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      c6566f86d1d2efb09a94c1f8bad37d73a21aa6d32e36b70645b6ba670783f7c7
+Body hash:             5803a0b977cdaa8742bcf631664df37fbe0e88943577405e4950dd271b7a0c5c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e10'
 MODEL_HASH = '7ed8c1149b4b6dde73420601e9e43f55a43662972e6b76a0e4f28d54c086a8b8'
-KERNEL_BODY_HASH = 'd52dc28b72b2ef8aeb8a71aa05dc5006775e101c078f5b4750655a791ca497e0'
+KERNEL_BODY_HASH = 'c6566f86d1d2efb09a94c1f8bad37d73a21aa6d32e36b70645b6ba670783f7c7'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e14.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      e89ef9bc03a3afc482c62082aeab581a96fa05f8e22472e3a653458fd29c3b4c
-Body hash:             4eaf90be85d0a2aab12d14c478d0bad0f4a233b17b20349d5e9b6b63b5b4c2db
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      d54bbe2bff8e79998da7fa27e47514f23650a751f878b06ad1c7027fb782df1c
+Body hash:             34b68a6144613ce9d372417fd016f5461a7380539869662f2fc13923fb3e842c
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e14'
 MODEL_HASH = '662263a82a084eec7597fb4545e76bc934ffa94aa563a03d29652a5e628a566c'
-KERNEL_BODY_HASH = 'e89ef9bc03a3afc482c62082aeab581a96fa05f8e22472e3a653458fd29c3b4c'
+KERNEL_BODY_HASH = 'd54bbe2bff8e79998da7fa27e47514f23650a751f878b06ad1c7027fb782df1c'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

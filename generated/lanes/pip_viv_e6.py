@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e6.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      1c486f6a4ac7901e0ef1e912895eca94449964764e4863a7b690d8abd03eac5a
-Body hash:             0028c211bddbdce15b87455ba54f2514119db4300cdcdc96ea960bd806cb885c
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      f68e24901ac97596ee0f609b0e0bc053b9b1c7bf96bfcf48e56785957a5892e3
+Body hash:             b6bda1b0eab1630edb014f5dfc1dea7f9dab0a0607ea9734a6f06622832801cb
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e6'
 MODEL_HASH = '52c214f6fe67b42b1b0a2c1276fa73c75ca776550894faa34dcf8aeb80b6d56f'
-KERNEL_BODY_HASH = '1c486f6a4ac7901e0ef1e912895eca94449964764e4863a7b690d8abd03eac5a'
+KERNEL_BODY_HASH = 'f68e24901ac97596ee0f609b0e0bc053b9b1c7bf96bfcf48e56785957a5892e3'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

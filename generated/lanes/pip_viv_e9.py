@@ -5,10 +5,10 @@ the kernel module ``pip_viv_e9.py``: its rhs for L trajectories in lockstep, L i
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      0bc0476c1bb42b2cb112f9642a450d1bf81adc4f9a625cb3c01cdcde004d4f28
-Body hash:             2cf5def7de0ffdefc922bce6bd0c22f337bf610b4a02748e40d68457268192a9
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      0e1617a77c318b24eb18c1005dbdec4d3e8eef5c06653b3f4a0ebc949d7c8f95
+Body hash:             aa12054a93fa9f525d243686a0edfd13b90c59b5f7de0a4cef8c96aff71fd66a
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'pip_viv_e9'
 MODEL_HASH = 'fc9c260a506126eded50789e4e6eea4d2eebcf22c48c5504cbe06f39b64cd1fe'
-KERNEL_BODY_HASH = '0bc0476c1bb42b2cb112f9642a450d1bf81adc4f9a625cb3c01cdcde004d4f28'
+KERNEL_BODY_HASH = '0e1617a77c318b24eb18c1005dbdec4d3e8eef5c06653b3f4a0ebc949d7c8f95'
 LANE_COUNTS = (16, 32)
 N_STATES = 12
 N_PARAMS = 27

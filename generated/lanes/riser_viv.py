@@ -5,10 +5,10 @@ the kernel module ``riser_viv.py``: its rhs for L trajectories in lockstep, L in
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      70abd895b695f28a58be94283d9b236644e0588d5dac0127dec78625c4b375cc
-Body hash:             d911c536772cfbbe2951b06c84114fe5d47a8a961cf01ba10540169209974a83
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      47e68d3646c6364ad6ebe451d3ae04384d005bbf73dee338916db4a625f79909
+Body hash:             e0195fb8f22841206fa8d0248efae3ceae2c4c623bb973f2837563eee2786702
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv'
 MODEL_HASH = '9e07b1bbe2718722f702e2198ca6237526957a092d369c73620caadf44e7c5ea'
-KERNEL_BODY_HASH = '70abd895b695f28a58be94283d9b236644e0588d5dac0127dec78625c4b375cc'
+KERNEL_BODY_HASH = '47e68d3646c6364ad6ebe451d3ae04384d005bbf73dee338916db4a625f79909'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

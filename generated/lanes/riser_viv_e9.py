@@ -5,10 +5,10 @@ the kernel module ``riser_viv_e9.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      942cb035afc4e6add27cf8c88c289ef72a21e24ef872eb056ede4a111608c08a
-Body hash:             1906f3cfc1320cf4cbb695d23317867c9b405a5e4e6cc867acd9417f4b975368
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      18c3b8b94517489f94cb80d70b8cda5e70b5301b6bc0f39b44f26407bb60b9f1
+Body hash:             cdff9aed2dbfbfb3dc10ee1e271a43e347af42cca397203e64427b09e88047e3
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'riser_viv_e9'
 MODEL_HASH = '31f4594ca3b813cc0385844a9cab86e96974dd49119f2590089afb1968037cc3'
-KERNEL_BODY_HASH = '942cb035afc4e6add27cf8c88c289ef72a21e24ef872eb056ede4a111608c08a'
+KERNEL_BODY_HASH = '18c3b8b94517489f94cb80d70b8cda5e70b5301b6bc0f39b44f26407bb60b9f1'
 LANE_COUNTS = (16, 32)
 N_STATES = 6
 N_PARAMS = 11

@@ -62,7 +62,7 @@ def explicit_stages(rhs, T, t, y, h, p, K, Y, ynew):
     ``rhs_outputs`` when it observes outputs). The internal stage states
     Y[i] = y + h sum_j a_ij K[j] are built in Y[1:s] and kept there: the event locator's
     stage check (events._stage_pullback) and the tangent loop's stages
-    (tangent_loop.tangent_trial) are taken at them."""
+    (tangent_step.tangent_trial) are taken at them."""
     s = T.shape[1] - 1
     for i in range(1, s):
         combine(y, h, T, i, K, i, Y[i])

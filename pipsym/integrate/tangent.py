@@ -12,7 +12,7 @@ y_new = y + h sum_i b_i f(t + c_i h, Y_i), Y_i = y + h sum_j a_ij f(Y_j), has th
 
 the method's own stages applied to Phi at the step's own stage states Y_i (rebuilt from the
 stage derivatives, bit-identical to the ones the trial used). This is what
-:func:`~pipsym.integrate.tangent_loop.tangent_trial` computes: the tangent map is the derivative
+:func:`~pipsym.integrate.tangent_step.tangent_trial` computes: the tangent map is the derivative
 of the computed map, not of the exact flow, so it is exact to rounding whatever the step
 (lyapynov instead freezes J over an RK4 step: first order only). The step size is treated as
 fixed (the error controller's dependence on y is not differentiated: it changes h, not the

@@ -1,10 +1,12 @@
 """The compiled tangent loop: the driver's own step, event location and nudge, with the
 tangent vectors carried along (the numerics are explained in :mod:`pipsym.integrate.tangent`).
 
-Per accepted step the tangent vectors take the method's own stages (:func:`tangent_trial`)
-*before* the step is accepted, so that their error estimate enters the step-size control
-together with the state's (:func:`tangent_error_norm`, then the driver's ``step_control``
-on the larger of the two norms). The Jacobian at the step end is the next step's
+Per accepted step the tangent vectors take the method's own stages
+(:func:`~pipsym.integrate.tangent_step.tangent_trial`, or together with the state's:
+:func:`~pipsym.integrate.tangent_step.fused_stages`) *before* the step is accepted, so that
+their error estimate enters the step-size control together with the state's
+(:func:`~pipsym.integrate.tangent_step.tangent_error_norm`, then the driver's
+``step_control`` on the larger of the two norms). The Jacobian at the step end is the next step's
 first-stage Jacobian (first same as last, for every method: the state's step end is the next
 step's start), so an explicit s-stage method costs s Jacobians and s + 1 products J Phi per
 step. The products skip the structural zeros of J (a kernel's Jacobian is mostly zeros: the
@@ -46,11 +48,27 @@ from .driver import (
 )
 from .driver import _trial as _state_trial
 from .events import G0, G_ROWS, GN
-from .methods import combine, embedded_error
+from .methods import embedded_error
 from .tangent_stability import ensure_eigen, stability_check
+from .tangent_step import (
+    _CONTROL,
+    _ERR,
+    _QUAD,
+    _READY,
+    _STAGES,
+    _TR0,
+    _TR_END,
+    _euler_tangent,
+    column_norms,
+    fused_stages,
+    jacobian_product,
+    orthonormalize,
+    saltation,
+    tangent_error_norm,
+    tangent_trial,
+)
 
-__all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "orthonormalize", "saltation", "tangent_driver",
-           "tangent_error_norm", "tangent_trial"]
+__all__ = ["DEFECT_MAX", "TCONFIG", "TSTATE", "tangent_driver"]
 
 #: The tangent run's own configuration and counters (one record each).
 TCONFIG = np.dtype([("renorm_dt", np.float64), ("saltation", np.int64),
@@ -74,8 +92,6 @@ TSTATE = np.dtype([
     ("t_first_unstable", np.float64),
 ], align=True)
 
-# the slots of the fused stages' record ``trw`` (:func:`fused_stages`)
-_QUAD, _TR_END, _READY, _TR0, _STAGES, _CONTROL, _ERR = 0, 1, 2, 3, 4, 5, 6
 
 #: k = n: an extra QR is done as soon as the tangent vectors' orthogonality defect
 #: sum_c log |Phi_c| - log |det Phi| exceeds this (module docstring of tangent.py).
@@ -87,97 +103,13 @@ DEFECT_MAX = 4.0
 # ----------------------------------------------------------------------------------------------
 
 
-@jit_hot
-def _matmul(J, Z, out):
-    """out = J Z (n x n times n x k), skipping the zeros of J; rows of Z in the inner loop."""
-    n, k = Z.shape
-    for r in range(n):
-        for c in range(k):
-            out[r, c] = 0.0
-        for q in range(n):
-            a = J[r, q]
-            if a != 0.0:
-                for c in range(k):
-                    out[r, c] += a * Z[q, c]
-
-
-@jit_hot
-def _trace(J):
-    a = 0.0
-    for i in range(J.shape[0]):
-        a += J[i, i]
-    return a
-
-
-@jit_hot
-def jacobian_product(jac, jvp, fused, t, y, p, Z, out, J):
-    """out = J(t, y) Z; returns tr J(t, y).
-
-    With the kernel's fused ``jvp`` (``fused`` != 0; generated kernels) J is never formed: the
-    product is the sum over each row's structural nonzeros, with the nonzero entries in
-    registers. A kernel without it (a hand-written module) evaluates ``jac`` into the
-    workspace ``J`` and multiplies, skipping J's zeros."""
-    if fused != 0:
-        return jvp(t, y, p, Z, out)
-    jac(t, y, p, J)
-    _matmul(J, Z, out)
-    return _trace(J)
-
-
-@jit_hot
-def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin, KPF, KP, J,
-                  tr0):
-    """The tangent vectors' trial step along the state's trial (t, y) -> (t + h, ynew), with
-    the state's stage derivatives in ``K`` and its internal stage states in Y[1:s] (as the
-    trial left them: methods.explicit_stages) (tangent.py, "the exact derivative of the
-    discrete step"): Phin = D(step)(y) Phi.
-
-    On entry ``KP[0]`` = J(t, y) Phi and ``tr0`` = tr J(t, y) (the previous step's end). Fills
-    the stage products KP[1 .. s - 1], ``Phin`` and KP[s] = J(t + h, ynew) Phin (the error
-    estimate's last stage and the next step's first). ``PhiF``, ``PhinF`` and ``KPF`` are the
-    flat (n k) views of Phi, Phin and KP; ``J`` is workspace (:func:`jacobian_product`).
-    Returns h sum_i b_i tr J(Y_i), the step's quadrature of the integral of tr J, and
-    tr J(t + h, ynew).
-    """
-    s = T.shape[1] - 1
-    tr = h * T[s, 0] * tr0
-    for i in range(1, s):
-        combine(PhiF, h, T, i, KPF, i, PhinF)  # the stage's tangent vectors Z_i
-        tr_i = jacobian_product(jac, jvp, fused, t + T[s + 2, i] * h, Y[i], p, Phin, KP[i], J)
-        tr += h * T[s, i] * tr_i
-    combine(PhiF, h, T, s, KPF, s, PhinF)
-    tr_end = jacobian_product(jac, jvp, fused, t + h, ynew, p, Phin, KP[s], J)
-    return tr, tr_end
-
-
-@jit_hot
-def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, trw):
-    """The state's and the tangent vectors' stages of one explicit trial step in one pass,
-    one call of the kernel's ``rhs_jvp`` per stage: f(Y_i) (bit for bit ``rhs``) and
-    J(Y_i) Z_i at the same point, sharing the rhs' temporaries. Fills what
-    methods.explicit_stages, the rhs at the step end and :func:`tangent_trial` fill (K[1:s + 1],
-    Y[1:s], ``ynew``; KP[1:s + 1], ``Phin``), with the same sums in the same order; the
-    quadrature of tr J and tr J at the step end go into ``trw`` (from tr J at the step start,
-    trw[_TR0]), and trw[_READY] = 1."""
-    s = T.shape[1] - 1
-    tr = h * T[s, 0] * trw[_TR0]
-    for i in range(1, s):
-        combine(y, h, T, i, K, i, Y[i])
-        combine(PhiF, h, T, i, KPF, i, PhinF)
-        tr += h * T[s, i] * rhs_jvp(t + T[s + 2, i] * h, Y[i], p, Phin, K[i], KP[i])
-    combine(y, h, T, s, K, s, ynew)
-    combine(PhiF, h, T, s, KPF, s, PhinF)
-    trw[_TR_END] = rhs_jvp(t + h, ynew, p, Phin, K[s], KP[s])
-    trw[_QUAD] = tr
-    trw[_READY] = 1.0
-
-
 def _stage_trial_py(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, rhs_jvp, tw):
     """The trial of the tangent loop's own copy of driver._method_step (in place of
     driver._trial, same arguments; see :func:`tangent_driver`): with the kernel's
     ``rhs_jvp`` (trw[_STAGES] != 0) the state's and the tangent vectors' stages together
-    (:func:`fused_stages`; ``tw`` = the tangent block's arrays and ``trw``), else the state's
-    trial alone (the loop then runs :func:`tangent_trial`)."""
+    (:func:`~pipsym.integrate.tangent_step.fused_stages`; ``tw`` = the tangent block's
+    arrays and ``trw``), else the state's trial alone (the loop then runs
+    :func:`~pipsym.integrate.tangent_step.tangent_trial`)."""
     PhiF, PhinF, Phin, KPF, KP, trw = tw
     if trw[_STAGES] == 0.0:
         _state_trial(rhs, jac, T, cfg, st, p, t, y, h, K, Y, ynew, yerr, Wk, None, None)
@@ -203,93 +135,6 @@ def _state_error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, tw):
     if trw[_CONTROL] != 0.0 and err <= 1.0:
         return _ACCEPT
     return step_control(cfg, st, t, err, h_try, y, yo)
-
-
-@jit_hot
-def column_norms(Phi, scol):
-    """scol[c] = |Phi_c|, the length of each tangent vector (kept for the current Phi: the
-    error norm's column scale and the orthogonality defect both read it)."""
-    n, k = Phi.shape
-    for c in range(k):
-        a = 0.0
-        for r in range(n):
-            a += Phi[r, c] * Phi[r, c]
-        scol[c] = math.sqrt(a)
-
-
-@jit_hot
-def tangent_error_norm(cfg, T, h, KPF, PhiF, PhinF, atol, errF, e3F, scol):
-    """The RMS norm of the tangent vectors' error estimate h sum_j (b_j - b_hat_j) KP_j over
-    the n k entries, in units of atol_r |Phi_c| + rtol max(|Phi_rc|, |Phin_rc|): each column is
-    measured relative to its own length at the step start (``scol``: :func:`column_norms`;
-    unit after a renormalization), so a growing or decaying vector is controlled like a unit
-    one. The estimate is the state's (methods.embedded_error: for DOP853 its mixed err5/err3
-    combination, entry by entry, with ``e3F`` as its workspace)."""
-    embedded_error(T, h, KPF, errF, e3F)
-    n = atol.shape[0]
-    k = scol.shape[0]
-    acc = 0.0
-    for r in range(n):
-        for c in range(k):
-            i = r * k + c
-            e = errF[i] / (atol[r] * scol[c] + cfg.rtol * max(abs(PhiF[i]), abs(PhinF[i])))
-            acc += e * e
-    return math.sqrt(acc / (n * k))
-
-
-@jit
-def _euler_tangent(JPhi, d, Phi):
-    """Phi <- (I + d J) Phi (the nudge), from ``JPhi`` = J Phi."""
-    n, k = Phi.shape
-    for r in range(n):
-        for c in range(k):
-            Phi[r, c] += d * JPhi[r, c]
-
-
-@jit
-def saltation(Phi, f_minus, f_plus, grad_g, g_t, ts):
-    """Phi <- S Phi, S = I + (f+ - f-) grad_g^T / (grad_g . f- + dg/dt); accumulates
-    log|det S|. A grazing (zero denominator) is counted and not applied."""
-    n, k = Phi.shape
-    den = g_t
-    num = g_t
-    for i in range(n):
-        den += grad_g[i] * f_minus[i]
-        num += grad_g[i] * f_plus[i]
-    if den == 0.0 or not math.isfinite(num / den):
-        ts.n_grazing += 1
-        return
-    for c in range(k):
-        a = 0.0
-        for i in range(n):
-            a += grad_g[i] * Phi[i, c]
-        a /= den
-        for r in range(n):
-            Phi[r, c] += (f_plus[r] - f_minus[r]) * a
-    ts.log_det_saltation += math.log(abs(num / den))
-    ts.n_saltations += 1
-
-
-@jit
-def orthonormalize(Phi, logr):
-    """Modified Gram-Schmidt, twice, on the columns of Phi in place; logr[j] = log R_jj."""
-    n, k = Phi.shape
-    for j in range(k):
-        for _rep in range(2):
-            for i in range(j):
-                r = 0.0
-                for q in range(n):
-                    r += Phi[q, i] * Phi[q, j]
-                for q in range(n):
-                    Phi[q, j] -= r * Phi[q, i]
-        nrm = 0.0
-        for q in range(n):
-            nrm += Phi[q, j] * Phi[q, j]
-        nrm = math.sqrt(nrm)
-        logr[j] = math.log(nrm) if nrm > 0.0 else -math.inf
-        if nrm > 0.0:
-            for q in range(n):
-                Phi[q, j] /= nrm
 
 
 @jit
@@ -398,8 +243,9 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
     ``KP[0]`` holds J Phi at the current point when ``kp_ok``, with ``tr_j`` = tr J there: a
     step's end product is the next step's first, so it is recomputed only after a switch or
     a QR (which change J or Phi). With the kernel's ``rhs_jvp`` the tangent trial is made with
-    the state's (:func:`fused_stages`), and made again after it (:func:`tangent_trial`) only
-    when the event locator has replaced the state's trial (``st.code`` != 0)."""
+    the state's (:func:`~pipsym.integrate.tangent_step.fused_stages`), and made again after
+    it (:func:`~pipsym.integrate.tangent_step.tangent_trial`) only when the event locator has
+    replaced the state's trial (``st.code`` != 0)."""
     n = y0.shape[0]
     s = T.shape[1] - 1
     nk = PhiF.shape[0]

@@ -5,10 +5,10 @@ the kernel module ``duffing.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      508f7b468ba159487da1a23e6752db4831a2fd8c4574890779f108cf07738995
-Body hash:             bb414f3f848f3f19290c753819fb73c8717634b452548a651c2e170b2dd75f3f
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      f3f8f5d141be8db3d86137e8c5931b051a5be59006d127b03c6bbd610024bc74
+Body hash:             5437ebe194432c28721c03a1562b9ef98198e30bbd26f7aaead2535b5e6f7ae8
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'duffing'
 MODEL_HASH = 'cc04d49a4198444b62a8c3c3837c4bf2e52e752134702beec65809a7d0d3418e'
-KERNEL_BODY_HASH = '508f7b468ba159487da1a23e6752db4831a2fd8c4574890779f108cf07738995'
+KERNEL_BODY_HASH = 'f3f8f5d141be8db3d86137e8c5931b051a5be59006d127b03c6bbd610024bc74'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``jeffcott_rub.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      321c5c7128f8e4bab6d1ae3bd02ac7200b07bf76d48197e2b0ac457d0dc60cf8
-Body hash:             825380632e8b6249313363ba2a07c227508f25cc2c027061a8fcf7e05614055f
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      b6277146fd0c7d5d6b8b68a534b520e18c6060821f9afab910b314a4776166fa
+Body hash:             e2f25fb3b01698f9731cc6f9fc75f5644544d9dfa3d2a0f81ac0b2104b2e41e9
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'jeffcott_rub'
 MODEL_HASH = '7dc8fa449c4c27b20194c98858c1449b95538c3c0095b771b7473837e0a7d7f7'
-KERNEL_BODY_HASH = '321c5c7128f8e4bab6d1ae3bd02ac7200b07bf76d48197e2b0ac457d0dc60cf8'
+KERNEL_BODY_HASH = 'b6277146fd0c7d5d6b8b68a534b520e18c6060821f9afab910b314a4776166fa'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 7

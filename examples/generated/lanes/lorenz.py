@@ -5,10 +5,10 @@ the kernel module ``lorenz.py``: its rhs for L trajectories in lockstep, L in (1
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095
-Body hash:             8ee866ef814c3318cc4153a54d3ada50072bed1f91098163d586992703cd9e62
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      be995ada1b14fd58686825fbd324c5de76e49c6ed40cf75afc39ac6d9e7a720e
+Body hash:             4916cc853ab7a1c8c33e9c5cb0c21a370eb0db0ba88a3ed415349e8a22d21d29
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'lorenz'
 MODEL_HASH = '5901e237906c2c3ef011fb484a376d870b956f4c8f2f19998d40481a8fd2944a'
-KERNEL_BODY_HASH = 'a4f1db36e2ca6d24ef9872d04b0c89e548635d048448de22846956e6c5ee5095'
+KERNEL_BODY_HASH = 'be995ada1b14fd58686825fbd324c5de76e49c6ed40cf75afc39ac6d9e7a720e'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``rossler.py``: its rhs for L trajectories in lockstep, L in (
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      3b1bf9642addfef9d8427975c0b34ec4570d6d8e19407c3bc764fb5264de1e07
-Body hash:             ae9cb43e6962a958da3271c6e14217f32a03e2d697ae0736c7b04a8145a4ea5a
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      97e39759fe2ed164cf19c29f5a5200418b7ea0d53d2510fd4ef4775de13653a8
+Body hash:             bc334393e7ea9d14459a745e94cc25c64d9cbb890bf1a586525781a5b22d12ca
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'rossler'
 MODEL_HASH = '9eb4b43aa6b24df095b4b138b7bd5451ad2ea5dcee6adbce59b8b6fb3f0757cc'
-KERNEL_BODY_HASH = '3b1bf9642addfef9d8427975c0b34ec4570d6d8e19407c3bc764fb5264de1e07'
+KERNEL_BODY_HASH = '97e39759fe2ed164cf19c29f5a5200418b7ea0d53d2510fd4ef4775de13653a8'
 LANE_COUNTS = (16, 32)
 N_STATES = 3
 N_PARAMS = 3

@@ -5,10 +5,10 @@ the kernel module ``single_riser.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      14978f44ae4e99149f443660f465b0e1375281c1f000f466b228e8c866bbc856
-Body hash:             cc8ce5d1d78585ceeffe14932ff94474af000a7f8195255d0905bbf788030cd3
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      18ba2c467f716f953cb30a85f5894521b7f4458a015b1b2b7576b7dd395b9c41
+Body hash:             fdbed4b40780a61f91c025145a6bf4dca780f54322e8c1895744fede8ca1c689
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'single_riser'
 MODEL_HASH = '056a356553422ed2e62849f0818463c2dfc55482bbd3bb3c205f9e8b043e6053'
-KERNEL_BODY_HASH = '14978f44ae4e99149f443660f465b0e1375281c1f000f466b228e8c866bbc856'
+KERNEL_BODY_HASH = '18ba2c467f716f953cb30a85f5894521b7f4458a015b1b2b7576b7dd395b9c41'
 LANE_COUNTS = (16, 32)
 N_STATES = 4
 N_PARAMS = 8

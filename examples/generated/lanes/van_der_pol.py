@@ -5,10 +5,10 @@ the kernel module ``van_der_pol.py``: its rhs for L trajectories in lockstep, L 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      1f9ebeb940a533627bebcf3659b1cb107cec487a2c35c0c14e130ff71ad38375
-Body hash:             ce5b7928f7baa2216bb8434cf404008a87eff40fd1fa0f24f95f1d3cfb7b6cf8
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      9bdbb50e5a2661324cd89617abc7d8950293bb8568ec63d5bfc8eb9e3842bc3c
+Body hash:             e44ba715ef2e7533015e5fc7985856f585339c76058c8f28ce030be4b9a055d9
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'van_der_pol'
 MODEL_HASH = 'ce5c7bbfe665d38690067002092d080b9617a3189dc4a5a8bad7ff584ebb90c7'
-KERNEL_BODY_HASH = '1f9ebeb940a533627bebcf3659b1cb107cec487a2c35c0c14e130ff71ad38375'
+KERNEL_BODY_HASH = '9bdbb50e5a2661324cd89617abc7d8950293bb8568ec63d5bfc8eb9e3842bc3c'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 1

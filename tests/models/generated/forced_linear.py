@@ -7,8 +7,8 @@ Edit the model and regenerate instead.
 Forced linear oscillator m x'' + c x' + k x = F cos(Omega t).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Body hash:             74f35af1e238c0c02ebd0fd2facf828dd84cafa5c20c8eb21825b6272c778ce6
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Body hash:             de0eb87fa5111b831f69105d9320bdabeb6a65bf2b3466704d0d9115d8769eaa
 
 Independent variable: t. State vector y:
     y[ 0] = x
@@ -28,7 +28,7 @@ import numba
 VARIANT = 'forced_linear'
 OPTIONS = {}
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-GENERATOR_HASH = '9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259'
+GENERATOR_HASH = '90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232'
 STATE_NAMES = ('x', 'dx',)
 PARAM_NAMES = ('m', 'c', 'k', 'F', 'Omega',)
 OUTPUT_NAMES = ()

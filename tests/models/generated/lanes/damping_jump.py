@@ -5,10 +5,10 @@ the kernel module ``damping_jump.py``: its rhs for L trajectories in lockstep, L
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      933ac9d38e44bcf876e6ec293afffb4d6aab0c4b5c4e35895b5059ba1d1351cd
-Body hash:             6f309b11681e0b0ec820096fe6581e769f97c8463ea9a17f451c7013ee41bb73
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      2a2fd3cc9b1929cc75512c8bfea6f1ac16408f0b7ce185737fa553bb120c505f
+Body hash:             144e400bb74ec5e683daeea7ffbe4479fddb4941e1e74573e8f426e74e135dd5
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'damping_jump'
 MODEL_HASH = 'da40fdea9699a3fd95703bd8367dc923ec52627e8b0c1ec030c288ca3bf40d8d'
-KERNEL_BODY_HASH = '933ac9d38e44bcf876e6ec293afffb4d6aab0c4b5c4e35895b5059ba1d1351cd'
+KERNEL_BODY_HASH = '2a2fd3cc9b1929cc75512c8bfea6f1ac16408f0b7ce185737fa553bb120c505f'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5

@@ -5,10 +5,10 @@ the kernel module ``forced_linear.py``: its rhs for L trajectories in lockstep, 
 Lane l of state i is y[i * L + l] (also p[k * L + l], out[i * L + l]).
 
 Model definition hash: 138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187
-Generator hash:        9474ed6e627c65b80ce65d3beb49818d73429cf1e0b1037fd4c50168f4bda259
-Lanes generator hash:  42bec355a7c9352e30243634e1d61834795b1263b2425cacd533bc52737073e2
-Kernel body hash:      74f35af1e238c0c02ebd0fd2facf828dd84cafa5c20c8eb21825b6272c778ce6
-Body hash:             9d1905af218362a0f42fd79d5babbff0df4d9a1308bdc7408d7b202540b24b7c
+Generator hash:        90427293e6ce2c05b7ca5fb4ce41e3f2d59e2052cdd68740babd824305eea232
+Lanes generator hash:  8960271ae9e44bc5f41027be24688e66a8688fd06f13a952ec717641f816c7d5
+Kernel body hash:      de0eb87fa5111b831f69105d9320bdabeb6a65bf2b3466704d0d9115d8769eaa
+Body hash:             e2a4969e0f6ed4d0fd8fc228f30dd6cef682cf400d23739bf84dd877cc9202b2
 """
 
 import math
@@ -18,7 +18,7 @@ import numpy as np
 
 VARIANT = 'forced_linear'
 MODEL_HASH = '138fac38a29f047f4c24e3cf5b97f5c7ea0940fa2e74a5aca9c0f5d7ece19187'
-KERNEL_BODY_HASH = '74f35af1e238c0c02ebd0fd2facf828dd84cafa5c20c8eb21825b6272c778ce6'
+KERNEL_BODY_HASH = 'de0eb87fa5111b831f69105d9320bdabeb6a65bf2b3466704d0d9115d8769eaa'
 LANE_COUNTS = (16, 32)
 N_STATES = 2
 N_PARAMS = 5
