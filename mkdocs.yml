@@ -118,6 +118,7 @@ extra:
       - pipsym.integrate.tangent_step
       - pipsym.integrate.tangent_stability
       - pipsym.integrate.driver
+      - pipsym.integrate.signatures
       - pipsym.integrate.config
       - pipsym.integrate.raw
       - pipsym.integrate.validate

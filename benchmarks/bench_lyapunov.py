@@ -186,7 +186,7 @@ def _per_call_ns(fn, y, p, n: int, kind: str, reps: int = 200_000) -> float:
     import numba
     from numba import types
 
-    from pipsym.integrate.driver import JAC_FN, JVP_FN, KERNEL_FN, RHS_JVP_FN
+    from pipsym.integrate.signatures import JAC_FN, JVP_FN, KERNEL_FN, RHS_JVP_FN
     from pipsym.integrate.tangent_step import orthonormalize
 
     a1 = types.Array(types.float64, 1, "C")
@@ -277,7 +277,7 @@ def _fixed_costs(mod, y, p, t0: float, k: int, renorm: float) -> dict:
 
     from numba.experimental.function_type import _get_jit_address, _get_wrapper_address
 
-    from pipsym.integrate.driver import KERNEL_FN
+    from pipsym.integrate.signatures import KERNEL_FN
     from pipsym.integrate.tangent import tangent
 
     def cpu(run, reps):

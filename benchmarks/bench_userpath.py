@@ -62,8 +62,8 @@ from loops import rk4_loop  # noqa: E402
 from numba import types  # noqa: E402
 from runners import bare_numba, c_anchor, sweep_point_ns  # noqa: E402
 
-from pipsym.integrate.driver import JAC_FN, KERNEL_FN  # noqa: E402
 from pipsym.integrate.methods import METHODS, trial  # noqa: E402
+from pipsym.integrate.signatures import JAC_FN, KERNEL_FN  # noqa: E402
 
 RESULTS = HERE / "results" / "userpath.json"
 

@@ -213,15 +213,7 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
     span = float(np.sum(r.tau))
     exps = np.sum(r.log_r, axis=0) / span
-    rates = r.log_r / float(np.mean(r.tau))  # mean(rates) = sum log R / sum tau exactly
-    if len(r.tau) >= 16:
-        _, err, indep = mean_and_stderr(rates)
-    else:
-        err, indep = np.full(len(exps), np.nan), np.zeros(len(exps), dtype=bool)
-    check = None
-    if r.phi.shape[1] == k.n_states:
-        check = (float(np.sum(r.log_sum) / (r.t - t0)),
-                 (r.trace_integral + r.log_det_saltation) / (r.t - t0))
+    err, indep, check = _error_bars(r, t0, k.n_states)
     t_run = t0 + np.cumsum(r.tau)
     running = np.cumsum(r.log_r, axis=0) / (t_run - t0)[:, None]
     return LyapunovResult(
@@ -241,6 +233,20 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
                    "dt_max": dt / r.stability_ratio if r.n_unstable else None})
 
 
+def _error_bars(r: Any, t0: float, n: int) -> tuple[np.ndarray, np.ndarray, Any]:
+    """The exponents' blocked standard errors and whether their blocks are independent (from
+    the per-interval rates; NaN below 16 intervals), and the trace check for k = n."""
+    k = r.log_r.shape[1]
+    rates = r.log_r / float(np.mean(r.tau))  # mean(rates) = sum log R / sum tau exactly
+    if len(r.tau) >= 16:
+        _, err, indep = mean_and_stderr(rates)
+    else:
+        err, indep = np.full(k, np.nan), np.zeros(k, dtype=bool)
+    check = None
+    if r.phi.shape[1] == n:
+        check = (float(np.sum(r.log_sum) / (r.t - t0)),
+                 (r.trace_integral + r.log_det_saltation) / (r.t - t0))
+    return err, indep, check
 
 
 def _cmd_lyapunov(args: Any) -> int:

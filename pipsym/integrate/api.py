@@ -17,9 +17,10 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from .config import CONFIG, EPS, EV_DETECT, EV_LOCATE, EV_OFF, STATE
-from .driver import JAC_ARGS, RHS_OUT_ARGS, driver
+from .driver import driver
 from .observers import allocate
 from .raw import RawResult, SimulationError, collect, fmt_state
+from .signatures import JAC_ARGS, RHS_OUT_ARGS
 from .tableaus import METHODS, Method, RosenbrockMethod, step_budget
 from .validate import (
     check_kernel_function,

@@ -68,6 +68,7 @@ from .methods import (
 )
 from .observers import BUFFERS_T, needs_dense, observe_dense, observe_point, observe_start
 from .rosenbrock import jacobian_source, workspace_rows
+from .signatures import _A1, _A2, JAC_FN, KERNEL_FN, RHS_OUT_FN
 
 __all__ = ["DRIVER_SIG", "SOURCE_HASH", "driver", "error_norm", "loop_start",
            "step_control", "warmup"]
@@ -411,20 +412,7 @@ def _driver_py(rhs, rhs_out, jac, events, outputs, y0, p, T, cfg_a, atol, term, 
 # signature, variants, cache key
 # ----------------------------------------------------------------------------------------------
 
-_F8 = types.float64
-_A1 = types.Array(_F8, 1, "C")
-_A2 = types.Array(_F8, 2, "C")
 _I1 = types.Array(types.int64, 1, "C")
-KERNEL_ARGS = (_F8, _A1, _A1, _A1)
-JAC_ARGS = (_F8, _A1, _A1, _A2)
-RHS_OUT_ARGS = (_F8, _A1, _A1, _A1, _A1)
-JVP_ARGS = (_F8, _A1, _A1, _A2, _A2)  # jvp(t, y, p, Z, out) -> tr J (the tangent product)
-RHS_JVP_ARGS = (_F8, _A1, _A1, _A2, _A1, _A2)  # rhs_jvp(t, y, p, Z, dy, out) -> tr J
-KERNEL_FN = types.FunctionType(types.void(*KERNEL_ARGS))
-JAC_FN = types.FunctionType(types.void(*JAC_ARGS))
-RHS_OUT_FN = types.FunctionType(types.void(*RHS_OUT_ARGS))
-JVP_FN = types.FunctionType(_F8(*JVP_ARGS))
-RHS_JVP_FN = types.FunctionType(_F8(*RHS_JVP_ARGS))
 DRIVER_SIG = types.void(
     KERNEL_FN, RHS_OUT_FN, JAC_FN, KERNEL_FN, KERNEL_FN,  # rhs, rhs_outputs, jac, events, outputs
     _A1, _A1, _A2, types.Array(CONFIG_T, 1, "C"),  # y0, p, packed tableau, config

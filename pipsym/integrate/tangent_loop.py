@@ -31,10 +31,6 @@ from .driver import (
     _ACCEPT,
     _RETRY,
     _STOP,
-    JAC_FN,
-    JVP_FN,
-    KERNEL_FN,
-    RHS_JVP_FN,
     SOURCE_HASH,
     _commit_nudge,
     _commit_step,
@@ -49,6 +45,7 @@ from .driver import (
 from .driver import _trial as _state_trial
 from .events import G0, G_ROWS, GN
 from .methods import embedded_error
+from .signatures import JAC_FN, JVP_FN, KERNEL_FN, RHS_JVP_FN
 from .tangent_stability import ensure_eigen, stability_check
 from .tangent_step import (
     _CONTROL,
@@ -174,6 +171,22 @@ def _orthogonality_defect(scol, ts):
     if not (prod > 0.0 and prod < math.inf):
         return math.inf  # far beyond any threshold: renormalize
     return math.log(prod) - (ts.trace_integral + ts.log_det_saltation - ts.log_det_ref)
+
+
+@jit
+def _qr_if_due(t, Phi, scol, square, lsum, lpend, logr, taus, ts, tc, wr):
+    """The Benettin QR at t when it is due (every ``renorm_dt``, recorded), or an extra one
+    (k = n, not recorded) when the orthogonality defect exceeds :data:`DEFECT_MAX`. Returns
+    whether Phi changed."""
+    if t >= ts.t_next_renorm:
+        _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, True)
+        while ts.t_next_renorm <= t:
+            ts.t_next_renorm += tc.renorm_dt
+        return True
+    if square and _orthogonality_defect(scol, ts) > DEFECT_MAX:
+        _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, False)
+        return True
+    return False
 
 
 @jit
@@ -322,13 +335,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
                 _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, False)
         if cfg.evmode != EV_OFF:
             _track_extrema(G, gext)
-        if t >= ts.t_next_renorm:
-            _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, True)
-            kp_ok = False
-            while ts.t_next_renorm <= t:
-                ts.t_next_renorm += tc.renorm_dt
-        elif square and _orthogonality_defect(scol, ts) > DEFECT_MAX:
-            _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, False)
+        if _qr_if_due(t, Phi, scol, square, lsum, lpend, logr, taus, ts, tc, wr):
             kp_ok = False
         if t >= cfg.t_end and st.pending == 0:
             st.status = 0

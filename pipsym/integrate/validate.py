@@ -24,7 +24,7 @@ from numba.extending import typeof_impl
 # absolute import: tests/test_compile_cache.py runs a copy of this package under another name
 from pipsym.validation import ParameterError, check_int, check_real
 
-from .driver import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_JVP_ARGS, RHS_OUT_ARGS
+from .signatures import JAC_ARGS, JVP_ARGS, KERNEL_ARGS, RHS_JVP_ARGS, RHS_OUT_ARGS
 
 _CHECKED_FUNCS: dict[int, KernelFunction] = {}
 
