@@ -108,6 +108,7 @@ extra:
       - pipsym.integrate
       - pipsym.integrate.api
       - pipsym.integrate.methods
+      - pipsym.integrate.stage_sums
       - pipsym.integrate.tableaus
       - pipsym.integrate.dop853
       - pipsym.integrate.rosenbrock

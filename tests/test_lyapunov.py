@@ -155,3 +155,45 @@ def test_cli_command(capsys, tmp_path):
     assert main(["lyapunov", str(EXAMPLES / "lorenz.py"), "--t-end", "5",
                  "--param", "nope=1"]) == 2
     assert "nope" in capsys.readouterr().err
+
+
+def test_last_exponent_from_the_trace_identity():
+    """k = n: lambda_n from int tr J + sum log|det S| minus the QR's others (the default) is
+    closer to a tight reference than log R_nn at a loose tolerance, on the riser with its wake
+    (a stable limit cycle: the finite-time exponents are a deterministic number); the other
+    exponents are the QR's, bit for bit, and the interval contractions add up to the run's."""
+    from pipsym.pip import single_riser_groups
+
+    p = np.asarray(single_riser_groups(Ur=6.0).to_array(), dtype=float)
+    kw = dict(t_end=300.0, t_transient=100.0, method="dop853", renorm_dt=1.0)
+    ref = lyapunov("riser_viv", p, rtol=1e-11, atol=1e-13, last_from_trace=False, **kw)
+    trace = lyapunov("riser_viv", p, rtol=1e-3, atol=1e-5, **kw)
+    qr = lyapunov("riser_viv", p, rtol=1e-3, atol=1e-5, last_from_trace=False, **kw)
+    assert trace.options["last_from_trace"] and not qr.options["last_from_trace"]
+    assert np.array_equal(trace.exponents[:-1], qr.exponents[:-1])
+    err_trace = np.abs(trace.exponents - ref.exponents).max()
+    err_qr = np.abs(qr.exponents - ref.exponents).max()
+    assert err_trace < err_qr / 5, (err_trace, err_qr)
+    # the sum is the identity's side; trace_check still compares the QR's own sum
+    total, identity = trace.trace_check
+    assert trace.exponents.sum() == pytest.approx(identity, rel=1e-12)
+    assert total == pytest.approx(qr.exponents.sum(), rel=1e-12)
+    # the recorded contractions add up to the run's (one QR record per interval)
+    r = tangent_run_of("riser_viv", p, trace)
+    assert np.sum(r.contraction) == pytest.approx(r.trace_integral + r.log_det_saltation,
+                                                  rel=1e-12)
+
+
+def tangent_run_of(kernel, p, res):
+    """The tangent run behind a lyapunov result (its window, from the family's default state
+    advanced over the transient, at rtol 1e-3)."""
+    from pipsym.integrate.tangent import tangent
+    from pipsym.kernels import load
+    from pipsym.plugins import family_of
+
+    k = load(kernel)
+    y0 = family_of(k).default_state(k, p)
+    y = integrate(k.module, y0, p, (0.0, res.t_transient), method=res.method, rtol=1e-3,
+                  atol=1e-5, max_samples=0).y_final
+    return tangent(k.module, y, p, (res.t_transient, res.t_end), method=res.method,
+                   rtol=1e-3, atol=1e-5, renorm_dt=1.0)

@@ -15,8 +15,24 @@ shown to be uncorrelated; where they were not, the run is too short for a reliab
 
 When all n exponents are computed, ``trace_check`` holds the two sides of the trace identity
 sum_j lambda_j = <tr J> + sum log|det S| / T (the volume contraction, with the saltation
-determinants at switches): they agree to the method's quadrature error, a check on the tangent
-integration itself.
+determinants at switches): the QR's sum of log R_jj and the integral of tr J along the orbit
+(the step's own quadrature). They agree to the error of the discrete tangent map, a check on
+the tangent integration itself.
+
+*The last exponent from the trace identity* (k = n, ``last_from_trace=True``, the default).
+The two sides are not equally accurate. The integral of tr J is a quadrature along the state's
+orbit, as accurate as the state. log R_nn measures the tangent vectors' volume in the most
+contracting direction, where the step-size control sees little: each tangent vector's error is
+measured against its own length, which the leading directions dominate, so the error of the
+small component orthogonal to the others, the one that carries lambda_n, goes unseen. The last
+exponent is therefore taken from the identity, interval by interval:
+log R_nn,i := (int tr J + sum log|det S|)_i - sum_{j < n} log R_jj,i (the interval's
+contraction is recorded with each QR: ``TangentResult.contraction``); lambda_1 .. lambda_{n-1}
+are the QR's. Measured on the single riser with its wake (riser_viv, T = 1000, DOP853): the
+largest error of the six exponents against a tight reference drops from 4.0e-5 to 1.5e-6 at
+rtol 1e-4 and from 2.0e-9 to 1.1e-10 at 1e-8 (``benchmarks/bench_lyapunov.py``). This is the
+classical use of the sum rule (e.g. Lorenz's lambda_3 = -(sigma + 1 + beta) - lambda_1 -
+lambda_2); ``trace_check`` and the tangent run's ``trace_gap`` still compare the QR's own sum.
 """
 
 from __future__ import annotations
@@ -55,7 +71,8 @@ class LyapunovResult:
     running : ndarray (n_renorm, k)
         Running estimate sum log R / elapsed time after each renormalization.
     log_r, tau : ndarray (n_renorm, k), (n_renorm,)
-        Per-interval log R_jj and interval lengths.
+        Per-interval log R_jj and interval lengths (k = n with ``last_from_trace``: the last
+        column is the interval's volume contraction minus the other columns).
     trace_check : tuple of float or None
         ``(sum of exponents, <tr J> + sum log|det S| / T)`` when k = n.
     t_transient, t_end : float
@@ -140,7 +157,8 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
              dt: float | None = None, rtol: float = 1e-8, atol: float = 1e-10,
              renorm_dt: float = 1.0, saltation: bool = True, t0: float = 0.0,
              error_control: bool = True, events: Any = True,
-             max_steps: int | None = MAX_STEPS, stability: str = "warn") -> LyapunovResult:
+             max_steps: int | None = MAX_STEPS, stability: str = "warn",
+             last_from_trace: bool = True) -> LyapunovResult:
     """The Lyapunov spectrum (first ``n_exponents``) of the orbit from ``y0``.
 
     Parameters
@@ -181,6 +199,10 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         A fixed-step run that leaves the method's stability region, or a full spectrum that
         misses the trace identity, warns (default), raises or only reports it in ``stability``
         (``pipsym.integrate.tangent.tangent``; docs/stability.md).
+    last_from_trace : bool
+        k = n: the last exponent from the trace identity, lambda_n = (int tr J + sum log|det
+        S|) / T - sum_{j < n} lambda_j, interval by interval (default; module docstring),
+        instead of from log R_nn. ``trace_check`` compares the QR's sum either way.
 
     Returns
     -------
@@ -211,14 +233,19 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
                 events=events, max_steps=max_steps, stability=stability, **kw)
     if r.status < 0 or len(r.tau) == 0:
         raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
+    log_r = r.log_r
+    from_trace = bool(last_from_trace) and log_r.shape[1] == k.n_states
+    if from_trace:
+        log_r = log_r.copy()
+        log_r[:, -1] = r.contraction - np.sum(log_r[:, :-1], axis=1)
     span = float(np.sum(r.tau))
-    exps = np.sum(r.log_r, axis=0) / span
-    err, indep, check = _error_bars(r, t0, k.n_states)
+    exps = np.sum(log_r, axis=0) / span
+    err, indep, check = _error_bars(r, log_r, t0, k.n_states)
     t_run = t0 + np.cumsum(r.tau)
-    running = np.cumsum(r.log_r, axis=0) / (t_run - t0)[:, None]
+    running = np.cumsum(log_r, axis=0) / (t_run - t0)[:, None]
     return LyapunovResult(
         exponents=exps, stderr=np.asarray(err, dtype=float), independent=np.asarray(indep),
-        t_running=t_run, running=running, log_r=r.log_r, tau=r.tau, trace_check=check,
+        t_running=t_run, running=running, log_r=log_r, tau=r.tau, trace_check=check,
         t_transient=t0, t_end=t1, n_steps=r.n_steps, n_events=r.n_events,
         n_saltations=r.n_saltations, n_grazing=r.n_grazing, method=method,
         state_names=tuple(k.state_names),
@@ -226,18 +253,20 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
         status=r.status, message=r.message,
         options={"dt": dt, "rtol": None if fixed else rtol, "renorm_dt": renorm_dt,
                  "saltation": saltation, "error_control": error_control and not fixed,
-                 "events": events, "n_qr": r.info["n_qr"]},
+                 "events": events, "n_qr": r.info["n_qr"], "last_from_trace": from_trace},
         stability={"ratio": r.stability_ratio, "t": r.stability_t,
                    "eigenvalue": r.stability_eigenvalue, "n_unstable": r.n_unstable,
                    "n_checks": r.n_stability_checks, "trace_gap": r.trace_gap,
                    "dt_max": dt / r.stability_ratio if r.n_unstable else None})
 
 
-def _error_bars(r: Any, t0: float, n: int) -> tuple[np.ndarray, np.ndarray, Any]:
+def _error_bars(r: Any, log_r: np.ndarray, t0: float, n: int
+                ) -> tuple[np.ndarray, np.ndarray, Any]:
     """The exponents' blocked standard errors and whether their blocks are independent (from
-    the per-interval rates; NaN below 16 intervals), and the trace check for k = n."""
-    k = r.log_r.shape[1]
-    rates = r.log_r / float(np.mean(r.tau))  # mean(rates) = sum log R / sum tau exactly
+    the per-interval rates ``log_r`` / tau; NaN below 16 intervals), and the trace check of
+    the tangent run ``r`` (its QR's sum) for k = n."""
+    k = log_r.shape[1]
+    rates = log_r / float(np.mean(r.tau))  # mean(rates) = sum log R / sum tau exactly
     if len(r.tau) >= 16:
         _, err, indep = mean_and_stderr(rates)
     else:
@@ -255,7 +284,8 @@ def _cmd_lyapunov(args: Any) -> int:
                  n_exponents=args.n_exponents, method=args.method, dt=args.dt, rtol=args.rtol,
                  atol=args.atol, renorm_dt=args.renorm_dt, saltation=not args.no_saltation,
                  error_control=not args.no_error_control, max_steps=args.max_steps,
-                 stability="ignore")  # reported below, from the result
+                 stability="ignore",  # reported below, from the result
+                 last_from_trace=not args.last_from_qr)
     print(f"Lyapunov exponents of {args.kernel} over t = {r.t_transient:g} .. {r.t_end:g} "
           f"({r.method}, {r.n_steps} steps, {r.n_events} switches):")
     for j, (lam, se, ok) in enumerate(zip(r.exponents, r.stderr, r.independent, strict=True)):
@@ -299,6 +329,8 @@ def register_cli(sub: Any) -> None:
     c.add_argument("--no-saltation", action="store_true")
     c.add_argument("--no-error-control", action="store_true",
                    help="step size from the state's error only (not the tangent vectors')")
+    c.add_argument("--last-from-qr", action="store_true",
+                   help="k = n: the last exponent from log R_nn, not from the trace identity")
     c.add_argument("--max-steps", type=int, default=MAX_STEPS)
     c.add_argument("--out", default=None, help="write the result as NetCDF")
     c.set_defaults(func=_cmd_lyapunov)

@@ -35,6 +35,7 @@ import functools
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy.stats import chi2
 
@@ -133,39 +134,87 @@ def blocking(x: np.ndarray | list[float], *, alpha: float = 0.01, min_blocks: in
     At an odd length the first (oldest) element of the level is dropped before pairing, so any
     n works; the mean is always that of all n samples. A constant series has stderr 0.
     """
+    _check_options(alpha, min_blocks)
+    a = _series(x, "x", 2 * int(min_blocks))
+    c = _blocked_columns(a[:, None], float(alpha), int(min_blocks))
+    return BlockEstimate(float(c["mean"][0]), float(c["stderr"][0]),
+                         float(c["stderr_error"][0]), float(c["naive"][0]),
+                         int(c["n_blocks"][0]), int(c["block_size"][0]),
+                         bool(c["independent"][0]), c["level_stderr"][:, 0])
+
+
+@numba.njit(cache=True)
+def _levels(a, min_blocks):
+    """Per blocking level (while at least ``min_blocks`` blocks remain) and column of ``a``:
+    the variance and the lag-1 autocovariance of the block means, and the number of blocks.
+    An odd level drops its first block before pairing."""
+    n, k = a.shape
+    n_levels = 0
+    m = n
+    while m >= min_blocks:
+        n_levels += 1
+        m //= 2
+    var = np.zeros((n_levels, k))
+    gam = np.zeros((n_levels, k))
+    nb = np.zeros(n_levels, dtype=np.int64)
+    level = a.copy()
+    m = n
+    for lv in range(n_levels):
+        nb[lv] = m
+        for c in range(k):
+            mu = 0.0
+            for i in range(m):
+                mu += level[i, c]
+            mu /= m
+            v = 0.0
+            g = 0.0
+            for i in range(m):
+                d = level[i, c] - mu
+                v += d * d
+                if i > 0:
+                    g += (level[i - 1, c] - mu) * d
+            var[lv, c] = v / m
+            gam[lv, c] = g / m
+        first = m % 2
+        m = (m - first) // 2
+        for i in range(m):
+            for c in range(k):
+                level[i, c] = 0.5 * (level[first + 2 * i, c] + level[first + 2 * i + 1, c])
+    return var, gam, nb
+
+
+def _check_options(alpha: float, min_blocks: int) -> None:
     if not 0.0 < alpha < 0.5:
         raise ValueError(f"alpha = {alpha!r} is out of range: allowed (0, 0.5)")
     if int(min_blocks) < 4:
         raise ValueError(f"min_blocks = {min_blocks!r} is out of range: allowed >= 4")
-    a = _series(x, "x", 2 * int(min_blocks))
-    mean = float(a.mean())
-    var, gam, nb = [], [], []
-    level = a
-    while level.size >= int(min_blocks):
-        d = level - level.mean()
-        var.append(float(np.dot(d, d)) / level.size)
-        gam.append(float(np.dot(d[:-1], d[1:])) / level.size)
-        nb.append(level.size)
-        if level.size % 2:
-            level = level[1:]
-        level = 0.5 * (level[0::2] + level[1::2])
-    var_a, gam_a, nb_a = np.array(var), np.array(gam), np.array(nb, dtype=np.int64)
-    se = np.sqrt(var_a / np.maximum(nb_a - 1, 1))
-    naive = float(se[0])
-    if var_a[0] == 0.0:
-        return BlockEstimate(mean, 0.0, 0.0, 0.0, int(nb_a[0]), 1, True, se)
+
+
+def _blocked_columns(a: np.ndarray, alpha: float, min_blocks: int) -> dict[str, np.ndarray]:
+    """:func:`blocking` of every column of the (n, k) array ``a`` at once (the levels are
+    formed for all columns together: one pass of NumPy calls per level, not per column)."""
+    mean = a.mean(axis=0)
+    var_a, gam_a, nb_a = _levels(np.ascontiguousarray(a), min_blocks)  # (levels, k)
+    se = np.sqrt(var_a / np.maximum(nb_a - 1, 1)[:, None])
     ratio = np.divide(gam_a, var_a, out=np.zeros_like(gam_a), where=var_a > 0)
-    terms = nb_a * ratio**2
-    m_stat = np.cumsum(terms[::-1])[::-1]
-    passed = np.flatnonzero(m_stat < _chi2_thresholds(float(alpha), len(terms)))
-    k = int(passed[0]) if passed.size else len(terms) - 1
+    terms = nb_a[:, None] * ratio**2
+    m_stat = np.cumsum(terms[::-1], axis=0)[::-1]
+    passed = m_stat < _chi2_thresholds(alpha, len(nb_a))[:, None]
+    n_levels = len(nb_a)
+    # the first passing level; none passing: the coarsest
+    k = np.where(passed.any(axis=0), np.argmax(passed, axis=0), n_levels - 1)
     # the coarsest level has too few blocks for the test to have power: a plateau needs one
     # more level behind it
-    independent = k < len(terms) - 1
-    n_k = int(nb_a[k])
-    err = float(se[k])
-    return BlockEstimate(mean, err, err / math.sqrt(2.0 * max(n_k - 1, 1)), naive, n_k,
-                         2**k, independent, se)
+    independent = k < n_levels - 1
+    constant = var_a[0] == 0.0  # a constant series: stderr 0 at level 0
+    k = np.where(constant, 0, k)
+    cols = np.arange(a.shape[1])
+    err = np.where(constant, 0.0, se[k, cols])
+    n_k = nb_a[k]
+    return {"mean": mean, "stderr": err,
+            "stderr_error": err / np.sqrt(2.0 * np.maximum(n_k - 1, 1)),
+            "naive": np.where(constant, 0.0, se[0]), "n_blocks": n_k,
+            "block_size": 2**k, "independent": independent | constant, "level_stderr": se}
 
 
 def block_average(x: np.ndarray | list[float], n_blocks: int = 16) -> BlockEstimate:
@@ -214,9 +263,13 @@ def mean_and_stderr(samples: np.ndarray, *, alpha: float = 0.01, min_blocks: int
         s = s[:, None]
     if s.ndim != 2:
         raise ValueError(f"samples must have shape (n, k), got {s.shape}")
-    est = [blocking(s[:, j], alpha=alpha, min_blocks=min_blocks) for j in range(s.shape[1])]
-    return (np.array([e.mean for e in est]), np.array([e.stderr for e in est]),
-            np.array([e.independent for e in est], dtype=bool))
+    _check_options(alpha, min_blocks)
+    if s.shape[0] < 2 * int(min_blocks):
+        raise ValueError(f"samples needs at least {2 * int(min_blocks)} rows, got {s.shape[0]}")
+    if not np.all(np.isfinite(s)):
+        raise ValueError(f"samples has {int(np.sum(~np.isfinite(s)))} non-finite entries")
+    c = _blocked_columns(s, float(alpha), int(min_blocks))
+    return c["mean"], c["stderr"], c["independent"]
 
 
 def running_mean(samples: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:

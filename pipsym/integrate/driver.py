@@ -149,12 +149,12 @@ def step_control(cfg, st, t, err, h_try, y, yo):
             st.h_fail = h
             return _STOP
         return _RETRY
-    fac = max(_FACC2, min(_FACC1, err**expo / st.facold**_BETA / _SAFE))
+    fac = max(_FACC2, min(_FACC1, err**expo / st.facold_beta / _SAFE))
     hnew = h_try / fac
     if st.last_rejected != 0:
         hnew = min(hnew, h_try)
     if st.code == 0:
-        st.facold = max(err, 1e-4)
+        st.facold_beta = max(err, 1e-4)**_BETA
     st.last_rejected = 0
     st.h_next = hnew
     return _ACCEPT
@@ -337,7 +337,7 @@ def loop_start(rhs, events, y0, p, cfg, st, y, K, G):
         events(t, y, p, G[G0])
     st.h = min(cfg.dt, cfg.h_max) if cfg.adaptive != 0 else cfg.dt
     st.h_orig = st.h
-    st.facold = 1e-4
+    st.facold_beta = 1e-4**_BETA
     st.t_base = t
     st.t_last_event = -np.inf
     st.kev = -1

@@ -9,29 +9,18 @@ records are re-exported here.
 from __future__ import annotations
 
 from .config import jit, jit_hot
-from .dop853 import extended, extended_rc, hermite_rows, mixed_error
+from .dop853 import extended, extended_rc, hermite_rows
 from .rosenbrock import rosenbrock_rc, rosenbrock_trial
+from .stage_sums import combine, combine_generic, embedded_error
 from .tableaus import METHODS, Method, RosenbrockMethod, rosenbrock, step_budget
 
-__all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock", "step_budget"]
+__all__ = ["METHODS", "Method", "RosenbrockMethod", "combine", "embedded_error", "rosenbrock",
+           "step_budget"]
 
 
 # ----------------------------------------------------------------------------------------------
 # compiled: one stage loop for every method
 # ----------------------------------------------------------------------------------------------
-
-
-@jit_hot
-def combine(y, h, T, row, K, ncols, out):
-    """out = y + h sum_{j < ncols} T[row, j] K[j] (zero coefficients skipped)."""
-    n = y.shape[0]
-    for i in range(n):
-        out[i] = y[i]
-    for j in range(ncols):
-        a = h * T[row, j]
-        if a != 0.0:
-            for i in range(n):
-                out[i] += a * K[j, i]
 
 
 @jit
@@ -71,24 +60,6 @@ def explicit_stages(rhs, T, t, y, h, p, K, Y, ynew):
 
 
 @jit
-def embedded_error(T, h, K, yerr, e3=None):
-    """The error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero without an embedded
-    pair); DOP853's is mixed with its second estimate (dop853.mixed_error, which takes the
-    workspace ``e3``: the tangent loop passes one for its n k entries)."""
-    s = T.shape[1] - 1
-    n = yerr.shape[0]
-    for i in range(n):
-        yerr[i] = 0.0
-    for j in range(s + 1):
-        e = h * T[s + 1, j]
-        if e != 0.0:
-            for i in range(n):
-                yerr[i] += e * K[j, i]
-    if extended(T):
-        mixed_error(T, h, K, yerr, e3)
-
-
-@jit
 def stage_states(T, y, h, K, Y):
     """The internal stage states Y[i] = y + h sum_j a_ij K[j], i = 1 .. s - 1 (Y[0] = y): what
     an explicit trial leaves in Y, rebuilt for a Rosenbrock method's (its packed A holds the
@@ -97,7 +68,7 @@ def stage_states(T, y, h, K, Y):
     for i in range(y.shape[0]):
         Y[0, i] = y[i]
     for r in range(1, s):
-        combine(y, h, T, r, K, r, Y[r])
+        combine_generic(y, h, T, r, K, r, Y[r])
 
 
 @jit_hot

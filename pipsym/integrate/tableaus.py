@@ -28,12 +28,14 @@ and ``r4 = h sum_j d_j k_j``. With the DOPRI5 coefficients d (Hairer's CONTD5) t
 Packed layout (a float64 (s + 4, s + 1) array, what compiled code receives): rows 0..s-1 the
 matrix A (row i: a_ij, j < i), row s the weights b, row s + 1 the error weights b - b_hat
 (zero without an embedded pair), row s + 2 the nodes c, row s + 3 the dense coefficients d.
+Row 0 of A is empty; its last entry T[0, s] tags a built-in method whose stage sums are
+unrolled (:data:`UNROLLED`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from fractions import Fraction as F
 
 import numpy as np
@@ -41,7 +43,7 @@ import numpy as np
 from .dop853 import method_fields
 from .rosenbrock import DENSE_ROWS
 
-__all__ = ["METHODS", "Method", "RosenbrockMethod", "rosenbrock", "step_budget"]
+__all__ = ["METHODS", "UNROLLED", "Method", "RosenbrockMethod", "rosenbrock", "step_budget"]
 
 
 @dataclass(frozen=True)
@@ -121,6 +123,15 @@ class Method:
             return 1.0 / (self.estimate_order + 1)
         return 1.0 / (min(self.order, self.error_order or self.order) + 1)
 
+    def __hash__(self) -> int:
+        """The fields' hash, computed once (hashing the exact Fractions costs ~0.1 ms, and the
+        per-method caches look the method up on every run)."""
+        h = self.__dict__.get("_hash")
+        if h is None:
+            h = hash(tuple(getattr(self, f.name) for f in fields(self)))
+            object.__setattr__(self, "_hash", h)
+        return h
+
     def packed(self) -> np.ndarray:
         """The tableau in the packed (s + 4, s + 1) layout the compiled code reads: built once
         per method (the exact Fraction differences cost 0.1-0.2 ms, which every run would pay
@@ -142,6 +153,8 @@ class Method:
             b = [*self.b, 0.0]
             T[s + 1] = [float(F(bj) - F(bh)) for bj, bh in zip(b, self.b_hat, strict=True)]
         T[s + 2, :s] = [float(c) for c in self.c]
+        # row 0 of A is empty: T[0, s] tags a built-in method's unrolled stage sums
+        T[0, s] = next((i for i, m in enumerate(UNROLLED, start=1) if m == self), 0)
         if self.dense is not None:
             T[s + 3] = [float(d) for d in self.dense]
         return np.vstack([T, self._extended_rows(T)]) if self.extra_A else T
@@ -393,6 +406,11 @@ def step_budget(span: float, dt: float | None, h_min: float = 0.0) -> int:
         return adaptive
     return max(adaptive, 10 * math.ceil(span / dt) + 1000)
 
+
+#: The built-in explicit methods whose stage sums are generated unrolled
+#: (:mod:`pipsym.integrate.stage_sums`); their packed tableaus carry the position + 1 in
+#: T[0, s]. A method added to the registry runs the generic loops.
+UNROLLED: tuple[Method, ...] = (RK4, DOPRI5, DOP853)
 
 #: The registry: name -> :class:`Method`. Adding a method is one entry here.
 METHODS: dict[str, Method] = {m.name: m for m in (RK4, DOPRI5, DOP853, RODAS4, RODAS5P)}

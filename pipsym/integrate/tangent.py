@@ -72,7 +72,9 @@ exp((lambda_1 - lambda_k) tau) small.
 *Trace identity.* The sum of all n exponents equals the time average of tr J plus
 sum log|det S| / T. The integral of tr J is accumulated with the step's own quadrature
 h sum_i b_i tr J(Y_i) (plus d tr J over each nudge), which is what log det of the discrete
-tangent map approximates to the method's order.
+tangent map approximates to the method's order. Each recorded QR also records its interval's
+contraction, int tr J + sum log|det S| over the interval (``TangentResult.contraction``):
+:func:`pipsym.lyapunov` takes the last exponent of a full spectrum from it.
 
 *Fixed steps: the stability guard and the trace identity.* A fixed step has no error estimate:
 it must keep h lambda inside the method's stability region for every eigenvalue of J along the
@@ -155,6 +157,10 @@ class TangentResult:
         sum over renormalizations of log R_jj (exponents: ``log_sum / (t - t0)``).
     log_r, tau : ndarray (n_renorm, k), (n_renorm,)
         Per renormalization interval: log R_jj and the interval length.
+    contraction : ndarray (n_renorm,)
+        Per renormalization interval: its volume contraction, int tr J + sum log|det S| over
+        it (the trace identity's side; the sum of the interval's log R_jj for k = n
+        approximates it to the discrete tangent map's error).
     trace_integral, log_det_saltation : float
         Integral of tr J along the orbit; sum of log|det S| over the switches.
     n_saltations, n_grazing : int
@@ -193,6 +199,7 @@ class TangentResult:
     log_sum: np.ndarray
     log_r: np.ndarray
     tau: np.ndarray
+    contraction: np.ndarray
     trace_integral: float
     log_det_saltation: float
     n_saltations: int
@@ -345,7 +352,7 @@ def tangent(kernel: Any, y0: Any, p: Any, t_span: tuple[float, float], *,
     st = np.zeros(1, dtype=STATE)
     yo = np.full((2, n), np.nan)
     lsum = np.zeros(k)
-    logr = np.zeros((cap, k))
+    logr = np.zeros((cap, k + 1))  # log R_jj per interval, and its volume contraction
     taus = np.zeros(cap)
     gext = np.array([np.full(len(event_names), np.inf), np.full(len(event_names), -np.inf)])
     tangent_driver()(rhs, jac, jvp, rhs_jvp, events, ej, ed, y0a, pa, T, cfg_a, atol_a, term,
@@ -458,8 +465,8 @@ def _result(mod: Any, s0: Any, t0s: Any, yo: np.ndarray, phi: np.ndarray, lsum: 
             "n_qr": int(t0s["n_qr"]), "n_eigen_checks": int(t0s["n_eigen_checks"]),
             "n_rejected": int(s0["n_rejected"])}
     return TangentResult(
-        y=yo[0].copy(), phi=phi, t=float(s0["t"]), t0=t0, log_sum=lsum, log_r=logr[:nr],
-        tau=taus[:nr], trace_integral=float(t0s["trace_integral"]),
+        y=yo[0].copy(), phi=phi, t=float(s0["t"]), t0=t0, log_sum=lsum, log_r=logr[:nr, :-1],
+        tau=taus[:nr], contraction=logr[:nr, -1], trace_integral=float(t0s["trace_integral"]),
         log_det_saltation=float(t0s["log_det_saltation"]),
         n_saltations=int(t0s["n_saltations"]), n_grazing=int(t0s["n_grazing"]),
         event_min=gext[0], event_max=gext[1], n_events=int(s0["n_located"]),

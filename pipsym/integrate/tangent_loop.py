@@ -82,6 +82,7 @@ TSTATE = np.dtype([
     ("t_last_renorm", np.float64), ("t_next_renorm", np.float64),
     ("n_qr", np.int64),  # QR factorizations, scheduled and extra (DEFECT_MAX)
     ("log_det_ref", np.float64),  # int tr J + sum log|det S| - log|det Phi| at the last QR
+    ("volume_at_record", np.float64),  # int tr J + sum log|det S| at the last recorded QR
     # the stability guard (tangent_stability.stability_check)
     ("n_stability_checks", np.int64), ("n_eigen_checks", np.int64), ("n_unstable", np.int64),
     ("steps_since_check", np.int64), ("stability_ratio", np.float64),
@@ -137,7 +138,9 @@ def _state_error_control(cfg, st, t, y, ynew, yerr, atol, h_try, yo, tw):
 @jit
 def _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, record):
     """One Benettin QR at t; log R_jj summed, and with ``record`` the interval's sums (since
-    the last recorded QR: an extra QR in between only adds to them) stored."""
+    the last recorded QR: an extra QR in between only adds to them) stored, with the
+    interval's volume contraction int tr J + sum log|det S| in the extra column of ``logr``
+    (the trace identity's side of the interval: lyapunov's last exponent for k = n)."""
     orthonormalize(Phi, wr)
     ts.n_qr += 1
     ts.log_det_ref = ts.trace_integral + ts.log_det_saltation
@@ -150,6 +153,9 @@ def _renormalize(t, Phi, lsum, lpend, logr, taus, ts, wr, record):
     if i < logr.shape[0]:
         for j in range(wr.shape[0]):
             logr[i, j] = lpend[j]
+        volume = ts.trace_integral + ts.log_det_saltation
+        logr[i, wr.shape[0]] = volume - ts.volume_at_record
+        ts.volume_at_record = volume
         taus[i] = t - ts.t_last_renorm
     else:
         ts.n_renorm_dropped += 1
@@ -295,7 +301,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
             if guard:
                 _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, True)
         else:
-            facold, last_rejected = st.facold, st.last_rejected
+            facold_beta, last_rejected = st.facold_beta, st.last_rejected
             trw[_READY] = 0.0
             trw[_TR0] = tr_j
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
@@ -314,7 +320,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
                 err = max(trw[_ERR],  # the state's, from _state_error_control
                           tangent_error_norm(cfg, T, h_try, KPF, PhiF, PhinF, atol, errF, e3F,
                                              scol))
-                st.facold, st.last_rejected = facold, last_rejected
+                st.facold_beta, st.last_rejected = facold_beta, last_rejected
                 outcome = step_control(cfg, st, t, err, h_try, y, yo)
                 if outcome == _STOP:
                     break

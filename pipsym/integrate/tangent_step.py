@@ -84,12 +84,14 @@ def tangent_trial(jac, jvp, fused, T, t, y, ynew, h, p, K, Y, PhiF, PhinF, Phin,
     """
     s = T.shape[1] - 1
     tr = h * T[s, 0] * tr0
-    for i in range(1, s):
-        combine(PhiF, h, T, i, KPF, i, PhinF)  # the stage's tangent vectors Z_i
-        tr_i = jacobian_product(jac, jvp, fused, t + T[s + 2, i] * h, Y[i], p, Phin, KP[i], J)
-        tr += h * T[s, i] * tr_i
-    combine(PhiF, h, T, s, KPF, s, PhinF)
-    tr_end = jacobian_product(jac, jvp, fused, t + h, ynew, p, Phin, KP[s], J)
+    tr_end = 0.0
+    for i in range(1, s + 1):  # the stages' tangent vectors Z_i, and at i = s Phin
+        combine(PhiF, h, T, i, KPF, i, PhinF)
+        if i < s:
+            tr += h * T[s, i] * jacobian_product(jac, jvp, fused, t + T[s + 2, i] * h, Y[i], p,
+                                                 Phin, KP[i], J)
+        else:
+            tr_end = jacobian_product(jac, jvp, fused, t + h, ynew, p, Phin, KP[s], J)
     return tr, tr_end
 
 
@@ -104,13 +106,16 @@ def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP,
     trw[_TR0]), and trw[_READY] = 1."""
     s = T.shape[1] - 1
     tr = h * T[s, 0] * trw[_TR0]
-    for i in range(1, s):
-        combine(y, h, T, i, K, i, Y[i])
+    for i in range(1, s + 1):  # one site for each sum (the unrolled sums are inlined)
+        yi = Y[i] if i < s else ynew
+        combine(y, h, T, i, K, i, yi)
         combine(PhiF, h, T, i, KPF, i, PhinF)
-        tr += h * T[s, i] * rhs_jvp(t + T[s + 2, i] * h, Y[i], p, Phin, K[i], KP[i])
-    combine(y, h, T, s, K, s, ynew)
-    combine(PhiF, h, T, s, KPF, s, PhinF)
-    trw[_TR_END] = rhs_jvp(t + h, ynew, p, Phin, K[s], KP[s])
+        ti = t + T[s + 2, i] * h if i < s else t + h
+        tr_i = rhs_jvp(ti, yi, p, Phin, K[i], KP[i])
+        if i < s:
+            tr += h * T[s, i] * tr_i
+        else:
+            trw[_TR_END] = tr_i
     trw[_QUAD] = tr
     trw[_READY] = 1.0
 

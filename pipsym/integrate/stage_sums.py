@@ -1,0 +1,174 @@
+"""The stage sums of the explicit methods, unrolled per built-in method.
+
+Every explicit trial step forms sums of the stage derivatives: the stage states
+``Y_i = y + h sum_{j < i} a_ij k_j``, the new state (row s: the weights b) and the error estimate
+``h sum_j e_j k_j`` (row s + 1). The generic loop (:func:`combine_generic`) reads the
+coefficients from the packed tableau and makes one pass over the vector per nonzero
+coefficient: load, multiply-add and store every entry, then the next coefficient. At the sizes
+of these systems that per-pass cost, not the arithmetic, is the price of a step: DOPRI5's six
+stage sums over 3 entries cost 66 ns, about as much as over 12 (69 ns), and the tangent loop
+forms them again over the n k entries of the tangent block.
+
+For the built-in explicit methods (:data:`~pipsym.integrate.tableaus.UNROLLED`) the sums are
+generated here, at import, from their tableaus: one function per method with a branch per
+row, each row one pass over the vector with its coefficients in registers,
+
+    out[m] = y[m] + c_0 K[0, m] + c_2 K[2, m] + ...,   c_j = h a_ij,
+
+the same products added in the same order (left to right) as the generic loop, so every result
+is bit for bit the generic one (``tests/test_stage_sums.py``). DOPRI5's stage sums of the state
+and of a 3 x 3 tangent block: 177 -> 67 ns a step; DOP853's over 6 states and a 6 x 6 block:
+645 -> 299 ns. DOP853's two error estimates are formed in the same pass and mixed there
+(dop853.mixed_error: err5 |err5| / sqrt(err5^2 + 0.01 err3^2)), without the workspace the
+generic path needs.
+
+The packed tableau of a built-in method carries its position in UNROLLED + 1 in T[0, s] (row 0
+of A is empty; :meth:`~pipsym.integrate.tableaus.Method.packed`); every other tableau (a
+user's method, a Rosenbrock method) has 0 there and takes the generic loops. The generated
+functions are inlined into the compiled drivers, whose cached entry points are named by the
+hash of this package's sources (driver.SOURCE_HASH): the built-in tableaus are in those
+sources, so a changed coefficient recompiles them.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from .config import jit, jit_hot
+from .dop853 import _mix, extended, mixed_error
+from .tableaus import UNROLLED
+
+__all__ = ["combine", "combine_generic", "embedded_error", "generated_source"]
+
+
+@jit_hot
+def combine_generic(y, h, T, row, K, ncols, out):
+    """out = y + h sum_{j < ncols} T[row, j] K[j] (zero coefficients skipped): one pass over
+    the vector per coefficient (the loop every tableau can run)."""
+    n = y.shape[0]
+    for i in range(n):
+        out[i] = y[i]
+    for j in range(ncols):
+        a = h * T[row, j]
+        if a != 0.0:
+            for i in range(n):
+                out[i] += a * K[j, i]
+
+
+@jit
+def _error_generic(T, h, K, yerr, e3):
+    """yerr = h sum_j (b_j - b_hat_j) K[j], mixed with DOP853's second estimate
+    (dop853.mixed_error, with the workspace ``e3`` when it is given)."""
+    s = T.shape[1] - 1
+    n = yerr.shape[0]
+    for i in range(n):
+        yerr[i] = 0.0
+    for j in range(s + 1):
+        e = h * T[s + 1, j]
+        if e != 0.0:
+            for i in range(n):
+                yerr[i] += e * K[j, i]
+    if extended(T):
+        mixed_error(T, h, K, yerr, e3)
+
+
+# ----------------------------------------------------------------------------------------------
+# the generated sums
+# ----------------------------------------------------------------------------------------------
+
+
+def _terms(coefs: dict[int, float], scale: str) -> tuple[list[str], str]:
+    """Statements binding the scaled coefficients, and the sum's terms."""
+    binds = [f"c{j} = {scale}{v!r}" for j, v in coefs.items()]
+    return binds, "".join(f" + c{j} * K[{j}, m]" for j in coefs)
+
+
+def _rows_source(tag: int, T: Any) -> str:
+    """``_rows_<tag>(y, h, row, K, out)``: combine's rows 1 .. s of the tableau T."""
+    s = T.shape[1] - 1
+    lines = [f"def _rows_{tag}(y, h, row, K, out):", "    n = y.shape[0]"]
+    for i in range(1, s + 1):
+        binds, terms = _terms({j: float(T[i, j]) for j in range(i) if T[i, j] != 0.0}, "h * ")
+        lines.append(f"    {'if' if i == 1 else 'elif'} row == {i}:")
+        lines += [f"        {b}" for b in binds]
+        lines += ["        for m in range(n):", f"            out[m] = y[m]{terms}"]
+    return "\n".join(lines)
+
+
+def _error_source(tag: int, T: Any) -> str:
+    """``_error_<tag>(h, K, yerr)``: embedded_error of the tableau T (with DOP853's mixing)."""
+    s = T.shape[1] - 1
+    binds, terms = _terms({j: float(T[s + 1, j]) for j in range(s + 1) if T[s + 1, j] != 0.0},
+                          "h * ")
+    lines = [f"def _error_{tag}(h, K, yerr):", *[f"    {b}" for b in binds],
+             "    for m in range(yerr.shape[0]):"]
+    if T[0, 0] != 1.0:  # not the extended layout (dop853.extended)
+        lines.append(f"        yerr[m] = 0.0{terms}")
+        return "\n".join(lines)
+    r3 = _rows_py(T)
+    low = {j: float(T[r3, j]) for j in range(s + 1) if T[r3, j] != 0.0}
+    terms3 = "".join(f" + {v!r} * K[{j}, m]" for j, v in low.items())
+    lines += [f"        e5 = 0.0{terms}", f"        e3 = 0.0{terms3}",
+              "        yerr[m] = _mix(e5, e3 * h)"]
+    return "\n".join(lines)
+
+
+def _rows_py(T: Any) -> int:
+    """The row of DOP853's order-3 error weights in the extended layout (dop853._rows)."""
+    s = T.shape[1] - 1
+    return s + 4 + int(T[0, 1]) + 2 + int(T[0, 2])
+
+
+def _dispatch_source(n: int) -> str:
+    """``combine`` and ``_error_unrolled``: the generated functions chosen by T[0, s]."""
+    lines = ["def combine(y, h, T, row, K, ncols, out):", "    tag = T[0, T.shape[1] - 1]"]
+    for i in range(1, n + 1):
+        lines += [f"    {'if' if i == 1 else 'elif'} tag == {float(i)!r}:",
+                  f"        _rows_{i}(y, h, row, K, out)"]
+    lines += ["    else:", "        combine_generic(y, h, T, row, K, ncols, out)", "",
+              "def _error_unrolled(T, h, K, yerr):", "    tag = T[0, T.shape[1] - 1]"]
+    for i in range(1, n + 1):
+        lines += [f"    {'if' if i == 1 else 'elif'} tag == {float(i)!r}:",
+                  f"        _error_{i}(h, K, yerr)", "        return True"]
+    lines.append("    return False")
+    return "\n".join(lines)
+
+
+def generated_source() -> str:
+    """The source of the generated sums (deterministic: the built-in tableaus, in order)."""
+    parts = []
+    for i, method in enumerate(UNROLLED, start=1):
+        T = method.packed()
+        parts += [_rows_source(i, T), _error_source(i, T)]
+    return "\n\n".join([*parts, _dispatch_source(len(UNROLLED))]) + "\n"
+
+
+def _compile() -> dict:
+    """Run the generated source; its functions compiled like the helpers they replace."""
+    ns: dict[str, Any] = {"_mix": _mix, "combine_generic": combine_generic}
+    code = compile(generated_source(), "<pipsym.integrate.stage_sums: generated>", "exec")
+    # one function at a time, each name bound compiled before the next refers to it
+    exec(code, ns)  # noqa: S102 (our own generated source, above)
+    for name in [k for k in ns if k.startswith(("_rows_", "_error_"))]:
+        if name != "_error_unrolled":
+            ns[name] = jit_hot(ns[name])
+    ns["combine"] = jit_hot(ns["combine"])
+    ns["_error_unrolled"] = jit_hot(ns["_error_unrolled"])
+    return ns
+
+
+_NS = _compile()
+combine = _NS["combine"]
+combine.__doc__ = """out = y + h sum_{j < ncols} T[row, j] K[j]: the method's unrolled row
+(module docstring) when T is a built-in tableau, else :func:`combine_generic`."""
+_error_unrolled = _NS["_error_unrolled"]
+
+
+@jit
+def embedded_error(T, h, K, yerr, e3=None):
+    """The error estimate ``yerr`` = h sum_j (b_j - b_hat_j) K[j] (zero without an embedded
+    pair); DOP853's is mixed with its second estimate (dop853.mixed_error). A built-in tableau
+    runs its unrolled sum (module docstring), any other the generic one, which takes the
+    workspace ``e3`` (as long as ``yerr``) for DOP853's second estimate when it is given."""
+    if not _error_unrolled(T, h, K, yerr):
+        _error_generic(T, h, K, yerr, e3)
