@@ -81,7 +81,7 @@ STATE = np.dtype([
     ("width", F8), ("slope", F8),  # of the located switch
     ("h_orig", F8),  # the step size before location shortened it
     ("h_next", F8),  # the step size proposed by the error control
-    ("facold_beta", F8),  # PI controller memory: facold**beta (one power per step, not two)
+    ("log_facold", F8),  # PI controller memory: log of the last accepted error norm (>= 1e-4)
     ("t_base", F8), ("t_last_event", F8),
     ("cnt_rhs", I8), ("cnt_events", I8),  # scratch counters of the event locator
 ], align=True)

@@ -78,6 +78,7 @@ _SAFE = 0.9
 _FACC1 = 5.0  # 1 / fac1, fac1 = 0.2: the step shrinks at most 5x
 _FACC2 = 0.1  # 1 / fac2, fac2 = 10: the step grows at most 10x
 _BETA = 0.04
+_LOG_FACOLD_MIN = math.log(1e-4)  # Hairer's floor of facold
 
 # outcomes of a pass
 _ACCEPT = 0
@@ -149,12 +150,15 @@ def step_control(cfg, st, t, err, h_try, y, yo):
             st.h_fail = h
             return _STOP
         return _RETRY
-    fac = max(_FACC2, min(_FACC1, err**expo / st.facold_beta / _SAFE))
+    # err^expo / facold^beta as one exponential of logs (two powers cost ~8 % of a
+    # Lyapunov run's compiled time on Lorenz); facold is kept as its logarithm
+    log_err = math.log(err) if err > 0.0 else -math.inf
+    fac = max(_FACC2, min(_FACC1, math.exp(expo * log_err - _BETA * st.log_facold) / _SAFE))
     hnew = h_try / fac
     if st.last_rejected != 0:
         hnew = min(hnew, h_try)
     if st.code == 0:
-        st.facold_beta = max(err, 1e-4)**_BETA
+        st.log_facold = max(log_err, _LOG_FACOLD_MIN)
     st.last_rejected = 0
     st.h_next = hnew
     return _ACCEPT
@@ -337,7 +341,7 @@ def loop_start(rhs, events, y0, p, cfg, st, y, K, G):
         events(t, y, p, G[G0])
     st.h = min(cfg.dt, cfg.h_max) if cfg.adaptive != 0 else cfg.dt
     st.h_orig = st.h
-    st.facold_beta = 1e-4**_BETA
+    st.log_facold = _LOG_FACOLD_MIN
     st.t_base = t
     st.t_last_event = -np.inf
     st.kev = -1

@@ -301,7 +301,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
             if guard:
                 _guard(jac, t, y, p, cfg, tc, ts, SB, JWs, Es, True)
         else:
-            facold_beta, last_rejected = st.facold_beta, st.last_rejected
+            log_facold, last_rejected = st.log_facold, st.last_rejected
             trw[_READY] = 0.0
             trw[_TR0] = tr_j
             outcome, h_try, last = _method_step(rhs, jac, events, T, cfg, st, p, t, y, atol, K,
@@ -320,7 +320,7 @@ def _tangent_loop_py(rhs, jac, jvp, rhs_jvp, events, events_jac, events_dt, y0, 
                 err = max(trw[_ERR],  # the state's, from _state_error_control
                           tangent_error_norm(cfg, T, h_try, KPF, PhiF, PhinF, atol, errF, e3F,
                                              scol))
-                st.facold_beta, st.last_rejected = facold_beta, last_rejected
+                st.log_facold, st.last_rejected = log_facold, last_rejected
                 outcome = step_control(cfg, st, t, err, h_try, y, yo)
                 if outcome == _STOP:
                     break
