@@ -10,7 +10,9 @@ import numpy as np
 import pytest
 
 from pipsym.integrate import stage_sums as S
+from pipsym.integrate.methods import explicit_stages
 from pipsym.integrate.tableaus import METHODS, UNROLLED
+from pipsym.integrate.tangent_step import fused_stages
 
 
 @numba.njit
@@ -73,3 +75,54 @@ def test_generated_source_is_deterministic():
     for i in range(1, len(UNROLLED) + 1):
         assert f"def _rows_{i}(" in src and f"def _error_{i}(" in src
     assert "_mix(e5, e3 * h)" in src  # DOP853's mixed estimate
+
+
+@numba.njit
+def _stages(rhs, T, Tg, y, h, p, K, Kg, Y, Yg, ynew, ynew_g):
+    explicit_stages(rhs, T, 0.3, y, h, p, K, Y, ynew)  # tagged: straight-line
+    explicit_stages(rhs, Tg, 0.3, y, h, p, Kg, Yg, ynew_g)  # untagged: the generic loop
+
+
+@numba.njit
+def _fused(rhs_jvp, T, y, h, p, K, Y, ynew, PhiF, PhinF, KPF, trw):
+    n = y.shape[0]
+    k = PhiF.shape[0] // n
+    fused_stages(rhs_jvp, T, 0.3, y, h, p, K, Y, ynew, PhiF, PhinF, PhinF.reshape(n, k), KPF,
+                 KPF.reshape(KPF.shape[0], n, k), trw)
+
+
+@pytest.mark.parametrize("name", [m.name for m in UNROLLED])
+def test_straight_line_stages_are_the_generic_loops_bit_for_bit(name):
+    """methods.explicit_stages and tangent_step.fused_stages: a built-in tableau runs the
+    generated straight-line stages; the same tableau untagged runs the generic loops."""
+    from pathlib import Path
+
+    from pipsym.kernels import load
+
+    lorenz = load(Path(__file__).resolve().parent.parent / "examples" / "generated" / "lorenz.py")
+    mod, p = lorenz.module, np.array([10.0, 28.0, 8.0 / 3.0])
+    T = METHODS[name].packed()
+    Tg = T.copy()
+    Tg[0, -1] = 0.0
+    s, n = T.shape[1] - 1, 3
+    y = np.array([1.0, -2.0, 20.0])
+    K = np.zeros((s + 1, n))
+    mod.rhs(0.3, y, p, K[0])
+    Kg = K.copy()
+    Y, Yg, ynew, ynew_g = np.zeros((s, n)), np.zeros((s, n)), np.zeros(n), np.zeros(n)
+    _stages(mod.rhs, T, Tg, y, 0.01, p, K, Kg, Y, Yg, ynew, ynew_g)
+    assert np.array_equal(K, Kg) and np.array_equal(Y, Yg) and np.array_equal(ynew, ynew_g)
+    out = []
+    for tab in (T, Tg):
+        Kf, Yf, yf = np.zeros((s + 1, n)), np.zeros((s, n)), np.zeros(n)
+        mod.rhs(0.3, y, p, Kf[0])
+        PhiF = np.eye(n).reshape(-1).copy()
+        KPF = np.zeros((s + 1, n * n))
+        trw = np.zeros(7)
+        trw[3] = mod.rhs_jvp(0.3, y, p, PhiF.reshape(n, n), np.zeros(n), KPF[0].reshape(n, n))
+        PhinF = np.zeros(n * n)
+        _fused(mod.rhs_jvp, tab, y, 0.01, p, Kf, Yf, yf, PhiF, PhinF, KPF, trw)
+        out.append((Kf, Yf, yf, PhinF, KPF, trw))
+    for a, b in zip(*out, strict=True):
+        assert np.array_equal(a, b)
+    assert out[0][5][2] == 1.0 and np.array_equal(out[0][2], ynew)  # ready; the state's step

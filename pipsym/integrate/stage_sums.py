@@ -1,4 +1,4 @@
-"""The stage sums of the explicit methods, unrolled per built-in method.
+"""The stage sums of the explicit methods, unrolled per built-in method, and their stage loops.
 
 Every explicit trial step forms sums of the stage derivatives: the stage states
 ``Y_i = y + h sum_{j < i} a_ij k_j``, the new state (row s: the weights b) and the error estimate
@@ -22,6 +22,13 @@ and of a 3 x 3 tangent block: 177 -> 67 ns a step; DOP853's over 6 states and a 
 (dop853.mixed_error: err5 |err5| / sqrt(err5^2 + 0.01 err3^2)), without the workspace the
 generic path needs.
 
+The whole stage loop of a trial is generated the same way, straight-line per method: the state's
+stages (``stages_unrolled``, for methods.explicit_stages) and the state's and the tangent
+vectors' stages with one ``rhs_jvp`` call each (``fused_unrolled``, for
+tangent_step.fused_stages), the coefficients, nodes and weights as literals and no branch per
+row. On Lorenz with DOPRI5 (3 exponents) a fused trial's stages cost 169 -> 133 ns in
+isolation, and a whole ``pipsym.lyapunov`` run (T = 1000, rtol 3e-3) 6.8 -> 5.5 ms.
+
 The packed tableau of a built-in method carries its position in UNROLLED + 1 in T[0, s] (row 0
 of A is empty; :meth:`~pipsym.integrate.tableaus.Method.packed`); every other tableau (a
 user's method, a Rosenbrock method) has 0 there and takes the generic loops. The generated
@@ -38,7 +45,8 @@ from .config import jit, jit_hot
 from .dop853 import _mix, extended, mixed_error
 from .tableaus import UNROLLED
 
-__all__ = ["combine", "combine_generic", "embedded_error", "generated_source"]
+__all__ = ["combine", "combine_generic", "embedded_error", "fused_unrolled", "generated_source",
+           "stages_unrolled"]
 
 
 @jit_hot
@@ -119,19 +127,73 @@ def _rows_py(T: Any) -> int:
     return s + 4 + int(T[0, 1]) + 2 + int(T[0, 2])
 
 
-def _dispatch_source(n: int) -> str:
-    """``combine`` and ``_error_unrolled``: the generated functions chosen by T[0, s]."""
-    lines = ["def combine(y, h, T, row, K, ncols, out):", "    tag = T[0, T.shape[1] - 1]"]
-    for i in range(1, n + 1):
-        lines += [f"    {'if' if i == 1 else 'elif'} tag == {float(i)!r}:",
-                  f"        _rows_{i}(y, h, row, K, out)"]
-    lines += ["    else:", "        combine_generic(y, h, T, row, K, ncols, out)", "",
-              "def _error_unrolled(T, h, K, yerr):", "    tag = T[0, T.shape[1] - 1]"]
-    for i in range(1, n + 1):
-        lines += [f"    {'if' if i == 1 else 'elif'} tag == {float(i)!r}:",
-                  f"        _error_{i}(h, K, yerr)", "        return True"]
-    lines.append("    return False")
+def _stage_lines(T: Any, i: int, pairs: tuple[tuple[str, str, str], ...]) -> list[str]:
+    """Row i's sums (the coefficients bound once, then one pass per (out, base, K) pair)."""
+    coefs = {j: float(T[i, j]) for j in range(i) if T[i, j] != 0.0}
+    binds, _ = _terms(coefs, "h * ")
+    lines = [f"    {b}" for b in binds]
+    for out, base, K in pairs:
+        terms = "".join(f" + c{j} * {K}[{j}, m]" for j in coefs)
+        lines += [f"    for m in range({base}.shape[0]):", f"        {out}[m] = {base}[m]{terms}"]
+    return lines
+
+
+def _stages_source(tag: int, T: Any) -> str:
+    """``_stages_<tag>(rhs, t, y, h, p, K, Y, ynew)``: methods.explicit_stages, straight-line
+    (the stage states in Y[1:s], their derivatives in K[1:s], ``ynew``)."""
+    s = T.shape[1] - 1
+    lines = [f"def _stages_{tag}(rhs, t, y, h, p, K, Y, ynew):"]
+    for i in range(1, s + 1):
+        out = f"Y[{i}]" if i < s else "ynew"
+        lines += [f"    yi = {out}", *_stage_lines(T, i, (("yi", "y", "K"),))]
+        if i < s:
+            lines.append(f"    rhs(t + {float(T[s + 2, i])!r} * h, yi, p, K[{i}])")
     return "\n".join(lines)
+
+
+def _fused_source(tag: int, T: Any) -> str:
+    """``_fused_<tag>(rhs_jvp, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, tr0)``:
+    tangent_step.fused_stages, straight-line; returns (the step's quadrature of tr J, tr J at
+    the step end), the quadrature summed in the same order."""
+    s = T.shape[1] - 1
+    lines = [f"def _fused_{tag}(rhs_jvp, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP, "
+             "tr0):", f"    tr = h * {float(T[s, 0])!r} * tr0"]
+    for i in range(1, s + 1):
+        out = f"Y[{i}]" if i < s else "ynew"
+        lines += [f"    yi = {out}",
+                  *_stage_lines(T, i, (("yi", "y", "K"), ("PhinF", "PhiF", "KPF")))]
+        ti = f"t + {float(T[s + 2, i])!r} * h" if i < s else "t + h"
+        call = f"rhs_jvp({ti}, yi, p, Phin, K[{i}], KP[{i}])"
+        lines.append(f"    tr += h * {float(T[s, i])!r} * {call}" if i < s
+                     else f"    return tr, {call}")
+    return "\n".join(lines)
+
+
+def _dispatch(head: str, call: str, fallback: str) -> list[str]:
+    """A dispatcher ``head`` running ``call`` (with {i}: the tag) for each tag, else
+    ``fallback``."""
+    lines = [head, "    tag = T[0, T.shape[1] - 1]"]
+    for i in range(1, len(UNROLLED) + 1):
+        lines += [f"    {'if' if i == 1 else 'elif'} tag == {float(i)!r}:",
+                  "        " + call.format(i=i)]
+    return [*lines, "    " + fallback, ""]
+
+
+def _dispatch_source() -> str:
+    """The dispatchers: the generated functions chosen by T[0, s]."""
+    return "\n".join([
+        *_dispatch("def combine(y, h, T, row, K, ncols, out):",
+                   "return _rows_{i}(y, h, row, K, out)",
+                   "combine_generic(y, h, T, row, K, ncols, out)"),
+        *_dispatch("def _error_unrolled(T, h, K, yerr):",
+                   "return _error_{i}(h, K, yerr) is None", "return False"),
+        *_dispatch("def stages_unrolled(rhs, T, t, y, h, p, K, Y, ynew):",
+                   "return _stages_{i}(rhs, t, y, h, p, K, Y, ynew) is None", "return False"),
+        *_dispatch("def fused_unrolled(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, "
+                   "KPF, KP, tr0):",
+                   "tr, tr_end = _fused_{i}(rhs_jvp, t, y, h, p, K, Y, ynew, PhiF, PhinF, "
+                   "Phin, KPF, KP, tr0)\n        return True, tr, tr_end",
+                   "return False, 0.0, 0.0")])
 
 
 def generated_source() -> str:
@@ -139,8 +201,9 @@ def generated_source() -> str:
     parts = []
     for i, method in enumerate(UNROLLED, start=1):
         T = method.packed()
-        parts += [_rows_source(i, T), _error_source(i, T)]
-    return "\n\n".join([*parts, _dispatch_source(len(UNROLLED))]) + "\n"
+        parts += [_rows_source(i, T), _error_source(i, T), _stages_source(i, T),
+                  _fused_source(i, T)]
+    return "\n\n".join([*parts, _dispatch_source()])
 
 
 def _compile() -> dict:
@@ -149,11 +212,10 @@ def _compile() -> dict:
     code = compile(generated_source(), "<pipsym.integrate.stage_sums: generated>", "exec")
     # one function at a time, each name bound compiled before the next refers to it
     exec(code, ns)  # noqa: S102 (our own generated source, above)
-    for name in [k for k in ns if k.startswith(("_rows_", "_error_"))]:
-        if name != "_error_unrolled":
-            ns[name] = jit_hot(ns[name])
-    ns["combine"] = jit_hot(ns["combine"])
-    ns["_error_unrolled"] = jit_hot(ns["_error_unrolled"])
+    dispatchers = ("combine", "_error_unrolled", "stages_unrolled", "fused_unrolled")
+    for name in [k for k in ns if k.startswith(("_rows_", "_error_", "_stages_", "_fused_"))
+                 and k not in dispatchers] + list(dispatchers):
+        ns[name] = jit_hot(ns[name])
     return ns
 
 
@@ -162,6 +224,12 @@ combine = _NS["combine"]
 combine.__doc__ = """out = y + h sum_{j < ncols} T[row, j] K[j]: the method's unrolled row
 (module docstring) when T is a built-in tableau, else :func:`combine_generic`."""
 _error_unrolled = _NS["_error_unrolled"]
+stages_unrolled = _NS["stages_unrolled"]
+stages_unrolled.__doc__ = """methods.explicit_stages straight-line for a built-in tableau;
+returns whether it was one (else the caller runs the generic stage loop)."""
+fused_unrolled = _NS["fused_unrolled"]
+fused_unrolled.__doc__ = """tangent_step.fused_stages straight-line for a built-in tableau:
+(whether it was one, the step's quadrature of tr J, tr J at the step end)."""
 
 
 @jit

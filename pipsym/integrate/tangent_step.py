@@ -19,6 +19,7 @@ import math
 
 from .config import jit, jit_hot
 from .methods import combine, embedded_error
+from .stage_sums import fused_unrolled
 
 __all__ = ["column_norms", "fused_stages", "jacobian_product", "orthonormalize", "saltation",
            "tangent_error_norm", "tangent_trial"]
@@ -104,6 +105,11 @@ def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP,
     Y[1:s], ``ynew``; KP[1:s + 1], ``Phin``), with the same sums in the same order; the
     quadrature of tr J and tr J at the step end go into ``trw`` (from tr J at the step start,
     trw[_TR0]), and trw[_READY] = 1."""
+    trw[_READY] = 1.0
+    done, trw[_QUAD], trw[_TR_END] = fused_unrolled(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF,
+                                                    PhinF, Phin, KPF, KP, trw[_TR0])
+    if done:  # a built-in method: straight-line (stage_sums.py)
+        return
     s = T.shape[1] - 1
     tr = h * T[s, 0] * trw[_TR0]
     for i in range(1, s + 1):  # one site for each sum (the unrolled sums are inlined)
@@ -117,7 +123,6 @@ def fused_stages(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, KPF, KP,
         else:
             trw[_TR_END] = tr_i
     trw[_QUAD] = tr
-    trw[_READY] = 1.0
 
 
 @jit_hot
