@@ -83,12 +83,16 @@ class BlockEstimate:
     level_stderr: np.ndarray
 
 
-def _series(x: np.ndarray | list[float], name: str, minimum: int) -> np.ndarray:
+def _series(x: np.ndarray | list[float], name: str, minimum: int, ndim: int = 1
+            ) -> np.ndarray:
+    """``x`` as float64, checked: ``ndim`` dimensions (1: one series; 2: one per column), at
+    least ``minimum`` samples along axis 0, all finite."""
     a = np.asarray(x, dtype=np.float64)
-    if a.ndim != 1:
-        raise ValueError(f"{name} must be one-dimensional, got shape {a.shape}")
-    if a.size < minimum:
-        raise ValueError(f"{name} needs at least {minimum} samples, got {a.size}")
+    if a.ndim != ndim:
+        raise ValueError(f"{name} must be " + ("one-dimensional" if ndim == 1 else
+                                               "of shape (n, k)") + f", got shape {a.shape}")
+    if a.shape[0] < minimum:
+        raise ValueError(f"{name} needs at least {minimum} samples, got {a.shape[0]}")
     if not np.all(np.isfinite(a)):
         raise ValueError(f"{name} has {int(np.sum(~np.isfinite(a)))} non-finite entries")
     return a
@@ -191,8 +195,8 @@ def _check_options(alpha: float, min_blocks: int) -> None:
 
 
 def _blocked_columns(a: np.ndarray, alpha: float, min_blocks: int) -> dict[str, np.ndarray]:
-    """:func:`blocking` of every column of the (n, k) array ``a`` at once (the levels are
-    formed for all columns together: one pass of NumPy calls per level, not per column)."""
+    """:func:`blocking` of every column of the (n, k) array ``a`` at once: the levels of all
+    columns in one compiled pass (:func:`_levels`), the test on them as array operations."""
     mean = a.mean(axis=0)
     var_a, gam_a, nb_a = _levels(np.ascontiguousarray(a), min_blocks)  # (levels, k)
     se = np.sqrt(var_a / np.maximum(nb_a - 1, 1)[:, None])
@@ -261,13 +265,8 @@ def mean_and_stderr(samples: np.ndarray, *, alpha: float = 0.01, min_blocks: int
     s = np.asarray(samples, dtype=np.float64)
     if s.ndim == 1:
         s = s[:, None]
-    if s.ndim != 2:
-        raise ValueError(f"samples must have shape (n, k), got {s.shape}")
     _check_options(alpha, min_blocks)
-    if s.shape[0] < 2 * int(min_blocks):
-        raise ValueError(f"samples needs at least {2 * int(min_blocks)} rows, got {s.shape[0]}")
-    if not np.all(np.isfinite(s)):
-        raise ValueError(f"samples has {int(np.sum(~np.isfinite(s)))} non-finite entries")
+    s = _series(s, "samples", 2 * int(min_blocks), ndim=2)
     c = _blocked_columns(s, float(alpha), int(min_blocks))
     return c["mean"], c["stderr"], c["independent"]
 

@@ -42,7 +42,7 @@ from __future__ import annotations
 from typing import Any
 
 from .config import jit, jit_hot
-from .dop853 import _mix, extended, mixed_error
+from .dop853 import _mix, _rows, extended, mixed_error
 from .tableaus import UNROLLED
 
 __all__ = ["combine", "combine_generic", "embedded_error", "fused_unrolled", "generated_source",
@@ -113,18 +113,12 @@ def _error_source(tag: int, T: Any) -> str:
     if T[0, 0] != 1.0:  # not the extended layout (dop853.extended)
         lines.append(f"        yerr[m] = 0.0{terms}")
         return "\n".join(lines)
-    r3 = _rows_py(T)
+    r3 = _rows.py_func(T)[5]  # the order-3 error weights' row (extended layout)
     low = {j: float(T[r3, j]) for j in range(s + 1) if T[r3, j] != 0.0}
     terms3 = "".join(f" + {v!r} * K[{j}, m]" for j, v in low.items())
     lines += [f"        e5 = 0.0{terms}", f"        e3 = 0.0{terms3}",
               "        yerr[m] = _mix(e5, e3 * h)"]
     return "\n".join(lines)
-
-
-def _rows_py(T: Any) -> int:
-    """The row of DOP853's order-3 error weights in the extended layout (dop853._rows)."""
-    s = T.shape[1] - 1
-    return s + 4 + int(T[0, 1]) + 2 + int(T[0, 2])
 
 
 def _stage_lines(T: Any, i: int, pairs: tuple[tuple[str, str, str], ...]) -> list[str]:

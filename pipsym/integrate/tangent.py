@@ -74,7 +74,7 @@ sum log|det S| / T. The integral of tr J is accumulated with the step's own quad
 h sum_i b_i tr J(Y_i) (plus d tr J over each nudge), which is what log det of the discrete
 tangent map approximates to the method's order. Each recorded QR also records its interval's
 contraction, int tr J + sum log|det S| over the interval (``TangentResult.contraction``):
-:func:`pipsym.lyapunov` takes the last exponent of a full spectrum from it.
+:func:`pipsym.dynamics.lyapunov.lyapunov` takes the last exponent of a full spectrum from it.
 
 *Fixed steps: the stability guard and the trace identity.* A fixed step has no error estimate:
 it must keep h lambda inside the method's stability region for every eigenvalue of J along the
