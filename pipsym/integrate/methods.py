@@ -11,7 +11,7 @@ from __future__ import annotations
 from .config import jit, jit_hot
 from .dop853 import extended, extended_rc, hermite_rows
 from .rosenbrock import rosenbrock_rc, rosenbrock_trial
-from .stage_sums import combine, combine_generic, embedded_error, stages_unrolled
+from .stage_sums import combine, embedded_error
 from .tableaus import METHODS, Method, RosenbrockMethod, rosenbrock, step_budget
 
 __all__ = ["METHODS", "Method", "RosenbrockMethod", "combine", "embedded_error", "rosenbrock",
@@ -52,8 +52,6 @@ def explicit_stages(rhs, T, t, y, h, p, K, Y, ynew):
     Y[i] = y + h sum_j a_ij K[j] are built in Y[1:s] and kept there: the event locator's
     stage check (events._stage_pullback) and the tangent loop's stages
     (tangent_step.tangent_trial) are taken at them."""
-    if stages_unrolled(rhs, T, t, y, h, p, K, Y, ynew):  # a built-in method (stage_sums.py)
-        return
     s = T.shape[1] - 1
     for i in range(1, s):
         combine(y, h, T, i, K, i, Y[i])
@@ -70,7 +68,7 @@ def stage_states(T, y, h, K, Y):
     for i in range(y.shape[0]):
         Y[0, i] = y[i]
     for r in range(1, s):
-        combine_generic(y, h, T, r, K, r, Y[r])
+        combine(y, h, T, r, K, r, Y[r])
 
 
 @jit_hot

@@ -1,40 +1,45 @@
-"""The stage sums of the explicit methods, unrolled per built-in method, and their stage loops.
+"""The stage sums of the explicit methods, and the tangent loop's stages unrolled per built-in
+method.
 
 Every explicit trial step forms sums of the stage derivatives: the stage states
 ``Y_i = y + h sum_{j < i} a_ij k_j``, the new state (row s: the weights b) and the error estimate
-``h sum_j e_j k_j`` (row s + 1). The generic loop (:func:`combine_generic`) reads the
-coefficients from the packed tableau and makes one pass over the vector per nonzero
-coefficient: load, multiply-add and store every entry, then the next coefficient. At the sizes
-of these systems that per-pass cost, not the arithmetic, is the price of a step: DOPRI5's six
-stage sums over 3 entries cost 66 ns, about as much as over 12 (69 ns), and the tangent loop
-forms them again over the n k entries of the tangent block.
+``h sum_j e_j k_j`` (row s + 1). The generic loop (:func:`combine`) reads the coefficients from
+the packed tableau and makes one pass over the vector per nonzero coefficient: load,
+multiply-add and store every entry, then the next coefficient. At the sizes of these systems
+that per-pass cost, not the arithmetic, is the price of a step: DOPRI5's six stage sums over 3
+entries cost 66 ns, about as much as over 12 (69 ns), and the tangent loop forms them again over
+the n k entries of the tangent block.
 
-For the built-in explicit methods (:data:`~pipsym.integrate.tableaus.UNROLLED`) the sums are
-generated here, at import, from their tableaus: one function per method with a branch per
-row, each row one pass over the vector with its coefficients in registers,
+For the built-in explicit methods (:data:`~pipsym.integrate.tableaus.UNROLLED`) two pieces are
+generated here, at import, from their tableaus:
 
-    out[m] = y[m] + c_0 K[0, m] + c_2 K[2, m] + ...,   c_j = h a_ij,
+* the tangent loop's whole trial, straight-line (``fused_unrolled``, for
+  tangent_step.fused_stages): per stage the state's and the tangent vectors' sums, each one pass
+  over its vector with the coefficients in registers,
 
-the same products added in the same order (left to right) as the generic loop, so every result
-is bit for bit the generic one (``tests/test_stage_sums.py``). DOPRI5's stage sums of the state
-and of a 3 x 3 tangent block: 177 -> 67 ns a step; DOP853's over 6 states and a 6 x 6 block:
-645 -> 299 ns. DOP853's two error estimates are formed in the same pass and mixed there
-(dop853.mixed_error: err5 |err5| / sqrt(err5^2 + 0.01 err3^2)), without the workspace the
-generic path needs.
+      out[m] = y[m] + c_0 K[0, m] + c_2 K[2, m] + ...,   c_j = h a_ij,
 
-The whole stage loop of a trial is generated the same way, straight-line per method: the state's
-stages (``stages_unrolled``, for methods.explicit_stages) and the state's and the tangent
-vectors' stages with one ``rhs_jvp`` call each (``fused_unrolled``, for
-tangent_step.fused_stages), the coefficients, nodes and weights as literals and no branch per
-row. On Lorenz with DOPRI5 (3 exponents) a fused trial's stages cost 169 -> 133 ns in
-isolation, and a whole ``pipsym.lyapunov`` run (T = 1000, rtol 3e-3) 6.8 -> 5.5 ms.
+  then the stage's ``rhs_jvp`` call, with the nodes and weights as literals and no branch per
+  row;
+* the error estimate (``embedded_error``), DOP853's two estimates in the same pass and mixed
+  there (dop853.mixed_error: err5 |err5| / sqrt(err5^2 + 0.01 err3^2)), without the workspace
+  the generic path needs.
+
+The products are added in the same order (left to right) as the generic loops, so every result
+is bit for bit the generic one (``tests/test_stage_sums.py``). Measured: DOPRI5's sums over the
+3 + 9 entries of Lorenz's state and tangent block 177 -> 67 ns a step, DOP853's over the riser's
+6 + 36 entries 645 -> 299 ns; a fused Lorenz trial 169 -> 133 ns, and a whole
+``pipsym.lyapunov`` run of Lorenz (T = 1000, DOPRI5 at rtol 3e-3) 7.6 -> 5.5 ms. The per-method
+functions are compiled once and called, not inlined: inlined at every call site of every driver
+variant (with the plain driver's stages generated the same way) they tripled the drivers'
+compile time, for about 2 % of a trial.
 
 The packed tableau of a built-in method carries its position in UNROLLED + 1 in T[0, s] (row 0
 of A is empty; :meth:`~pipsym.integrate.tableaus.Method.packed`); every other tableau (a
-user's method, a Rosenbrock method) has 0 there and takes the generic loops. The generated
-functions are inlined into the compiled drivers, whose cached entry points are named by the
-hash of this package's sources (driver.SOURCE_HASH): the built-in tableaus are in those
-sources, so a changed coefficient recompiles them.
+user's method, a Rosenbrock method) has 0 there and takes the generic loops. The compiled
+drivers' cached entry points are named by the hash of this package's sources
+(driver.SOURCE_HASH): the built-in tableaus are in those sources, so a changed coefficient
+recompiles them.
 """
 
 from __future__ import annotations
@@ -45,12 +50,11 @@ from .config import jit, jit_hot
 from .dop853 import _mix, _rows, extended, mixed_error
 from .tableaus import UNROLLED
 
-__all__ = ["combine", "combine_generic", "embedded_error", "fused_unrolled", "generated_source",
-           "stages_unrolled"]
+__all__ = ["combine", "embedded_error", "fused_unrolled", "generated_source"]
 
 
 @jit_hot
-def combine_generic(y, h, T, row, K, ncols, out):
+def combine(y, h, T, row, K, ncols, out):
     """out = y + h sum_{j < ncols} T[row, j] K[j] (zero coefficients skipped): one pass over
     the vector per coefficient (the loop every tableau can run)."""
     n = y.shape[0]
@@ -91,18 +95,6 @@ def _terms(coefs: dict[int, float], scale: str) -> tuple[list[str], str]:
     return binds, "".join(f" + c{j} * K[{j}, m]" for j in coefs)
 
 
-def _rows_source(tag: int, T: Any) -> str:
-    """``_rows_<tag>(y, h, row, K, out)``: combine's rows 1 .. s of the tableau T."""
-    s = T.shape[1] - 1
-    lines = [f"def _rows_{tag}(y, h, row, K, out):", "    n = y.shape[0]"]
-    for i in range(1, s + 1):
-        binds, terms = _terms({j: float(T[i, j]) for j in range(i) if T[i, j] != 0.0}, "h * ")
-        lines.append(f"    {'if' if i == 1 else 'elif'} row == {i}:")
-        lines += [f"        {b}" for b in binds]
-        lines += ["        for m in range(n):", f"            out[m] = y[m]{terms}"]
-    return "\n".join(lines)
-
-
 def _error_source(tag: int, T: Any) -> str:
     """``_error_<tag>(h, K, yerr)``: embedded_error of the tableau T (with DOP853's mixing)."""
     s = T.shape[1] - 1
@@ -130,19 +122,6 @@ def _stage_lines(T: Any, i: int, pairs: tuple[tuple[str, str, str], ...]) -> lis
         terms = "".join(f" + c{j} * {K}[{j}, m]" for j in coefs)
         lines += [f"    for m in range({base}.shape[0]):", f"        {out}[m] = {base}[m]{terms}"]
     return lines
-
-
-def _stages_source(tag: int, T: Any) -> str:
-    """``_stages_<tag>(rhs, t, y, h, p, K, Y, ynew)``: methods.explicit_stages, straight-line
-    (the stage states in Y[1:s], their derivatives in K[1:s], ``ynew``)."""
-    s = T.shape[1] - 1
-    lines = [f"def _stages_{tag}(rhs, t, y, h, p, K, Y, ynew):"]
-    for i in range(1, s + 1):
-        out = f"Y[{i}]" if i < s else "ynew"
-        lines += [f"    yi = {out}", *_stage_lines(T, i, (("yi", "y", "K"),))]
-        if i < s:
-            lines.append(f"    rhs(t + {float(T[s + 2, i])!r} * h, yi, p, K[{i}])")
-    return "\n".join(lines)
 
 
 def _fused_source(tag: int, T: Any) -> str:
@@ -176,13 +155,8 @@ def _dispatch(head: str, call: str, fallback: str) -> list[str]:
 def _dispatch_source() -> str:
     """The dispatchers: the generated functions chosen by T[0, s]."""
     return "\n".join([
-        *_dispatch("def combine(y, h, T, row, K, ncols, out):",
-                   "return _rows_{i}(y, h, row, K, out)",
-                   "combine_generic(y, h, T, row, K, ncols, out)"),
         *_dispatch("def _error_unrolled(T, h, K, yerr):",
                    "return _error_{i}(h, K, yerr) is None", "return False"),
-        *_dispatch("def stages_unrolled(rhs, T, t, y, h, p, K, Y, ynew):",
-                   "return _stages_{i}(rhs, t, y, h, p, K, Y, ynew) is None", "return False"),
         *_dispatch("def fused_unrolled(rhs_jvp, T, t, y, h, p, K, Y, ynew, PhiF, PhinF, Phin, "
                    "KPF, KP, tr0):",
                    "tr, tr_end = _fused_{i}(rhs_jvp, t, y, h, p, K, Y, ynew, PhiF, PhinF, "
@@ -195,32 +169,30 @@ def generated_source() -> str:
     parts = []
     for i, method in enumerate(UNROLLED, start=1):
         T = method.packed()
-        parts += [_rows_source(i, T), _error_source(i, T), _stages_source(i, T),
-                  _fused_source(i, T)]
+        parts += [_error_source(i, T), _fused_source(i, T)]
     return "\n\n".join([*parts, _dispatch_source()])
 
 
 def _compile() -> dict:
     """Run the generated source; its functions compiled like the helpers they replace."""
-    ns: dict[str, Any] = {"_mix": _mix, "combine_generic": combine_generic}
+    ns: dict[str, Any] = {"_mix": _mix}
     code = compile(generated_source(), "<pipsym.integrate.stage_sums: generated>", "exec")
     # one function at a time, each name bound compiled before the next refers to it
     exec(code, ns)  # noqa: S102 (our own generated source, above)
-    dispatchers = ("combine", "_error_unrolled", "stages_unrolled", "fused_unrolled")
-    for name in [k for k in ns if k.startswith(("_rows_", "_error_", "_stages_", "_fused_"))
-                 and k not in dispatchers] + list(dispatchers):
+    dispatchers = ("_error_unrolled", "fused_unrolled")
+    # the per-method functions are compiled once and called (inlined at every call site of
+    # every driver variant, they tripled the drivers' compile time for ~2 % of a trial); the
+    # dispatchers, a comparison per method, are inlined
+    for name in [k for k in ns if k.startswith(("_error_", "_fused_"))
+                 and k not in dispatchers]:
+        ns[name] = jit(ns[name])
+    for name in dispatchers:
         ns[name] = jit_hot(ns[name])
     return ns
 
 
 _NS = _compile()
-combine = _NS["combine"]
-combine.__doc__ = """out = y + h sum_{j < ncols} T[row, j] K[j]: the method's unrolled row
-(module docstring) when T is a built-in tableau, else :func:`combine_generic`."""
 _error_unrolled = _NS["_error_unrolled"]
-stages_unrolled = _NS["stages_unrolled"]
-stages_unrolled.__doc__ = """methods.explicit_stages straight-line for a built-in tableau;
-returns whether it was one (else the caller runs the generic stage loop)."""
 fused_unrolled = _NS["fused_unrolled"]
 fused_unrolled.__doc__ = """tangent_step.fused_stages straight-line for a built-in tableau:
 (whether it was one, the step's quadrature of tr J, tr J at the step end)."""
