@@ -233,11 +233,8 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
                 events=events, max_steps=max_steps, stability=stability, **kw)
     if r.status < 0 or len(r.tau) == 0:
         raise RuntimeError(f"lyapunov: the tangent run failed: {r.message}")
-    log_r = r.log_r
-    from_trace = bool(last_from_trace) and log_r.shape[1] == k.n_states
-    if from_trace:
-        log_r = log_r.copy()
-        log_r[:, -1] = r.contraction - np.sum(log_r[:, :-1], axis=1)
+    from_trace = bool(last_from_trace) and r.log_r.shape[1] == k.n_states
+    log_r = _last_from_trace(r) if from_trace else r.log_r
     span = float(np.sum(r.tau))
     exps = np.sum(log_r, axis=0) / span
     err, indep, check = _error_bars(r, log_r, t0, k.n_states)
@@ -258,6 +255,14 @@ def lyapunov(kernel: Any, params: Any = None, y0: Any = None, *, t_end: float,
                    "eigenvalue": r.stability_eigenvalue, "n_unstable": r.n_unstable,
                    "n_checks": r.n_stability_checks, "trace_gap": r.trace_gap,
                    "dt_max": dt / r.stability_ratio if r.n_unstable else None})
+
+
+def _last_from_trace(r: Any) -> np.ndarray:
+    """The tangent run's per-interval log R_jj with the last column from the trace identity:
+    the interval's contraction minus the other columns (module docstring)."""
+    log_r = r.log_r.copy()
+    log_r[:, -1] = r.contraction - np.sum(log_r[:, :-1], axis=1)
+    return log_r
 
 
 def _error_bars(r: Any, log_r: np.ndarray, t0: float, n: int
