@@ -89,25 +89,30 @@ def _error_generic(T, h, K, yerr, e3):
 # ----------------------------------------------------------------------------------------------
 
 
-def _terms(coefs: dict[int, float], scale: str) -> tuple[list[str], str]:
-    """Statements binding the scaled coefficients, and the sum's terms."""
-    binds = [f"c{j} = {scale}{v!r}" for j, v in coefs.items()]
-    return binds, "".join(f" + c{j} * K[{j}, m]" for j in coefs)
+def _binds(coefs: dict[int, float]) -> list[str]:
+    """Statements binding the coefficients scaled by h, ``c<j> = h * a_j``."""
+    return [f"c{j} = h * {v!r}" for j, v in coefs.items()]
+
+
+def _terms(coefs: dict[int, float], K: str, bound: bool = True) -> str:
+    """The sum's terms ``+ c<j> * K[j, m]`` (or with the literal coefficients)."""
+    return "".join(f" + {f'c{j}' if bound else repr(v)} * {K}[{j}, m]"
+                   for j, v in coefs.items())
 
 
 def _error_source(tag: int, T: Any) -> str:
     """``_error_<tag>(h, K, yerr)``: embedded_error of the tableau T (with DOP853's mixing)."""
     s = T.shape[1] - 1
-    binds, terms = _terms({j: float(T[s + 1, j]) for j in range(s + 1) if T[s + 1, j] != 0.0},
-                          "h * ")
-    lines = [f"def _error_{tag}(h, K, yerr):", *[f"    {b}" for b in binds],
+    err = {j: float(T[s + 1, j]) for j in range(s + 1) if T[s + 1, j] != 0.0}
+    terms = _terms(err, "K")
+    lines = [f"def _error_{tag}(h, K, yerr):", *[f"    {b}" for b in _binds(err)],
              "    for m in range(yerr.shape[0]):"]
     if T[0, 0] != 1.0:  # not the extended layout (dop853.extended)
         lines.append(f"        yerr[m] = 0.0{terms}")
         return "\n".join(lines)
     r3 = _rows.py_func(T)[5]  # the order-3 error weights' row (extended layout)
     low = {j: float(T[r3, j]) for j in range(s + 1) if T[r3, j] != 0.0}
-    terms3 = "".join(f" + {v!r} * K[{j}, m]" for j, v in low.items())
+    terms3 = _terms(low, "K", bound=False)
     lines += [f"        e5 = 0.0{terms}", f"        e3 = 0.0{terms3}",
               "        yerr[m] = _mix(e5, e3 * h)"]
     return "\n".join(lines)
@@ -116,11 +121,10 @@ def _error_source(tag: int, T: Any) -> str:
 def _stage_lines(T: Any, i: int, pairs: tuple[tuple[str, str, str], ...]) -> list[str]:
     """Row i's sums (the coefficients bound once, then one pass per (out, base, K) pair)."""
     coefs = {j: float(T[i, j]) for j in range(i) if T[i, j] != 0.0}
-    binds, _ = _terms(coefs, "h * ")
-    lines = [f"    {b}" for b in binds]
+    lines = [f"    {b}" for b in _binds(coefs)]
     for out, base, K in pairs:
-        terms = "".join(f" + c{j} * {K}[{j}, m]" for j in coefs)
-        lines += [f"    for m in range({base}.shape[0]):", f"        {out}[m] = {base}[m]{terms}"]
+        lines += [f"    for m in range({base}.shape[0]):",
+                  f"        {out}[m] = {base}[m]{_terms(coefs, K)}"]
     return lines
 
 
@@ -177,7 +181,8 @@ def _compile() -> dict:
     """Run the generated source; its functions compiled like the helpers they replace."""
     ns: dict[str, Any] = {"_mix": _mix}
     code = compile(generated_source(), "<pipsym.integrate.stage_sums: generated>", "exec")
-    # one function at a time, each name bound compiled before the next refers to it
+    # every function is defined first; each is then jitted, and compiled on first use, when
+    # the names it calls are already the jitted ones
     exec(code, ns)  # noqa: S102 (our own generated source, above)
     dispatchers = ("_error_unrolled", "fused_unrolled")
     # the per-method functions are compiled once and called (inlined at every call site of

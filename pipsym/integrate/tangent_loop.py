@@ -11,7 +11,8 @@ first-stage Jacobian (first same as last, for every method: the state's step end
 step's start), so an explicit s-stage method costs s Jacobians and s + 1 products J Phi per
 step. The products skip the structural zeros of J (a kernel's Jacobian is mostly zeros: the
 kinematic rows and the uncoupled blocks), and the stage sums run over the n k entries of the
-tangent block at once (:func:`pipsym.integrate.methods.combine`, the state's own stage sum).
+tangent block at once (:func:`pipsym.integrate.methods.combine`, the state's own stage sum;
+for the built-in methods the whole trial is generated straight-line, ``stage_sums.fused_unrolled``).
 
 Compiled like the driver (config.jit: no reference counting); the cached entry point's name
 carries the package's SOURCE_HASH (driver.py), so an edit anywhere recompiles it.
